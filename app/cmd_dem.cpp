@@ -8,11 +8,15 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
+#include <memory>
 #include <sstream>
 
 #include "app/commands.hpp"
+#include "app/progress.hpp"
+#include "dem/checkpoint.hpp"
 #include "dem/shear_cell.hpp"
 #include "io/atomic_file.hpp"
 #include "io/h5.hpp"
@@ -71,43 +75,67 @@ dem::ShearCellSpec dem_spec(const io::Scene& sc) {
   return s;
 }
 
-bool stdout_is_terminal() { return ::isatty(::fileno(stdout)) == 1; }
+std::string fmt_g(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
 
-class ProgressLine {
+// The scene text a run's physics depends on: the [mixture] and [dem...] tables of the resolved
+// scene, without comments and without the keys that only say how the run is executed
+// (checkpoint interval, device). A checkpoint is resumed only under the same identity.
+std::string run_identity(const io::Scene& scene) {
+  std::istringstream in(scene.resolved_toml());
+  std::ostringstream out;
+  std::string line, table;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line[0] == '[') table = line;
+    if (!(table == "[mixture]" || table.rfind("[dem", 0) == 0)) continue;
+    const auto c = line.find("  # ");
+    if (c != std::string::npos) line.erase(c);
+    if (table == "[dem]" && (line.rfind("checkpoint_interval =", 0) == 0 || line.rfind("device =", 0) == 0)) continue;
+    out << line << "\n";
+  }
+  return out.str();
+}
+
+// The DEM's progress callback (phase, simulated time, end time) on the shared progress line,
+// with steps/s and particle-steps/s since this process started the phase.
+class DemProgress {
  public:
-  ProgressLine(std::size_t particles, double dt)
-      : n_(static_cast<double>(particles)), dt_(dt), tty_(stdout_is_terminal()),
-        every_(std::getenv("CI") ? 30.0 : 5.0), t0_(Clock::now()), last_(t0_) {}
+  DemProgress(std::size_t particles, double dt) : n_(static_cast<double>(particles)), dt_(dt) {}
   void operator()(const char* phase, double t, double t_end) {
-    const auto now = Clock::now();
-    const double since = std::chrono::duration<double>(now - last_).count();
-    const bool done = t >= t_end;
-    if (!done && since < (tty_ ? 0.25 : every_)) return;
-    const double wall = std::chrono::duration<double>(now - phase_start(phase, now)).count();
-    const double steps = t / dt_;
-    const double rate = wall > 0 ? steps / wall : 0.0;
-    const double eta = rate > 0 ? (t_end - t) / dt_ / rate : 0.0;
-    std::printf("%s  %-7s t = %7.3f / %.3f s   %8.0f steps/s   %6.2f M particle-steps/s   ETA %5.0f s%s",
-                tty_ ? "\r" : "", phase, t, t_end, rate, rate * n_ / 1e6, eta, tty_ ? "   " : "\n");
-    if (tty_ && done) std::printf("\n");
-    std::fflush(stdout);
-    last_ = now;
+    if (!line_ && finished_ == phase) return;  // the closing call after a line already finished
+    if (!line_ || phase_ != phase) {
+      if (line_) line_->finish(detail(t_end, t_end));
+      phase_ = phase;
+      line_ = std::make_unique<ProgressLine>(std::string("dem ") + phase);
+      t0_ = t;
+    }
+    const double frac = t_end > t0_ ? (t - t0_) / (t_end - t0_) : 1.0;
+    if (t >= t_end) {
+      line_->finish(detail(t, t_end));
+      line_.reset();
+      finished_ = phase_;
+      phase_.clear();
+    } else {
+      line_->update(frac, detail(t, t_end));
+    }
   }
 
  private:
-  using Clock = std::chrono::steady_clock;
-  Clock::time_point phase_start(const char* phase, Clock::time_point now) {
-    if (phase_ != phase) {
-      phase_ = phase;
-      start_ = now;
-    }
-    return start_;
+  std::string detail(double t, double t_end) const {
+    const double wall = line_->elapsed();
+    const double rate = wall > 0 ? (t - t0_) / dt_ / wall : 0.0;
+    char b[160];
+    std::snprintf(b, sizeof b, "t = %7.3f / %.3f s   %8.0f steps/s   %6.2f M particle-steps/s", t, t_end, rate,
+                  rate * n_ / 1e6);
+    return b;
   }
   double n_, dt_;
-  bool tty_;
-  double every_;
-  Clock::time_point t0_, last_, start_;
-  std::string phase_;
+  std::unique_ptr<ProgressLine> line_;
+  std::string phase_, finished_;
+  double t0_ = 0.0;
 };
 
 std::string xdmf_text(const std::string& h5_name, const dem::ShearCellResult& r) {
@@ -229,16 +257,40 @@ void write_results(const fs::path& h5, const fs::path& xdmf, const io::Scene& sc
   io::write_text_atomic(xdmf, xdmf_text(h5.filename().string(), r));
 }
 
-int run_dem(const SceneOptions& opt, int threads) {
+struct DemOptions {
+  int threads = 0;
+  bool resume = false;
+  std::int64_t kill_after_step = 0;  // hidden, for the resume test: checkpoint after this step, then SIGKILL
+};
+
+int run_dem(const SceneOptions& opt, const DemOptions& dopt) {
   if (opt.scene_path.empty()) throw std::invalid_argument("segflow dem needs a scene file (e.g. cases/shear_cell_quick.toml)");
   const io::Scene scene = io::load_scene_file(opt.scene_path, io::scene_schema(), opt.overrides);
   const dem::ShearCellSpec spec = dem_spec(scene);
-  if (threads > 0) omp_set_num_threads(threads);
+  if (dopt.threads > 0) omp_set_num_threads(dopt.threads);
   const fs::path dir = opt.output_dir.empty() ? fs::path(scene.string("output.dir")) : fs::path(opt.output_dir);
+  const fs::path ckpt = dir / "dem_checkpoint.h5";
+  const std::string identity = run_identity(scene);
+  if (dopt.resume && !fs::exists(ckpt))
+    throw std::invalid_argument("--resume: no checkpoint " + ckpt.string() +
+                                " (one is written every dem.checkpoint_interval seconds of wall time; this scene "
+                                "has " + fmt_g(scene.real("dem.checkpoint_interval")) + ", and 0 writes none)");
 
   const auto t_start = std::chrono::steady_clock::now();
   dem::ShearCell cell(spec);
   dem::System& sys = cell.system();
+  double wall_before = 0.0;  // wall time of the run before the checkpoint it resumes
+  if (dopt.resume) {
+    try {
+      const dem::CheckpointInfo info = dem::read_checkpoint(ckpt, cell, identity);
+      wall_before = info.wall_seconds;
+      if (info.threads != sys.threads())
+        std::printf("segflow dem: note: the checkpoint was written with %d thread(s), resuming with %d: the run "
+                    "continues correctly but not bit for bit\n", info.threads, sys.threads());
+    } catch (const dem::CheckpointMismatch& e) {
+      throw std::invalid_argument(std::string("--resume: ") + e.what());
+    }
+  }
   const auto& ph = sys.physics();
   const auto& b = spec.bed;
   std::printf("segflow dem: %s\n", opt.scene_path.c_str());
@@ -258,19 +310,52 @@ int run_dem(const SceneOptions& opt, int threads) {
   std::printf("  effects    %s\n", names.c_str());
   std::printf("  protocol   prepare %.3g s (spring on, no shear), shear %.3g s, average from %.3g s, sample every %.3g s\n",
               spec.settle_time, spec.shear_time, spec.average_start, spec.sample_interval);
+  const double interval = scene.real("dem.checkpoint_interval");
+  if (interval > 0)
+    std::printf("  checkpoint every %.4g s of wall time to %s\n", interval, ckpt.string().c_str());
+  if (dopt.resume)
+    std::printf("  resumed    from %s: %s, %.4g s done (%lld steps, %.1f s of wall time before)\n",
+                ckpt.string().c_str(), cell.phase() == dem::Phase::prepare ? "preparing" : "shearing", cell.phase_time(),
+                static_cast<long long>(sys.counters().steps), wall_before);
   std::printf("  threads    %d\n\n", sys.threads());
   std::fflush(stdout);
 
-  ProgressLine progress(sys.particles().size(), sys.dt());
-  cell.prepare(std::ref(progress));
-  std::printf("  prepared: Delta = %+.3g d_l, lid at %.4g m\n", sys.spring().delta / b.d_l, sys.lid_z());
-  cell.shear(std::ref(progress));
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  auto wall_now = [&] { return wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(); };
+  auto save = [&] {
+    fs::create_directories(dir);
+    dem::CheckpointInfo info;
+    info.identity = identity;
+    info.threads = sys.threads();
+    info.wall_seconds = wall_now();
+    dem::write_checkpoint(ckpt, cell, info);
+  };
+  auto last_save = std::chrono::steady_clock::now();
+  const dem::ShearCell::StepHook hook = [&] {
+    if (dopt.kill_after_step > 0 && sys.counters().steps == dopt.kill_after_step) {
+      save();
+      std::fflush(stdout);
+      std::raise(SIGKILL);  // a real kill: nothing after the checkpoint survives
+    }
+    if (interval <= 0) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (std::chrono::duration<double>(now - last_save).count() < interval) return;
+    save();
+    last_save = std::chrono::steady_clock::now();
+  };
+
+  DemProgress progress(sys.particles().size(), sys.dt());
+  if (cell.phase() == dem::Phase::prepare) {
+    cell.prepare(std::ref(progress), hook);
+    std::printf("  prepared: Delta = %+.3g d_l, lid at %.4g m\n", sys.spring().delta / b.d_l, sys.lid_z());
+  }
+  cell.shear(std::ref(progress), hook);
+  const double wall = wall_now();
   const dem::ShearCellResult r = cell.analyze();
 
   fs::create_directories(dir);
   const fs::path h5 = dir / "dem_run.h5", xdmf = dir / "dem_run.xdmf";
   write_results(h5, xdmf, scene, cell, r, wall);
+  fs::remove(ckpt);  // the results supersede it
 
   const auto& q = r.quality;
   const double steps = static_cast<double>(sys.counters().steps), n = static_cast<double>(sys.particles().size());
@@ -308,14 +393,18 @@ void register_bench_dem(CLI::App& app, int& status);  // cmd_bench.cpp
 void register_dem_commands(CLI::App& app, int& status) {
   register_bench_dem(app, status);
   static SceneOptions opt;
-  static int threads = 0;
+  static DemOptions dopt;
   CLI::App* dem = app.add_subcommand(
       "dem", "shear a bidisperse bed and measure the segregation forces F_hat_l, F_hat_s with the\n"
              "virtual-spring force meter (physics.md 1); writes dem_run.h5 and dem_run.xdmf");
   add_scene_options(dem, opt);
-  dem->add_option("--threads", threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")
+  dem->add_option("--threads", dopt.threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")
       ->check(CLI::Range(1, 1024));
-  dem->callback([&status] { status = run_guarded([] { return run_dem(opt, threads); }); });
+  dem->add_flag("--resume", dopt.resume,
+                "continue a killed run from DIR/dem_checkpoint.h5 (written every dem.checkpoint_interval s of wall "
+                "time); refused for a checkpoint of another scene");
+  dem->add_option("--debug-kill-after-step", dopt.kill_after_step)->group("");  // tests only
+  dem->callback([&status] { status = run_guarded([] { return run_dem(opt, dopt); }); });
 }
 
 }  // namespace segflow::app

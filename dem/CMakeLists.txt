@@ -5,3 +5,9 @@ add_library(segflow_dem STATIC particles.cpp neighbor.cpp system.cpp measure.cpp
 target_include_directories(segflow_dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(segflow_dem PUBLIC OpenMP::OpenMP_CXX PRIVATE PkgConfig::FFTW3)
 segflow_target_defaults(segflow_dem)
+
+# Checkpoints (checkpoint.hpp): the file layer of a resumable run. Its own target because it
+# writes HDF5 through segflow_io, and the DEM core depends on nothing of ours.
+add_library(segflow_dem_checkpoint STATIC checkpoint.cpp)
+target_link_libraries(segflow_dem_checkpoint PUBLIC segflow_dem segflow_io)
+segflow_target_defaults(segflow_dem_checkpoint)

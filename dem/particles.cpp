@@ -21,10 +21,22 @@ void permute_one(std::vector<T>& v, const std::vector<std::int32_t>& order, std:
 double unit(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 }  // namespace
 
+std::vector<Particles::NamedArray> Particles::double_arrays() {
+#define SEGFLOW_NAMED(a) NamedArray{#a, &a}
+  return {SEGFLOW_NAMED(x),      SEGFLOW_NAMED(y),      SEGFLOW_NAMED(z),           SEGFLOW_NAMED(vx),
+          SEGFLOW_NAMED(vy),     SEGFLOW_NAMED(vz),     SEGFLOW_NAMED(wx),          SEGFLOW_NAMED(wy),
+          SEGFLOW_NAMED(wz),     SEGFLOW_NAMED(fx),     SEGFLOW_NAMED(fy),          SEGFLOW_NAMED(fz),
+          SEGFLOW_NAMED(tx),     SEGFLOW_NAMED(ty),     SEGFLOW_NAMED(tz),          SEGFLOW_NAMED(pvx),
+          SEGFLOW_NAMED(pvy),    SEGFLOW_NAMED(pvz),    SEGFLOW_NAMED(pwx),         SEGFLOW_NAMED(pwy),
+          SEGFLOW_NAMED(pwz),    SEGFLOW_NAMED(radius), SEGFLOW_NAMED(mass),        SEGFLOW_NAMED(inv_mass),
+          SEGFLOW_NAMED(inv_inertia), SEGFLOW_NAMED(volume), SEGFLOW_NAMED(xib_x), SEGFLOW_NAMED(xib_y),
+          SEGFLOW_NAMED(xit_x),  SEGFLOW_NAMED(xit_y),  SEGFLOW_NAMED(x0),          SEGFLOW_NAMED(y0),
+          SEGFLOW_NAMED(z0)};
+#undef SEGFLOW_NAMED
+}
+
 void Particles::resize(std::size_t n) {
-  for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &fx, &fy, &fz, &tx, &ty, &tz, &pvx, &pvy, &pvz, &pwx, &pwy, &pwz, &radius, &mass,
-                  &inv_mass, &inv_inertia, &volume, &xib_x, &xib_y, &xit_x, &xit_y, &x0, &y0, &z0})
-    v->resize(n, 0.0);
+  for (const NamedArray& a : double_arrays()) a.values->resize(n, 0.0);
   species.resize(n, kLarge);
   id.resize(n, 0);
 }
@@ -47,9 +59,7 @@ std::size_t Particles::add(double px, double py, double pz, double diameter, dou
 
 void Particles::permute(const std::vector<std::int32_t>& order) {
   std::vector<double> tmp;
-  for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &fx, &fy, &fz, &tx, &ty, &tz, &pvx, &pvy, &pvz, &pwx, &pwy, &pwz, &radius, &mass,
-                  &inv_mass, &inv_inertia, &volume, &xib_x, &xib_y, &xit_x, &xit_y, &x0, &y0, &z0})
-    permute_one(*v, order, tmp);
+  for (const NamedArray& a : double_arrays()) permute_one(*a.values, order, tmp);
   std::vector<std::uint8_t> t8;
   permute_one(species, order, t8);
   std::vector<std::int32_t> t32;

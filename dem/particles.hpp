@@ -28,6 +28,13 @@ struct Particles {
   std::vector<double> x0, y0, z0;
 
   std::size_t size() const { return x.size(); }
+  // Every per-particle double array, named as the member: resize, permute and checkpoints walk
+  // this one list, so a new array cannot be forgotten by one of them.
+  struct NamedArray {
+    const char* name;
+    std::vector<double>* values;
+  };
+  std::vector<NamedArray> double_arrays();
   void resize(std::size_t n);
   // Adds one particle at rest; returns its index.
   std::size_t add(double px, double py, double pz, double diameter, double density, Species s);

@@ -37,14 +37,18 @@ System make_system(const ShearCellSpec& spec, BedInfo* info_out) {
 
 ShearCell::ShearCell(ShearCellSpec spec) : spec_(std::move(spec)), sys_(make_system(spec_, &info_)) {}
 
-void ShearCell::prepare(const Progress& progress) {
+void ShearCell::prepare(const Progress& progress, const StepHook& after_step) {
+  if (phase_ != Phase::prepare) return;
   sys_.set_shearing(false);
   const auto steps = static_cast<std::int64_t>(std::llround(spec_.settle_time / sys_.dt()));
-  const double t0 = sys_.time();
-  for (std::int64_t k = 0; k < steps; ++k) {
+  while (phase_step_ < steps) {
     sys_.step();
-    if (progress && k % 1000 == 0) progress("prepare", sys_.time() - t0, spec_.settle_time);
+    ++phase_step_;
+    if (progress && (phase_step_ - 1) % 1000 == 0) progress("prepare", phase_time(), spec_.settle_time);
+    if (after_step) after_step();
   }
+  phase_ = Phase::shear;
+  phase_step_ = 0;
   if (progress) progress("prepare", spec_.settle_time, spec_.settle_time);
 }
 
@@ -89,7 +93,8 @@ void ShearCell::accumulate_profiles() {
   ++profile_samples_;
 }
 
-void ShearCell::shear(const Progress& progress) {
+void ShearCell::shear(const Progress& progress, const StepHook& after_step) {
+  if (phase_ != Phase::shear) return;
   sys_.set_shearing(true);
   const double dt = sys_.dt();
   const auto steps = static_cast<std::int64_t>(std::llround(spec_.shear_time / dt));
@@ -97,8 +102,9 @@ void ShearCell::shear(const Progress& progress) {
   const auto snap_every =
       spec_.snapshot_interval > 0.0 ? std::max<std::int64_t>(1, std::llround(spec_.snapshot_interval / dt)) : 0;
   const auto start_step = static_cast<std::int64_t>(std::llround(spec_.average_start / dt));
-  for (std::int64_t k = 1; k <= steps; ++k) {
+  while (phase_step_ < steps) {
     sys_.step();
+    const std::int64_t k = ++phase_step_;
     if (k == start_step) {
       delta_at_start_ = sys_.spring().delta;
       window_started_ = true;
@@ -120,7 +126,9 @@ void ShearCell::shear(const Progress& progress) {
       snaps_.push_back(std::move(s));
     }
     if (progress && k % 1000 == 0) progress("shear", static_cast<double>(k) * dt, spec_.shear_time);
+    if (after_step) after_step();
   }
+  phase_ = Phase::done;
   if (progress) progress("shear", spec_.shear_time, spec_.shear_time);
 }
 

@@ -75,24 +75,38 @@ struct ShearCellResult {
 // P_wall, lid mass and the System of a generated bed.
 System make_system(const ShearCellSpec& spec, BedInfo* info = nullptr);
 
+// Where a run stands: the protocol's phase and the steps done in it. prepare() and shear()
+// continue from here, so a cell restored from a checkpoint (checkpoint.hpp) resumes mid-phase.
+enum class Phase : int { prepare = 0, shear = 1, done = 2 };
+
 class ShearCell {
  public:
   // progress(phase, t, t_end): called about every 1000 steps; "prepare" then "shear".
   using Progress = std::function<void(const char* phase, double t, double t_end)>;
+  // Called after every completed step (with its sampling): the one place where the whole state
+  // is consistent, hence where checkpoints are taken.
+  using StepHook = std::function<void()>;
   explicit ShearCell(ShearCellSpec spec);
-  void prepare(const Progress& progress = {});
-  void shear(const Progress& progress = {});
+  void prepare(const Progress& progress = {}, const StepHook& after_step = {});  // no-op once past it
+  void shear(const Progress& progress = {}, const StepHook& after_step = {});
   ShearCellResult analyze() const;
   System& system() { return sys_; }
+  const System& system() const { return sys_; }
   const ShearCellSpec& spec() const { return spec_; }
   const BedInfo& bed() const { return info_; }
+  Phase phase() const { return phase_; }
+  std::int64_t phase_steps() const { return phase_step_; }  // steps done in the current phase
+  double phase_time() const { return static_cast<double>(phase_step_) * sys_.dt(); }
 
  private:
+  friend struct CheckpointAccess;  // checkpoint.cpp saves and restores every member
   void sample();
   void accumulate_profiles();
   ShearCellSpec spec_;
   BedInfo info_;
   System sys_;
+  Phase phase_ = Phase::prepare;
+  std::int64_t phase_step_ = 0;
   // Recorded during shear.
   std::vector<double> t_, Fl_, Fs_, delta_, lid_, ke_;
   std::vector<Snapshot> snaps_;

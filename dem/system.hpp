@@ -116,11 +116,12 @@ class System {
   Vec3 momentum() const;          // [kg m/s]
   bool finite() const;            // every position and velocity finite
 
-  // Checkpoint state (particles, list with history, lid, clock); see checkpoint.hpp.
   std::int64_t steps_done() const { return counters_.steps; }
-  void set_steps_done(std::int64_t s) { counters_.steps = s; }
 
  private:
+  // dem/checkpoint.cpp saves and restores every member (particles, list with history, lid,
+  // clock, species sums, rebuild state), so a resumed run continues bit for bit.
+  friend struct CheckpointAccess;
   void compute_forces(bool update_history);
   void body_and_walls(bool update_history);
   void pair_contacts(bool update_history);

@@ -1,0 +1,221 @@
+#include "dem/checkpoint.hpp"
+
+#include <cstdint>
+#include <sstream>
+#include <vector>
+
+#include "io/h5.hpp"
+
+namespace segflow::dem {
+
+namespace {
+
+constexpr const char* kFormat = "segflow dem checkpoint 1";
+
+std::vector<std::int64_t> widen(const std::vector<std::int32_t>& v) { return {v.begin(), v.end()}; }
+std::vector<std::int64_t> widen(const std::vector<std::uint8_t>& v) { return {v.begin(), v.end()}; }
+template <class T>
+std::vector<T> narrow(const std::vector<std::int64_t>& v) {
+  std::vector<T> out(v.size());
+  for (std::size_t k = 0; k < v.size(); ++k) out[k] = static_cast<T>(v[k]);
+  return out;
+}
+
+// The first line where two scene texts differ, with its table, for the refusal message.
+std::string first_difference(const std::string& a, const std::string& b) {
+  std::istringstream ia(a), ib(b);
+  std::string la, lb, table;
+  while (true) {
+    const bool ga = static_cast<bool>(std::getline(ia, la)), gb = static_cast<bool>(std::getline(ib, lb));
+    if (!ga && !gb) return "";
+    if (ga && gb && la == lb) {
+      if (!la.empty() && la[0] == '[') table = la + " ";
+      continue;
+    }
+    return "checkpoint has " + (ga ? "\"" + table + la + "\"" : "nothing more") + ", this scene has " +
+           (gb ? "\"" + table + lb + "\"" : "nothing more");
+  }
+}
+
+}  // namespace
+
+// Every member of System and ShearCell that the future of a run depends on, by name. Adding a
+// member to either class means adding it here (the bit-identity test fails otherwise).
+struct CheckpointAccess {
+  template <class F>
+  static void system_reals(System& s, F&& f) {
+    f("time", s.time_);
+    f("lid_z", s.lid_z_);
+    f("lid_vz", s.lid_vz_);
+    f("lid_pvz", s.lid_pvz_);
+    f("lid_fz", s.lid_fz_);
+    f("vol_l", s.vol_l_);
+    f("vol_s", s.vol_s_);
+    f("mbar_l", s.mbar_l_);
+    f("mbar_s", s.mbar_s_);
+    f("Z_l", s.Z_l_);
+    f("Z_s", s.Z_s_);
+    f("spring_large", s.spring_.large);
+    f("spring_small", s.spring_.small);
+    f("spring_delta", s.spring_.delta);
+    f("build_time", s.build_time_);
+    f("build_shear", s.build_shear_);
+    f("cut_max", s.cut_max_);
+    f("skin", s.nl_.skin);
+    f("timer_integrate", s.timers_.integrate);
+    f("timer_neighbor", s.timers_.neighbor);
+    f("timer_contacts", s.timers_.contacts);
+    f("timer_effects", s.timers_.effects);
+  }
+  template <class F>
+  static void system_integers(System& s, F&& f) {
+    f("gravity_calls", s.counters_.gravity);
+    f("contacts_calls", s.counters_.contacts);
+    f("walls_calls", s.counters_.walls);
+    f("shear_stabilizer_calls", s.counters_.shear_stabilizer);
+    f("restoring_spring_calls", s.counters_.restoring_spring);
+    f("steps", s.counters_.steps);
+    f("neighbor_builds", s.counters_.neighbor_builds);
+    f("touching", s.counters_.touching);
+    f("list_builds", s.nl_.builds);
+  }
+  template <class F>
+  static void cell_series(ShearCell& c, F&& f) {
+    f("t", c.t_);
+    f("F_res_l", c.Fl_);
+    f("F_res_s", c.Fs_);
+    f("delta", c.delta_);
+    f("lid", c.lid_);
+    f("kinetic_energy", c.ke_);
+    f("bin_u", c.bin_u_);
+    f("bin_n", c.bin_n_);
+    f("bin_vol", c.bin_vol_);
+    f("bin_vol_l", c.bin_vol_l_);
+    f("bin_sigma", c.bin_sigma_);
+  }
+
+  static void write(const std::filesystem::path& file, const ShearCell& cell_c, const CheckpointInfo& info) {
+    // The walks below take non-const references so that one list serves writing and reading;
+    // writing only reads through them.
+    auto& cell = const_cast<ShearCell&>(cell_c);
+    System& s = cell.sys_;
+    io::H5Writer w(file);
+    w.write("/identity", std::vector<std::string>{info.identity});
+    w.group("/system");
+    w.attribute("/", "format", std::string(kFormat));
+    w.attribute("/", "threads", static_cast<std::int64_t>(info.threads));
+    w.attribute("/", "wall_seconds", info.wall_seconds);
+    w.attribute("/", "device", info.device);
+    w.attribute("/", "particles", static_cast<std::int64_t>(s.p_.size()));
+    for (const Particles::NamedArray& a : s.p_.double_arrays()) w.write(std::string("/particles/") + a.name, *a.values, "SI");
+    w.write("/particles/species", widen(s.p_.species), "1");
+    w.write("/particles/id", widen(s.p_.id), "1");
+    w.write("/neighbors/start", widen(s.nl_.start), "1");
+    w.write("/neighbors/j", widen(s.nl_.j), "1");
+    w.write("/neighbors/m_eff", s.nl_.m_eff, "kg");
+    w.write("/neighbors/xi", s.nl_.xi, "m");
+    system_reals(s, [&](const char* n, double& v) { w.attribute("/system", n, v); });
+    system_integers(s, [&](const char* n, std::int64_t& v) { w.attribute("/system", n, v); });
+    w.attribute("/system", "shearing", static_cast<std::int64_t>(s.shearing_));
+    w.attribute("/system", "rebuild_due", static_cast<std::int64_t>(s.rebuild_due_));
+    w.attribute("/system", "n_l", static_cast<std::int64_t>(s.n_l_));
+    w.attribute("/system", "n_s", static_cast<std::int64_t>(s.n_s_));
+
+    w.group("/cell");
+    cell_series(cell, [&](const char* n, std::vector<double>& v) { w.write(std::string("/cell/") + n, v, "SI"); });
+    w.attribute("/cell", "phase", static_cast<std::int64_t>(cell.phase_));
+    w.attribute("/cell", "phase_step", cell.phase_step_);
+    w.attribute("/cell", "touching_sum", cell.touching_sum_);
+    w.attribute("/cell", "touching_samples", cell.touching_samples_);
+    w.attribute("/cell", "delta_at_start", cell.delta_at_start_);
+    w.attribute("/cell", "window_started", static_cast<std::int64_t>(cell.window_started_));
+    w.attribute("/cell", "profile_samples", static_cast<std::int64_t>(cell.profile_samples_));
+    std::vector<double> st, sl, ss;
+    for (const Snapshot& sn : cell.snaps_) {
+      st.push_back(sn.time);
+      sl.insert(sl.end(), sn.large.begin(), sn.large.end());
+      ss.insert(ss.end(), sn.small.begin(), sn.small.end());
+    }
+    w.write("/cell/snapshots/time", st, "s");
+    w.write("/cell/snapshots/large", sl, "m");
+    w.write("/cell/snapshots/small", ss, "m");
+    w.commit();
+  }
+
+  static CheckpointInfo read(const std::filesystem::path& file, ShearCell& cell, const std::string& identity) {
+    io::H5Reader r(file);
+    const std::string name = file.string();
+    std::string format;
+    try {
+      format = r.attribute_string("/", "format");
+    } catch (const std::exception&) {
+    }
+    if (format != kFormat) throw std::runtime_error(name + ": not a segflow DEM checkpoint (format \"" + format + "\")");
+    CheckpointInfo info;
+    const auto ids = r.strings("/identity");
+    info.identity = ids.empty() ? "" : ids[0];
+    if (info.identity != identity)
+      throw CheckpointMismatch(name + " was written for a different scene: " + first_difference(info.identity, identity));
+    info.threads = static_cast<int>(r.attribute_int("/", "threads"));
+    info.wall_seconds = r.attribute_double("/", "wall_seconds");
+    info.device = r.attribute_string("/", "device");
+    System& s = cell.sys_;
+    const auto n = static_cast<std::size_t>(r.attribute_int("/", "particles"));
+    if (n != s.p_.size())
+      throw CheckpointMismatch(name + " holds " + std::to_string(n) + " particles, this scene's bed " +
+                               std::to_string(s.p_.size()));
+    for (const Particles::NamedArray& a : s.p_.double_arrays()) {
+      *a.values = r.doubles(std::string("/particles/") + a.name);
+      if (a.values->size() != n) throw std::runtime_error(name + ": /particles/" + a.name + " has the wrong length");
+    }
+    s.p_.species = narrow<std::uint8_t>(r.integers("/particles/species"));
+    s.p_.id = narrow<std::int32_t>(r.integers("/particles/id"));
+    s.nl_.start = narrow<std::int32_t>(r.integers("/neighbors/start"));
+    s.nl_.j = narrow<std::int32_t>(r.integers("/neighbors/j"));
+    s.nl_.m_eff = r.doubles("/neighbors/m_eff");
+    s.nl_.xi = r.doubles("/neighbors/xi");
+    if (s.p_.species.size() != n || s.p_.id.size() != n || s.nl_.start.size() != n + 1 ||
+        s.nl_.m_eff.size() != s.nl_.j.size() || s.nl_.xi.size() != 3 * s.nl_.j.size() ||
+        static_cast<std::size_t>(s.nl_.start.back()) != s.nl_.j.size())
+      throw std::runtime_error(name + ": inconsistent particle or neighbour arrays");
+    system_reals(s, [&](const char* k, double& v) { v = r.attribute_double("/system", k); });
+    system_integers(s, [&](const char* k, std::int64_t& v) { v = r.attribute_int("/system", k); });
+    s.shearing_ = r.attribute_int("/system", "shearing") != 0;
+    s.rebuild_due_ = r.attribute_int("/system", "rebuild_due") != 0;
+    s.n_l_ = static_cast<std::size_t>(r.attribute_int("/system", "n_l"));
+    s.n_s_ = static_cast<std::size_t>(r.attribute_int("/system", "n_s"));
+
+    cell_series(cell, [&](const char* k, std::vector<double>& v) { v = r.doubles(std::string("/cell/") + k); });
+    cell.phase_ = static_cast<Phase>(r.attribute_int("/cell", "phase"));
+    cell.phase_step_ = r.attribute_int("/cell", "phase_step");
+    cell.touching_sum_ = r.attribute_int("/cell", "touching_sum");
+    cell.touching_samples_ = r.attribute_int("/cell", "touching_samples");
+    cell.delta_at_start_ = r.attribute_double("/cell", "delta_at_start");
+    cell.window_started_ = r.attribute_int("/cell", "window_started") != 0;
+    cell.profile_samples_ = static_cast<std::size_t>(r.attribute_int("/cell", "profile_samples"));
+    const auto st = r.doubles("/cell/snapshots/time"), sl = r.doubles("/cell/snapshots/large"),
+               ss = r.doubles("/cell/snapshots/small");
+    const std::size_t nl3 = 3 * s.n_l_, ns3 = 3 * s.n_s_;
+    if (sl.size() != st.size() * nl3 || ss.size() != st.size() * ns3)
+      throw std::runtime_error(name + ": inconsistent snapshot arrays");
+    cell.snaps_.clear();
+    for (std::size_t k = 0; k < st.size(); ++k) {
+      Snapshot sn;
+      sn.time = st[k];
+      sn.large.assign(sl.begin() + static_cast<std::ptrdiff_t>(k * nl3), sl.begin() + static_cast<std::ptrdiff_t>((k + 1) * nl3));
+      sn.small.assign(ss.begin() + static_cast<std::ptrdiff_t>(k * ns3), ss.begin() + static_cast<std::ptrdiff_t>((k + 1) * ns3));
+      cell.snaps_.push_back(std::move(sn));
+    }
+    return info;
+  }
+};
+
+void write_checkpoint(const std::filesystem::path& file, const ShearCell& cell, const CheckpointInfo& info) {
+  CheckpointAccess::write(file, cell, info);
+}
+
+CheckpointInfo read_checkpoint(const std::filesystem::path& file, ShearCell& cell, const std::string& identity) {
+  return CheckpointAccess::read(file, cell, identity);
+}
+
+}  // namespace segflow::dem
