@@ -63,6 +63,7 @@ add_subdirectory(closures)
 add_subdirectory(dem)
 add_subdirectory(continuum)
 add_subdirectory(io)
+add_subdirectory(report)
 add_subdirectory(app)
 
 enable_testing()

@@ -26,17 +26,31 @@ std::string fnv1a(const std::string& s) {
   return buf;
 }
 
+// Keys of [dem] that say how a run is carried out, not what it computes: changing them must not
+// invalidate finished points.
+bool run_control_key(const std::string& line, const std::string& table) {
+  if (table != "[dem]") return false;
+  for (const char* k : {"checkpoint_interval", "device"}) {
+    const std::size_t n = std::char_traits<char>::length(k);
+    if (line.compare(0, n, k) == 0 && line.size() > n && (line[n] == ' ' || line[n] == '=')) return true;
+  }
+  return false;
+}
+
 // The part of the resolved scene that a DEM run reads: [mixture] and the [dem...] tables. Other
 // tables (closures, continuum, calibrate, output), and keys added to them in later versions, do
 // not change a point and must not invalidate it.
 std::string physics_text(const std::string& resolved) {
   std::istringstream in(resolved);
   std::ostringstream out;
-  std::string line;
+  std::string line, table;
   bool keep = false;
   while (std::getline(in, line)) {
-    if (!line.empty() && line[0] == '[') keep = line == "[mixture]" || line.rfind("[dem", 0) == 0;
-    if (keep) out << line << "\n";
+    if (!line.empty() && line[0] == '[') {
+      table = line;
+      keep = line == "[mixture]" || line.rfind("[dem", 0) == 0;
+    }
+    if (keep && !run_control_key(line, table)) out << line << "\n";
   }
   return out.str();
 }

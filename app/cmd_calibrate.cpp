@@ -162,6 +162,8 @@ void write_calibration(const fs::path& dir, const io::Scene& scene, const std::v
       w.attribute(g, "reduced_chi2", f.reduced_chi2);
       w.attribute(g, "points", static_cast<std::int64_t>(f.points.size()));
       w.write(g + "/residuals", f.residuals, "1");
+      // The full covariance: c_crit's error needs the F_l0-F_s0 correlation, not just the errors.
+      w.write(g + "/covariance", f.covariance, "1", {f.values.size(), f.values.size()});
     }
   }
   w.commit();

@@ -33,6 +33,8 @@ void register_scene_commands(CLI::App& app, int& status);
 void register_solve_commands(CLI::App& app, int& status);  // segflow solve
 void register_calibrate_commands(CLI::App& app, int& status);  // segflow calibrate
 void register_dem_commands(CLI::App& app, int& status);  // segflow dem (and bench dem)
+void register_report_commands(CLI::App& app, int& status);  // segflow report
+void register_pipeline_commands(CLI::App& app, int& status);  // segflow pipeline (the main job)
 
 // The `segflow bench` group, created by whichever benchmark registers first.
 CLI::App* bench_group(CLI::App& app);

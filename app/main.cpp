@@ -11,7 +11,8 @@ int main(int argc, char** argv) {
   CLI::App cli{
       "segflow: segregation forces in size-bidisperse granular flows (Duan et al., JFM 2022).\n"
       "DEM force meter (dem), closure fits to DEM sweeps (calibrate, closure fit), closure comparison\n"
-      "(closure table) and continuum predictions with any closure (solve); benchmarks (bench).\n"
+      "(closure table), continuum predictions with any closure (solve), the HTML report (report), all of it\n"
+      "at once (pipeline); benchmarks (bench).\n"
       "Run `segflow COMMAND --help` for each command."};
   cli.set_version_flag("--version", std::string("segflow ") + version() + " (git " + git_revision() + ")");
   cli.require_subcommand(1);
@@ -21,6 +22,8 @@ int main(int argc, char** argv) {
   app::register_solve_commands(cli, status);
   app::register_calibrate_commands(cli, status);
   app::register_dem_commands(cli, status);
+  app::register_report_commands(cli, status);
+  app::register_pipeline_commands(cli, status);
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

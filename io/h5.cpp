@@ -295,4 +295,28 @@ std::string H5Reader::attribute_string(const std::string& object, const std::str
   return s;
 }
 
+bool H5Reader::has_attribute(const std::string& object, const std::string& name) const {
+  if (object != "/" && !exists(object)) return false;
+  return H5Aexists_by_name(file_, object.c_str(), name.c_str(), H5P_DEFAULT) > 0;
+}
+
+namespace {
+
+herr_t collect_name(hid_t, const char* name, const H5L_info_t*, void* out) {
+  static_cast<std::vector<std::string>*>(out)->emplace_back(name);
+  return 0;
+}
+
+}  // namespace
+
+std::vector<std::string> H5Reader::children(const std::string& group) const {
+  Handle g(H5Gopen2(file_, group.c_str(), H5P_DEFAULT), H5Gclose);
+  if (!g.ok()) throw H5Error(file_name_ + ": no group " + group);
+  std::vector<std::string> names;
+  hsize_t idx = 0;
+  check(H5Literate(g.get(), H5_INDEX_NAME, H5_ITER_INC, &idx, collect_name, &names),
+        file_name_ + ": cannot list " + group);
+  return names;
+}
+
 }  // namespace segflow::io

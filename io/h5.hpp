@@ -72,6 +72,9 @@ class H5Reader {
   double attribute_double(const std::string& object, const std::string& name) const;
   std::int64_t attribute_int(const std::string& object, const std::string& name) const;
   std::string attribute_string(const std::string& object, const std::string& name) const;
+  bool has_attribute(const std::string& object, const std::string& name) const;
+  // Names of the links in a group, in name order (throws H5Error if `group` is not one).
+  std::vector<std::string> children(const std::string& group) const;
 
  private:
   std::string file_name_;

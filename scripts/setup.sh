@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # segflow set-up: installs the Debian 12 packages that are missing, builds (Release), then
-#   main      runs the main job on the built-in default scene and prints where its results are
+#   main      runs the main job (segflow pipeline: quick DEM calibration, the 1D chute with every
+#             closure, the continuum cost benchmark, the report) and prints the report's path;
+#             extra arguments go to it (e.g. `main --no-dem`: built-in closure, under a minute)
 #   test      runs the whole test suite (CTest)
 #   sanitize  builds the tests with AddressSanitizer + UndefinedBehaviorSanitizer and runs them
 #   build     only installs and builds
@@ -11,7 +13,8 @@ cd "$(dirname "$0")/.."
 root=$(pwd)
 
 packages=(cmake g++ make pkg-config git libsundials-dev libsuitesparse-dev libeigen3-dev libfftw3-dev
-          libhdf5-dev hdf5-tools catch2 libtomlplusplus-dev libcli11-dev)
+          libhdf5-dev hdf5-tools catch2 libtomlplusplus-dev libcli11-dev
+          python3-matplotlib python3-h5py python3-numpy)  # the report's figures (/usr/bin/python3)
 
 missing=()
 for p in "${packages[@]}"; do
@@ -39,7 +42,7 @@ case "$mode" in
     build build ;;
   main)
     build build
-    ./build/bin/segflow closure table ;;
+    ./build/bin/segflow pipeline "${@:2}" ;;
   test)
     build build
     ctest --test-dir build --output-on-failure -j "$jobs" ;;

@@ -1,0 +1,136 @@
+// `segflow pipeline`: the main job. Each stage is this same executable run on a shipped scene,
+// as a user would run it by hand, so every stage leaves the files it always leaves and a failed
+// stage costs only what depends on it:
+//   1. calibrate  cases/calibrate_R2_quick.toml   (DEM sweep + fits; skipped with --no-dem)
+//   2. solve      cases/chute_1d.toml, every closure (the fitted ones when stage 1 succeeded)
+//   3. bench continuum on the shear layer and the chute (accuracy vs time)
+//   4. report     everything above -> OUT/report/index.html
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "app/commands.hpp"
+
+extern char** environ;
+
+namespace fs = std::filesystem;
+
+namespace segflow::app {
+
+namespace {
+
+struct PipelineCli {
+  std::string output = "results/pipeline";
+  std::string cases;  // folder of the shipped scenes; empty: ./cases, else the source tree's
+  bool no_dem = false;
+  std::int64_t jobs = 2;
+};
+
+fs::path cases_folder(const std::string& given) {
+  if (!given.empty()) {
+    if (!fs::is_directory(given)) throw std::invalid_argument("--cases " + given + ": no such folder");
+    return given;
+  }
+  if (fs::exists("cases/calibrate_R2_quick.toml")) return "cases";
+#ifdef SEGFLOW_SOURCE_DIR
+  if (fs::exists(fs::path(SEGFLOW_SOURCE_DIR) / "cases" / "calibrate_R2_quick.toml"))
+    return fs::path(SEGFLOW_SOURCE_DIR) / "cases";
+#endif
+  throw std::invalid_argument("cannot find the shipped scenes (cases/); pass --cases DIR");
+}
+
+std::string self() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw std::runtime_error("cannot locate the segflow executable (/proc/self/exe)");
+  return p.string();
+}
+
+// Runs `segflow ARGS...` with this process's stdout/stderr (its progress shows); returns its status.
+int run_stage(const std::string& title, const std::vector<std::string>& args) {
+  std::printf("\n=== %s\n    segflow", title.c_str());
+  for (const std::string& a : args) std::printf(" %s", a.c_str());
+  std::printf("\n");
+  std::fflush(stdout);
+  const std::string exe = self();
+  std::vector<char*> argv = {const_cast<char*>(exe.c_str())};
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv.data(), environ) != 0) return -1;
+  int st = 0;
+  while (waitpid(pid, &st, 0) < 0) {
+  }
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+int pipeline(const PipelineCli& o) {
+  const fs::path cases = cases_folder(o.cases);
+  const fs::path out = o.output;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::string> failed;
+  std::printf("segflow pipeline: %s -> %s%s\n", cases.string().c_str(), out.string().c_str(),
+              o.no_dem ? " (built-in closure, no DEM)" : " (about 15 minutes on 2 cores)");
+
+  std::string closure_file;
+  if (!o.no_dem) {
+    const int rc = run_stage("1/4 DEM calibration at R = 2 (quick box; see README for what it is worth)",
+                             {"calibrate", (cases / "calibrate_R2_quick.toml").string(), "-o", (out / "calibrate").string(),
+                              "--jobs", std::to_string(o.jobs)});
+    if (rc == 0) closure_file = (out / "calibrate" / "closure.toml").string();
+    else failed.push_back("calibrate (the continuum stage used the built-in closure)");
+  } else {
+    std::printf("\n=== 1/4 DEM calibration skipped (--no-dem): the closures use the built-in intruder limits\n");
+  }
+
+  std::vector<std::string> solve = {"solve", (cases / "chute_1d.toml").string(), "--models", "tanh", "linear",
+                                    "quadratic", "size", "volume", "monodisperse", "-o", (out / "chute_1d").string()};
+  if (!closure_file.empty()) {
+    solve.push_back("--closure");
+    solve.push_back(closure_file);
+  }
+  if (run_stage("2/4 continuum: the 1D chute with every closure", solve) != 0) failed.push_back("solve");
+
+  std::vector<std::string> bench = {"bench", "continuum", "--scenes", "shear_layer_h20", "chute_1d", "-o",
+                                    (out / "bench_continuum").string()};
+  if (o.no_dem) bench.insert(bench.begin() + 2, "--quick");
+  if (run_stage("3/4 what continuum accuracy costs (integrators x grids x tolerances)", bench) != 0)
+    failed.push_back("bench continuum");
+
+  const int rc = run_stage("4/4 report", {"report", out.string(), "-o", (out / "report").string()});
+  if (rc != 0) failed.push_back("report");
+
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("\nsegflow pipeline: %.0f s", wall);
+  if (!failed.empty()) {
+    std::printf(", stages that failed:");
+    for (const std::string& f : failed) std::printf(" [%s]", f.c_str());
+  }
+  std::printf("\n");
+  if (rc == 0) std::printf("report: %s\n", fs::absolute(out / "report" / "index.html").lexically_normal().string().c_str());
+  return failed.empty() ? kExitOk : kExitFailure;
+}
+
+}  // namespace
+
+void register_pipeline_commands(CLI::App& app, int& status) {
+  static PipelineCli cli;
+  CLI::App* cmd = app.add_subcommand(
+      "pipeline",
+      "the main job: quick DEM calibration at R = 2, the 1D chute with every closure, the continuum\n"
+      "accuracy-vs-time benchmark, and the report (about 15 minutes on 2 cores; --no-dem: under a minute)");
+  cmd->add_option("-o,--output", cli.output, "results folder")->capture_default_str();
+  cmd->add_option("--cases", cli.cases, "folder of the shipped scenes (default: ./cases, else the source tree's)");
+  cmd->add_flag("--no-dem", cli.no_dem, "skip the DEM: built-in closure, quick benchmark (under a minute)");
+  cmd->add_option("--jobs", cli.jobs, "DEM points run at once")->check(CLI::Range(1, 256))->capture_default_str();
+  cmd->callback([&status] { status = run_guarded([] { return pipeline(cli); }); });
+}
+
+}  // namespace segflow::app

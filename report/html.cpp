@@ -1,0 +1,278 @@
+#include "report/html.hpp"
+
+#include <sys/utsname.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <thread>
+
+namespace fs = std::filesystem;
+
+namespace segflow::report {
+
+std::string html_escape(const std::string& s) {
+  std::string o;
+  o.reserve(s.size());
+  for (char ch : s) {
+    switch (ch) {
+      case '&': o += "&amp;"; break;
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      case '"': o += "&quot;"; break;
+      default: o += ch;
+    }
+  }
+  return o;
+}
+
+Machine this_machine() {
+  Machine m;
+  m.cores = std::thread::hardware_concurrency();
+  std::ifstream cpu("/proc/cpuinfo");
+  for (std::string line; std::getline(cpu, line);)
+    if (line.rfind("model name", 0) == 0) {
+      m.cpu = line.substr(line.find(':') + 2);
+      break;
+    }
+  std::ifstream mem("/proc/meminfo");
+  for (std::string line; std::getline(mem, line);)
+    if (line.rfind("MemTotal:", 0) == 0) m.memory_gib = std::strtod(line.c_str() + 9, nullptr) / (1024.0 * 1024.0);
+  utsname u{};
+  if (uname(&u) == 0) m.os = std::string(u.sysname) + " " + u.release + " " + u.machine;
+  return m;
+}
+
+namespace {
+
+std::string num(double v, const char* f = "%.4g") {
+  if (!std::isfinite(v)) return "–";
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+std::string abs_path(const std::string& file) { return fs::absolute(file).lexically_normal().string(); }
+
+// A table cell holding a number read from an input file, with its source.
+std::string src_cell(double v, const std::string& file, const std::string& source, const char* f = "%.4g") {
+  char full[64];
+  std::snprintf(full, sizeof full, "%.17g", v);
+  return "<td class=\"n\" data-h5-file=\"" + html_escape(abs_path(file)) + "\" data-h5=\"" + html_escape(source) +
+         "\" data-value=\"" + full + "\">" + num(v, f) + "</td>";
+}
+std::string cell(const std::string& text, bool numeric = false) {
+  return std::string(numeric ? "<td class=\"n\">" : "<td>") + html_escape(text) + "</td>";
+}
+std::string pm(double v, double e) { return num(v) + (std::isfinite(e) ? " ± " + num(e, "%.2g") : ""); }
+
+const char* kStyle = R"(
+body{font-family:system-ui,-apple-system,"Segoe UI",Roboto,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222;line-height:1.45}
+h1{margin-bottom:.2em} h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:2em}
+table{border-collapse:collapse;margin:.8em 0;font-size:.92em} td,th{border:1px solid #ccc;padding:.25em .6em}
+th{background:#f3f3f3;text-align:left} td.n{text-align:right;font-variant-numeric:tabular-nums}
+figure{margin:1em 0} figure img{max-width:100%;height:auto;border:1px solid #eee} figcaption{font-size:.9em;color:#444}
+.notice{background:#fff6dd;border-left:4px solid #e69f00;padding:.5em 1em;margin:.5em 0}
+.warn{color:#a33} pre{background:#f7f7f7;padding:.6em;overflow-x:auto;font-size:.85em} nav a{margin-right:1em}
+)";
+
+void figures_of(std::ostringstream& o, const PageInputs& p, const std::string& section, const std::string& prefix = "") {
+  for (const FigureSpec& f : p.figures)
+    if (f.section == section && f.name.rfind(prefix, 0) == 0)
+      o << "<figure><img src=\"fig_" << html_escape(f.name) << ".png\" alt=\"" << html_escape(f.caption)
+        << "\"><figcaption>" << html_escape(f.caption) << "</figcaption></figure>\n";
+}
+
+void section_forces(std::ostringstream& o, const PageInputs& p) {
+  const ReportData& d = *p.data;
+  o << "<h2 id=\"forces\">1. Segregation forces F̂ vs concentration</h2>\n";
+  if (d.panels.empty()) {
+    o << "<p class=\"notice\">No size ratio in the inputs: nothing to show.</p>\n";
+    return;
+  }
+  figures_of(o, p, "forces");
+  for (const ClosurePanel& pan : d.panels) {
+    o << "<h3>R = d_l/d_s = " << num(pan.R) << "</h3>\n<p>Intruder limits: F_l0 = " << pm(pan.limits.F_l0, pan.F_l0_error)
+      << ", F_s0 = " << pm(pan.limits.F_s0, pan.F_s0_error) << " — " << html_escape(pan.limits_source) << ".</p>\n";
+    if (pan.points.empty()) {
+      o << "<p>No DEM points at this size ratio.</p>\n";
+    } else {
+      o << "<table><tr><th>c_l</th><th>F̂_l</th><th>σ_l</th><th>block std_l</th><th>F̂_s</th><th>σ_s</th>"
+           "<th>wall time [s]</th><th>quality</th></tr>\n";
+      for (const MeasuredPoint& mp : pan.points) {
+        const std::string i = "[" + std::to_string(mp.index) + "]";
+        o << "<tr>" << src_cell(mp.c_l, mp.file, "/points/c_l" + i) << src_cell(mp.F_l, mp.file, "/points/F_hat_l" + i)
+          << src_cell(mp.sigma_l, mp.file, "/points/sigma_l" + i) << src_cell(mp.block_l, mp.file, "/points/block_std_l" + i)
+          << src_cell(mp.F_s, mp.file, "/points/F_hat_s" + i) << src_cell(mp.sigma_s, mp.file, "/points/sigma_s" + i)
+          << src_cell(mp.wall_seconds, mp.file, "/points/wall_seconds" + i, "%.1f")
+          << (mp.quality_ok ? cell("ok") : "<td class=\"warn\">failed a check (left out of the fits)</td>") << "</tr>\n";
+      }
+      o << "</table>\n";
+    }
+  }
+  // the fits, as calibrate wrote them
+  bool any = false;
+  for (const Calibration& cal : p.inputs->calibrations)
+    for (const Calibration::Fit& f : cal.fits) {
+      if (!any) {
+        o << "<h3>Closure fits (weighted least squares to the DEM points)</h3>\n<table><tr><th>R</th><th>model</th>"
+             "<th>species</th><th>parameter</th><th>value</th><th>standard error</th><th>χ²/dof</th><th>points</th></tr>\n";
+        any = true;
+      }
+      for (std::size_t k = 0; k < f.names.size(); ++k) {
+        o << "<tr>" << cell(num(f.R), true) << cell(f.model) << cell(f.species) << cell(f.names[k])
+          << src_cell(f.values[k], cal.file, f.group + "@" + f.names[k])
+          << src_cell(f.errors[k], cal.file, f.group + "@" + f.names[k] + "_error");
+        if (k == 0) o << src_cell(f.reduced_chi2, cal.file, f.group + "@reduced_chi2") << cell(std::to_string(f.points), true);
+        else o << "<td></td><td></td>";
+        o << "</tr>\n";
+      }
+    }
+  if (any)
+    o << "</table>\n<p>The virtual spring is internal (N_l F_res,l + N_s F_res,s = 0 at every sample), so the "
+         "small-species force of a run is a linear transform of its large-species force: fits to small-species "
+         "data repeat the large-species fit, and the figure uses the large-species fits.</p>\n";
+}
+
+void section_critical(std::ostringstream& o, const PageInputs& p) {
+  const ReportData& d = *p.data;
+  o << "<h2 id=\"ccrit\">3. Critical concentrations and regimes</h2>\n";
+  figures_of(o, p, "ccrit");
+  o << "<table><tr><th>R</th><th>source</th><th>c_l,crit</th><th>c_s,crit</th><th>paper's correlation c_l,crit</th>"
+       "<th>c_s,crit</th></tr>\n";
+  for (const ClosurePanel& pan : d.panels)
+    o << "<tr>" << cell(num(pan.R), true) << cell(pan.fitted ? "tanh fit to DEM" : "built-in intruder model")
+      << cell(pm(pan.crit.c_l, pan.crit_error.c_l), true) << cell(pm(pan.crit.c_s, pan.crit_error.c_s), true)
+      << cell(num(pan.paper_crit.c_l), true) << cell(num(pan.paper_crit.c_s), true) << "</tr>\n";
+  o << "</table>\n<p>c_i,crit is where F̂_i − 1 has left its intruder value F_i0 − 1 by 5 % (tanh closure: "
+       "tanh x = 0.95 for the large species, tanh(x)/x = 0.95 for the small). Errors propagate the fit's covariance.";
+  if (d.critical.fitted.size() < 2)
+    o << " With DEM data at " << (d.critical.fitted.empty() ? "no" : "one") << " size ratio, the R dependence shown is "
+      << "the models', not a measurement.";
+  o << "</p>\n";
+}
+
+void section_continuum(std::ostringstream& o, const PageInputs& p) {
+  const ReportData& d = *p.data;
+  o << "<h2 id=\"continuum\">5. Continuum predictions per closure</h2>\n";
+  if (d.continuum.empty()) {
+    o << "<p class=\"notice\">No continuum fields in the inputs (run <code>segflow solve SCENE --models ...</code>).</p>\n";
+    return;
+  }
+  for (std::size_t k = 0; k < d.continuum.size(); ++k) {
+    const ContinuumComparison& cc = d.continuum[k];
+    o << "<h3>" << html_escape(cc.name) << "</h3>\n";
+    figures_of(o, p, "continuum", "continuum_" + std::to_string(k));
+    figures_of(o, p, "continuum", "segindex_" + std::to_string(k));
+    o << "<table><tr><th>closure</th><th>final segregation index</th><th>final time [s]</th><th>steady</th>"
+         "<th>max |Δc| vs " << html_escape(cc.reference) << "</th><th>mean |Δc|</th><th>steps</th><th>RHS evaluations</th>"
+         "<th>mass drift</th><th>wall time [s]</th></tr>\n";
+    for (const auto& r : cc.rows)
+      o << "<tr>" << cell(r.closure) << src_cell(r.final_index, r.file, "/series/segregation_index[-1]")
+        << src_cell(r.final_time, r.file, "/fields/time[-1]") << cell(r.steady ? "yes" : "no")
+        << cell(num(r.max_diff, "%.3f"), true) << cell(num(r.mean_abs_diff, "%.3f"), true)
+        << cell(std::to_string(r.steps), true) << cell(std::to_string(r.rhs_evals), true)
+        << src_cell(r.mass_drift, r.file, "/solver@mass_drift", "%.1e")
+        << src_cell(r.wall_seconds, r.file, "/solver@wall_seconds", "%.3g") << "</tr>\n";
+    o << "</table>\n";
+  }
+}
+
+void section_cost(std::ostringstream& o, const PageInputs& p) {
+  const ReportData& d = *p.data;
+  o << "<h2 id=\"cost\">6. What accuracy costs</h2>\n";
+  if (d.dem_cost.empty() && d.continuum_cost.empty()) {
+    o << "<p class=\"notice\">No DEM points and no continuum benchmark in the inputs.</p>\n";
+    return;
+  }
+  figures_of(o, p, "cost");
+  if (!d.dem_cost.empty()) {
+    double total = 0.0;
+    for (const MeasuredPoint& mp : d.dem_cost) total += mp.wall_seconds;
+    o << "<p>DEM: " << d.dem_cost.size() << " runs, " << num(total, "%.0f") << " s of wall time in all. The standard "
+      << "error falls as 1/√(window length) only once the window is long compared with the force's correlation "
+      << "time; the block std (the paper's measure) is the spread of 1 s block means.</p>\n";
+  }
+  for (const CostTable& t : d.continuum_cost) {
+    const BenchTable* b = nullptr;
+    for (const BenchTable& x : p.inputs->benches)
+      if (x.file == t.file) b = &x;
+    const std::string norm = t.rows.empty() || b->error_norm[t.rows.front()].empty() ? "vs reference" : b->error_norm[t.rows.front()];
+    o << "<h3>Continuum: " << html_escape(t.scene) << " (" << html_escape(t.file) << "): the Pareto front of " << t.rows.size()
+      << " runs, cheapest first</h3>\n"
+      << "<table><tr><th>integrator</th><th>reconstruction</th><th>cells</th><th>rtol</th><th>error (" << html_escape(norm)
+      << ")</th><th>wall time [s]</th><th>steps</th></tr>\n";
+    for (std::size_t r : t.rows) {
+      if (!b->pareto[r]) continue;
+      const std::string i = "[" + std::to_string(r) + "]";
+      o << "<tr>" << cell(b->integrator[r]) << cell(b->reconstruction[r])
+        << cell(std::to_string(b->cells_x[r] * b->cells_z[r]), true) << src_cell(b->rtol[r], b->file, "/table/rtol" + i, "%.0e")
+        << src_cell(b->error[r], b->file, "/table/error" + i, "%.3g") << src_cell(b->seconds[r], b->file, "/table/seconds" + i, "%.3g")
+        << cell(std::to_string(b->steps[r]), true) << "</tr>\n";
+    }
+    o << "</table>\n";
+  }
+}
+
+void section_provenance(std::ostringstream& o, const PageInputs& p) {
+  o << "<h2 id=\"provenance\">7. Provenance</h2>\n<table><tr><th>file</th><th>kind</th><th>segflow</th><th>git revision</th>"
+       "<th>created (UTC)</th><th>command</th></tr>\n";
+  for (const Provenance& pr : p.inputs->provenance)
+    o << "<tr>" << cell(pr.file) << cell(pr.kind) << cell(pr.version) << cell(pr.git_revision) << cell(pr.created)
+      << "<td><code>" << html_escape(pr.command) << "</code></td></tr>\n";
+  o << "</table>\n";
+  std::map<std::string, std::vector<std::string>> scenes;  // identical scenes shown once
+  for (const Provenance& pr : p.inputs->provenance)
+    if (!pr.scene.empty()) scenes[pr.scene].push_back(pr.file);
+  for (const auto& [text, files] : scenes) {
+    std::string names;
+    for (const std::string& f : files) names += (names.empty() ? "" : ", ") + f;
+    o << "<details><summary>Scene of " << html_escape(names) << "</summary><pre>" << html_escape(text) << "</pre></details>\n";
+  }
+  const Machine& m = p.machine;
+  o << "<p>Report built on " << html_escape(m.cpu) << ", " << m.cores << " cores, " << num(m.memory_gib, "%.0f")
+    << " GiB, " << html_escape(m.os) << " in " << num(p.seconds, "%.2f") << " s (figures " << num(p.plot_seconds, "%.1f")
+    << " s), " << html_escape(p.generated_utc) << ". The inputs' own run times are in the tables above "
+    << "(wall time columns); they were measured on the machine that ran them.</p>\n";
+}
+
+}  // namespace
+
+std::string render_html(const PageInputs& p) {
+  std::ostringstream o;
+  o << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>segflow report</title><style>" << kStyle
+    << "</style></head><body>\n<h1>segflow report</h1>\n<p>Segregation forces in size-bidisperse granular flows "
+       "(Duan et al. 2022), from DEM measurements to continuum predictions. Generated "
+    << html_escape(p.generated_utc) << " by <code>" << html_escape(p.command) << "</code>.</p>\n";
+  o << "<nav><a href=\"#forces\">1 forces</a><a href=\"#partition\">2 pressure fractions</a><a href=\"#ccrit\">3 c_crit</a>"
+       "<a href=\"#flux\">4 flux</a><a href=\"#continuum\">5 continuum</a><a href=\"#cost\">6 cost</a>"
+       "<a href=\"#provenance\">7 provenance</a></nav>\n";
+  for (const std::string& n : p.notices) o << "<p class=\"notice\">" << html_escape(n) << "</p>\n";
+  section_forces(o, p);
+  o << "<h2 id=\"partition\">2. Pressure fractions</h2>\n";
+  figures_of(o, p, "partition");
+  section_critical(o, p);
+  o << "<h2 id=\"flux\">4. Segregation flux G(c)</h2>\n";
+  figures_of(o, p, "flux");
+  for (const ClosurePanel& pan : p.data->panels) {
+    o << "<table><tr><th>R = " << num(pan.R) << ": closure</th><th>c_l at the maximum of G</th><th>max G</th></tr>\n";
+    for (const ModelCurves& m : pan.models) {
+      std::size_t at = 0;
+      for (std::size_t k = 1; k < m.G.size(); ++k)
+        if (m.G[k] > m.G[at]) at = k;
+      o << "<tr>" << cell(m.label) << cell(m.G[at] > 0.0 ? num(pan.c[at], "%.3f") : "–", true) << cell(num(m.G[at], "%.4f"), true)
+        << "</tr>\n";
+    }
+    o << "</table>\n";
+  }
+  section_continuum(o, p);
+  section_cost(o, p);
+  section_provenance(o, p);
+  o << "</body></html>\n";
+  return o.str();
+}
+
+}  // namespace segflow::report

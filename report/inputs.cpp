@@ -1,0 +1,244 @@
+#include "report/inputs.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <stdexcept>
+#include <toml++/toml.h>
+
+#include "io/h5.hpp"
+
+namespace fs = std::filesystem;
+
+namespace segflow::report {
+
+double scene_size_ratio(const std::string& scene_text) {
+  try {
+    const toml::table t = toml::parse(scene_text);
+    return t["mixture"]["size_ratio"].value<double>().value_or(0.0);
+  } catch (const std::exception&) {
+    return 0.0;
+  }
+}
+
+namespace {
+
+std::string attr_or(const io::H5Reader& r, const std::string& obj, const std::string& name) {
+  return r.has_attribute(obj, name) ? r.attribute_string(obj, name) : std::string();
+}
+
+Provenance provenance_of(const io::H5Reader& r, const std::string& file, const std::string& kind) {
+  Provenance p;
+  p.file = file;
+  p.kind = kind;
+  p.version = attr_or(r, "/", "segflow_version");
+  p.git_revision = attr_or(r, "/", "git_revision");
+  p.created = attr_or(r, "/", "created_utc");
+  p.command = attr_or(r, "/", "command");
+  p.scene = attr_or(r, "/", "scene");
+  return p;
+}
+
+// Every listed dataset has the same length as the first, or the file is partial.
+template <class... V>
+void require_same_length(const std::string& file, const std::string& what, std::size_t n, const V&... v) {
+  if (((v.size() != n) || ...)) throw io::H5Error(file + ": the " + what + " datasets differ in length (a partial file?)");
+}
+
+Calibration read_calibration(const io::H5Reader& r, const std::string& file) {
+  Calibration c;
+  c.file = file;
+  c.c_l = r.doubles("/points/c_l");
+  c.size_ratio = r.doubles("/points/size_ratio");
+  c.shear_rate = r.doubles("/points/shear_rate");
+  c.F_l = r.doubles("/points/F_hat_l");
+  c.sigma_l = r.doubles("/points/sigma_l");
+  c.F_s = r.doubles("/points/F_hat_s");
+  c.sigma_s = r.doubles("/points/sigma_s");
+  c.block_l = r.doubles("/points/block_std_l");
+  c.block_s = r.doubles("/points/block_std_s");
+  c.sum_rule = r.doubles("/points/sum_rule_residual");
+  c.inertial_number = r.doubles("/points/inertial_number");
+  c.solid_fraction = r.doubles("/points/solid_fraction");
+  c.wall_seconds = r.doubles("/points/wall_seconds");
+  c.quality_ok = r.integers("/points/quality_ok");
+  require_same_length(file, "/points", c.c_l.size(), c.size_ratio, c.shear_rate, c.F_l, c.sigma_l, c.F_s, c.sigma_s,
+                      c.block_l, c.block_s, c.sum_rule, c.inertial_number, c.solid_fraction, c.wall_seconds,
+                      c.quality_ok);
+  if (!r.exists("/fits")) return c;
+  for (const std::string& rg : r.children("/fits")) {
+    if (rg.size() < 2 || rg[0] != 'R') continue;
+    const double R = std::strtod(rg.c_str() + 1, nullptr);
+    for (const std::string& name : r.children("/fits/" + rg)) {
+      const auto us = name.rfind('_');
+      if (us == std::string::npos) continue;
+      Calibration::Fit f;
+      f.R = R;
+      f.group = "/fits/" + rg + "/" + name;
+      f.model = name.substr(0, us);
+      f.species = name.substr(us + 1);
+      if (f.model == "tanh") f.names = {"F_l0", "F_s0"};
+      else if (f.model == "linear") f.names = {"B"};
+      else if (f.model == "quadratic") f.names = {"a", "b"};
+      else continue;
+      for (const std::string& p : f.names) {
+        f.values.push_back(r.attribute_double(f.group, p));
+        f.errors.push_back(r.attribute_double(f.group, p + "_error"));
+      }
+      if (r.exists(f.group + "/covariance")) f.covariance = r.doubles(f.group + "/covariance");
+      if (f.covariance.size() != f.names.size() * f.names.size()) f.covariance.clear();
+      f.reduced_chi2 = r.attribute_double(f.group, "reduced_chi2");
+      f.points = r.attribute_int(f.group, "points");
+      c.fits.push_back(std::move(f));
+    }
+  }
+  return c;
+}
+
+Fields read_fields(const io::H5Reader& r, const std::string& file) {
+  Fields f;
+  f.file = file;
+  f.closure = r.attribute_string("/closure", "model");
+  for (const char* p : {"F_l0", "F_s0", "B", "a", "b", "size_ratio"})
+    if (r.has_attribute("/closure", p)) f.closure_parameters.emplace_back(p, r.attribute_double("/closure", p));
+  f.scene_text = attr_or(r, "/", "scene");
+  f.size_ratio = scene_size_ratio(f.scene_text);
+  f.scene_name = fs::path(file).parent_path().filename().string();
+  std::vector<std::size_t> dims;
+  f.c = r.doubles("/fields/c", &dims);
+  if (dims.size() != 3) throw io::H5Error(file + ": /fields/c is not [time][x][z]");
+  f.nt = dims[0];
+  f.nx = dims[1];
+  f.nz = dims[2];
+  f.time = r.doubles("/fields/time");
+  f.x = r.doubles("/grid/x");
+  f.z = r.doubles("/grid/z");
+  if (f.time.size() != f.nt || f.x.size() != f.nx || f.z.size() != f.nz || f.nt == 0)
+    throw io::H5Error(file + ": /fields/c does not match /fields/time, /grid/x, /grid/z (a partial file?)");
+  f.series_time = r.doubles("/series/time");
+  f.segregation_index = r.doubles("/series/segregation_index");
+  f.mass = r.doubles("/series/mass");
+  require_same_length(file, "/series", f.series_time.size(), f.segregation_index, f.mass);
+  f.wall_seconds = r.attribute_double("/solver", "wall_seconds");
+  f.mass_drift = r.attribute_double("/solver", "mass_drift");
+  f.steps = r.attribute_int("/solver", "steps");
+  f.rhs_evals = r.attribute_int("/solver", "rhs_evals_implicit") + r.attribute_int("/solver", "rhs_evals_explicit");
+  f.steady = r.attribute_int("/solver", "steady");
+  f.integrator = r.attribute_string("/solver", "integrator");
+  return f;
+}
+
+BenchTable read_bench(const io::H5Reader& r, const std::string& file) {
+  BenchTable b;
+  b.file = file;
+  b.scene = r.strings("/table/scene");
+  b.integrator = r.strings("/table/integrator");
+  b.reconstruction = r.strings("/table/reconstruction");
+  b.error_norm = r.exists("/table/error_norm") ? r.strings("/table/error_norm")
+                                               : std::vector<std::string>(b.scene.size(), "");
+  b.cells_x = r.integers("/table/cells_x");
+  b.cells_z = r.integers("/table/cells_z");
+  b.steps = r.integers("/table/steps");
+  b.steady = r.integers("/table/steady");
+  b.pareto = r.integers("/table/pareto");
+  b.rtol = r.doubles("/table/rtol");
+  b.error = r.doubles("/table/error");
+  b.seconds = r.doubles("/table/seconds");
+  b.observed_order = r.doubles("/table/observed_order");
+  require_same_length(file, "/table", b.scene.size(), b.integrator, b.reconstruction, b.error_norm, b.cells_x,
+                      b.cells_z, b.steps, b.steady, b.pareto, b.rtol, b.error, b.seconds, b.observed_order);
+  return b;
+}
+
+DemRun read_dem_run(const io::H5Reader& r, const std::string& file) {
+  DemRun d;
+  d.file = file;
+  d.c_l = r.attribute_double("/results", "c_l");
+  d.F_l = r.attribute_double("/results", "F_hat_l");
+  d.F_l_se = r.attribute_double("/results", "F_hat_l_se");
+  d.F_s = r.attribute_double("/results", "F_hat_s");
+  d.F_s_se = r.attribute_double("/results", "F_hat_s_se");
+  d.wall_seconds = r.attribute_double("/results", "wall_seconds");
+  d.ns_per_particle_step = r.attribute_double("/results", "ns_per_particle_step");
+  d.particles = r.attribute_int("/results", "n_large") + r.attribute_int("/results", "n_small");
+  return d;
+}
+
+// Reads one file into `in`, or records why it was skipped.
+void read_one(const fs::path& path, const std::string& shown, Inputs& in) {
+  try {
+    const io::H5Reader r(path);
+    if (r.exists("/points/F_hat_l")) {
+      in.calibrations.push_back(read_calibration(r, shown));
+      in.provenance.push_back(provenance_of(r, shown, "calibration"));
+    } else if (r.exists("/fields/c")) {
+      in.fields.push_back(read_fields(r, shown));
+      in.provenance.push_back(provenance_of(r, shown, "continuum fields"));
+    } else if (r.exists("/table/integrator")) {
+      in.benches.push_back(read_bench(r, shown));
+      in.provenance.push_back(provenance_of(r, shown, "continuum benchmark"));
+    } else if (r.exists("/results") && r.exists("/series/F_hat_l")) {
+      in.dem_runs.push_back(read_dem_run(r, shown));
+      in.provenance.push_back(provenance_of(r, shown, "DEM run"));
+    } else if (r.exists("/closures/c_l")) {
+      const Provenance p = provenance_of(r, shown, "closure table");
+      const double R = scene_size_ratio(p.scene);
+      if (R >= 1.0) in.closure_table_ratios.push_back(R);
+      in.provenance.push_back(p);
+    } else {
+      in.notices.push_back(shown + ": not a result segflow writes (no /points, /fields, /table, /results or /closures); skipped");
+    }
+  } catch (const std::exception& e) {
+    std::string why = e.what();
+    if (why.rfind(shown, 0) != 0 && why.rfind(path.string(), 0) != 0) why = shown + ": " + why;
+    in.notices.push_back(why + "; skipped");
+  }
+}
+
+bool skipped_name(const fs::path& p) {
+  const std::string n = p.filename().string();
+  return n == "report_data.h5" || n.find("checkpoint") != std::string::npos || n.rfind('.', 0) == 0;
+}
+
+// A calibration's per-point dem_run.h5 files are represented by its calibration.h5.
+bool inside_calibration(const fs::path& file, const fs::path& root) {
+  if (file.filename() != "dem_run.h5") return false;
+  for (fs::path q = file.parent_path().parent_path(); !q.empty(); q = q.parent_path()) {
+    std::error_code ec;
+    if (fs::exists(q / "calibration.h5", ec)) return true;
+    if (fs::equivalent(q, root, ec) || q == q.parent_path()) break;
+  }
+  return false;
+}
+
+}  // namespace
+
+Inputs read_inputs(const std::vector<fs::path>& paths) {
+  Inputs in;
+  std::vector<std::pair<fs::path, std::string>> files;
+  for (const fs::path& p : paths) {
+    std::error_code ec;
+    if (fs::is_regular_file(p, ec)) {
+      files.emplace_back(p, p.string());
+    } else if (fs::is_directory(p, ec)) {
+      std::vector<fs::path> found;
+      for (auto it = fs::recursive_directory_iterator(p, fs::directory_options::skip_permission_denied, ec);
+           it != fs::recursive_directory_iterator(); it.increment(ec)) {
+        if (ec) break;
+        if (it->is_regular_file(ec) && it->path().extension() == ".h5" && !skipped_name(it->path()) &&
+            !inside_calibration(it->path(), p))
+          found.push_back(it->path());
+      }
+      std::sort(found.begin(), found.end());
+      found.erase(std::unique(found.begin(), found.end()), found.end());
+      for (const fs::path& f : found) files.emplace_back(f, f.string());
+    } else {
+      throw std::invalid_argument(p.string() + ": no such file or folder");
+    }
+  }
+  if (files.empty()) in.notices.push_back("no HDF5 files found in the inputs given");
+  for (const auto& [path, shown] : files) read_one(path, shown, in);
+  return in;
+}
+
+}  // namespace segflow::report

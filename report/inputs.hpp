@@ -1,0 +1,88 @@
+// What a report is built from: the HDF5 files the other stages write, found and read without
+// trusting them. Every file is classified by what it contains (not by its name); a file that
+// cannot be read, or that no stage of segflow wrote, becomes a notice instead of an error, so a
+// report of the sections that remain is always possible.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace segflow::report {
+
+// Root attributes every segflow result carries (io::write_provenance).
+struct Provenance {
+  std::string file;  // as found (relative to where the user pointed)
+  std::string kind;  // "calibration", "continuum fields", ...
+  std::string version, git_revision, created, command, scene;
+};
+
+// calibration.h5 (segflow calibrate): one row per DEM point, and the fits.
+struct Calibration {
+  std::string file;
+  std::vector<double> c_l, size_ratio, shear_rate, F_l, sigma_l, F_s, sigma_s, block_l, block_s, sum_rule,
+      inertial_number, solid_fraction, wall_seconds;
+  std::vector<std::int64_t> quality_ok;
+  struct Fit {
+    double R = 0.0;
+    std::string group;  // e.g. /fits/R2/tanh_large
+    std::string model, species;
+    std::vector<std::string> names;
+    std::vector<double> values, errors, covariance;  // covariance row-major, empty when absent
+    double reduced_chi2 = 0.0;
+    std::int64_t points = 0;
+  };
+  std::vector<Fit> fits;
+};
+
+// fields_<closure>.h5 (segflow solve): one closure's concentration field over time.
+struct Fields {
+  std::string file;
+  std::string closure;                            // /closure@model
+  std::vector<std::pair<std::string, double>> closure_parameters;
+  std::string scene_text;                         // root @scene (groups files into one comparison)
+  std::string scene_name;                         // folder of the file: what the user called the run
+  double size_ratio = 0.0;                        // mixture.size_ratio of the scene (0: unknown)
+  std::size_t nt = 0, nx = 0, nz = 0;
+  std::vector<double> time, x, z, c;              // c[t][x][z]
+  std::vector<double> series_time, segregation_index, mass;
+  double wall_seconds = 0.0, mass_drift = 0.0;
+  std::int64_t steps = 0, rhs_evals = 0, steady = 0;
+  std::string integrator;
+};
+
+// bench_continuum.h5 (segflow bench continuum): error and cost per integrator x grid x rtol.
+struct BenchTable {
+  std::string file;
+  std::vector<std::string> scene, integrator, reconstruction, error_norm;
+  std::vector<std::int64_t> cells_x, cells_z, steps, steady, pareto;
+  std::vector<double> rtol, error, seconds, observed_order;
+};
+
+// dem_run.h5 (segflow dem) that is not part of a calibration folder.
+struct DemRun {
+  std::string file;
+  double c_l = 0, F_l = 0, F_l_se = 0, F_s = 0, F_s_se = 0, wall_seconds = 0, ns_per_particle_step = 0;
+  std::int64_t particles = 0;
+};
+
+struct Inputs {
+  std::vector<Calibration> calibrations;
+  std::vector<Fields> fields;
+  std::vector<BenchTable> benches;
+  std::vector<DemRun> dem_runs;
+  std::vector<double> closure_table_ratios;  // size ratios of closure tables found (segflow closure table)
+  std::vector<Provenance> provenance;        // one per file used
+  std::vector<std::string> notices;          // files skipped and why
+};
+
+// Files named on the command line, and every *.h5 below the folders named (a calibration's
+// per-point dem_run.h5 files are represented by its calibration.h5 and are not read again).
+// Never throws for a bad file; throws std::invalid_argument for a path that does not exist.
+Inputs read_inputs(const std::vector<std::filesystem::path>& paths);
+
+// mixture.size_ratio from a resolved scene text; 0 when absent or unreadable.
+double scene_size_ratio(const std::string& scene_text);
+
+}  // namespace segflow::report

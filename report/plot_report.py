@@ -1,0 +1,337 @@
+#!/usr/bin/python3
+"""Draws the figures of a segflow report from report_data.h5.
+
+segflow (C++) computes every number and writes it to report_data.h5 together with the list of
+figures to draw (/figures/name); this script only draws them, one PNG per figure, written to a
+temporary name and renamed so a figure is whole or absent. A figure that fails is reported in
+the log and skipped; the others are still drawn. Usage: plot_report.py report_data.h5 OUT_DIR
+"""
+import os
+import sys
+import traceback
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+# Okabe-Ito: distinguishable with the common colour-vision deficiencies.
+OKABE = {"black": "#000000", "orange": "#E69F00", "sky": "#56B4E9", "green": "#009E73",
+         "yellow": "#F0E442", "blue": "#0072B2", "vermillion": "#D55E00", "purple": "#CC79A7"}
+LARGE, SMALL = OKABE["blue"], OKABE["vermillion"]
+MODEL_COLOUR = {"tanh": OKABE["blue"], "linear": OKABE["vermillion"], "quadratic": OKABE["green"],
+                "size": OKABE["orange"], "volume": OKABE["purple"], "monodisperse": "#777777"}
+MODEL_STYLE = {"tanh": "-", "linear": "--", "quadratic": "-.", "size": (0, (5, 1, 1, 1, 1, 1)),
+               "volume": ":", "monodisperse": (0, (1, 3))}
+WIDTH = 10.0  # inches: 1100 px at the dpi below, the report's page width
+
+plt.rcParams.update({"font.size": 11, "axes.titlesize": 11, "legend.fontsize": 9, "figure.dpi": 110,
+                     "axes.grid": True, "grid.alpha": 0.3, "savefig.dpi": 110})
+
+
+def s(x):
+    return x.decode() if isinstance(x, bytes) else str(x)
+
+
+def strings(ds):
+    return [s(v) for v in ds[()]]
+
+
+def save(fig, out_dir, name):
+    final = os.path.join(out_dir, "fig_%s.png" % name)
+    tmp = os.path.join(out_dir, ".fig_%s.tmp.png" % name)
+    fig.savefig(tmp, bbox_inches="tight")
+    plt.close(fig)
+    os.replace(tmp, final)
+
+
+def grid(n, max_cols=3, height=3.6):
+    cols = min(n, max_cols)
+    rows = (n + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(WIDTH, height * rows), squeeze=False)
+    flat = axes.ravel()
+    for ax in flat[n:]:
+        ax.set_visible(False)
+    return fig, flat[:n]
+
+
+def panels(h):
+    g = h["panels"]
+    return sorted((g[k] for k in g), key=lambda p: p.attrs["R"])
+
+
+def points_of(p):
+    pts = p["points"]
+    return {k: pts[k][()] for k in pts}
+
+
+def fig_forces(h, out, name):
+    ps = panels(h)
+    fig, axes = grid(len(ps))
+    for ax, p in zip(axes, ps):
+        c = p["c"][()]
+        for m, lw in (("tanh", 2.0), ("linear", 1.3), ("quadratic", 1.3)):
+            g = p["models"][m]
+            ax.plot(c, g["F_l"][()], color=LARGE, ls=MODEL_STYLE[m], lw=lw)
+            ax.plot(c, g["F_s"][()], color=SMALL, ls=MODEL_STYLE[m], lw=lw)
+        # Eq. 4 on top of the fits: where a species is intruder-like they coincide by construction
+        ax.plot(c, p["plateau_l"][()], color="#555555", ls=(0, (1, 1.5)), lw=1.6, zorder=4)
+        ax.plot(c, p["balance_s"][()], color="#555555", ls=(0, (1, 1.5)), lw=1.6, zorder=4)
+        ax.plot(c, p["plateau_s"][()], color="#999999", ls=(0, (3, 2)), lw=1.3, zorder=4)
+        ax.plot(c, p["balance_l"][()], color="#999999", ls=(0, (3, 2)), lw=1.3, zorder=4)
+        pt = points_of(p)
+        ok = pt["quality_ok"].astype(bool) if len(pt["c_l"]) else np.array([], bool)
+        for F, sig, col, mk in (("F_l", "sigma_l", LARGE, "o"), ("F_s", "sigma_s", SMALL, "^")):
+            for sel, face in ((ok, col), (~ok, "white")):
+                if np.any(sel):
+                    ax.errorbar(pt["c_l"][sel], pt[F][sel], yerr=pt[sig][sel], fmt=mk, color=col, mfc=face,
+                                ms=6, capsize=3, lw=1.2, zorder=5)
+        ax.axhline(1.0, color="#bbbbbb", lw=0.8)
+        ax.set_xlim(0, 1)
+        ax.set_xlabel("large-species concentration $c_l$ [–]")
+        ax.set_ylabel(r"$\hat F_i = F_{\mathrm{seg},i}/(m_i g)$ [–]")
+        src = "fitted" if "fit" in s(p.attrs["limits_source"]) else "built-in limits"
+        ax.set_title("R = %g (%s: $F_{l0}$ = %.3f, $F_{s0}$ = %.3f)" % (p.attrs["R"], src, p.attrs["F_l0"], p.attrs["F_s0"]))
+    from matplotlib.lines import Line2D
+    handles = [Line2D([], [], color=LARGE, marker="o", ls="", label=r"DEM large, $\hat F_l$"),
+               Line2D([], [], color=SMALL, marker="^", ls="", label=r"DEM small, $\hat F_s$"),
+               Line2D([], [], color="k", marker="o", mfc="white", ls="", label="failed a quality check"),
+               Line2D([], [], color="k", ls="-", lw=2, label="tanh (Eq. 5)"),
+               Line2D([], [], color="k", ls="--", label="linear"),
+               Line2D([], [], color="k", ls="-.", label="quadratic"),
+               Line2D([], [], color="#555555", ls=(0, (1, 1.5)), lw=1.6, label=r"Eq. 4, large intruders ($F_{l0}$)"),
+               Line2D([], [], color="#999999", ls=(0, (3, 2)), label=r"Eq. 4, small intruders ($F_{s0}$)")]
+    fig.legend(handles=handles, loc="lower center", ncol=4, bbox_to_anchor=(0.5, -0.02 - 0.03 * (len(ps) > 3)))
+    fig.tight_layout(rect=(0, 0.1, 1, 1))
+    save(fig, out, name)
+
+
+def fig_partition(h, out, name):
+    ps = panels(h)
+    fig, axes = grid(len(ps))
+    for ax, p in zip(axes, ps):
+        c = p["c"][()]
+        for m in strings(p["model_order"]):
+            g = p["models"][m]
+            ax.plot(c, g["f_l"][()], color=MODEL_COLOUR[m], ls=MODEL_STYLE[m], lw=1.8, label=s(g.attrs["label"]))
+        pt = points_of(p)
+        if len(pt["c_l"]):
+            ax.errorbar(pt["c_l"], pt["c_l"] * pt["F_l"], yerr=pt["c_l"] * pt["sigma_l"], fmt="o", color="k",
+                        ms=5, capsize=3, label="DEM, $c_l \\hat F_l$", zorder=5)
+        ax.set_xlim(0, 1)
+        ax.set_ylim(0, 1)
+        ax.set_xlabel("large-species concentration $c_l$ [–]")
+        ax.set_ylabel("large-species pressure fraction $f_l$ [–]")
+        ax.set_title("R = %g" % p.attrs["R"])
+        ax.legend(loc="upper left", fontsize=8)
+    fig.tight_layout()
+    save(fig, out, name)
+
+
+def fig_flux(h, out, name):
+    ps = panels(h)
+    fig, axes = grid(len(ps))
+    for ax, p in zip(axes, ps):
+        c = p["c"][()]
+        for m in strings(p["model_order"]):
+            G = p["models"][m]["G"][()]
+            ax.plot(c, G, color=MODEL_COLOUR[m], ls=MODEL_STYLE[m], lw=1.8, label=m)
+            k = int(np.argmax(G))
+            if G[k] > 0:
+                ax.plot(c[k], G[k], "o", color=MODEL_COLOUR[m], ms=5)
+        ax.axvline(0.5, color="#bbbbbb", lw=0.8)
+        ax.set_xlim(0, 1)
+        ax.set_xlabel("large-species concentration $c_l$ [–]")
+        ax.set_ylabel(r"$G(c) = c_l(\hat F_l - 1)$ [–]")
+        ax.set_title("R = %g (dots: maximum)" % p.attrs["R"])
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    save(fig, out, name)
+
+
+def fig_ccrit(h, out, name):
+    g = h["critical"]
+    R = g["R"][()]
+    fig, (a, b) = plt.subplots(1, 2, figsize=(WIDTH, 4.0))
+    a.plot(R, g["builtin_l"][()], color=LARGE, lw=2, label=r"$c_{l,\mathrm{crit}}$, tanh with built-in limits")
+    a.plot(R, g["builtin_s"][()], color=SMALL, lw=2, label=r"$c_{s,\mathrm{crit}}$, tanh with built-in limits")
+    a.plot(R, g["paper_l"][()], color=LARGE, ls="--", label="paper's correlation, large")
+    a.plot(R, g["paper_s"][()], color=SMALL, ls="--", label="paper's correlation, small")
+    f = g["fitted"]
+    if len(f["R"][()]):
+        a.errorbar(f["R"][()], f["c_l"][()], yerr=f["c_l_err"][()], fmt="o", color=LARGE, capsize=3, ms=6,
+                   label="tanh fit to DEM, large")
+        a.errorbar(f["R"][()], f["c_s"][()], yerr=f["c_s_err"][()], fmt="^", color=SMALL, capsize=3, ms=6,
+                   label="tanh fit to DEM, small")
+    a.set_xlabel("size ratio $R = d_l/d_s$ [–]")
+    a.set_ylabel(r"critical concentration $c_{i,\mathrm{crit}}$ [–]")
+    a.set_ylim(0, 1)
+    a.legend(fontsize=8)
+    # regime map in (R, c_l): where each species behaves like isolated intruders
+    cl, cs = g["builtin_l"][()], g["builtin_s"][()]
+    ok = np.isfinite(cl)
+    Rm = R[ok]
+    b.fill_between(Rm, 0, cl[ok], color=OKABE["sky"], alpha=0.5, lw=0, label="large grains intruder-like")
+    b.fill_between(Rm, cl[ok], 1 - cs[ok], color="#dddddd", alpha=0.7, lw=0, label="mixture-like")
+    b.fill_between(Rm, 1 - cs[ok], 1, color=OKABE["orange"], alpha=0.45, lw=0, label="small grains intruder-like")
+    b.plot(R, g["paper_l"][()], color="k", ls="--", lw=1, label="paper's correlation")
+    b.plot(R, 1 - g["paper_s"][()], color="k", ls="--", lw=1)
+    if len(f["R"][()]):
+        b.errorbar(f["R"][()], f["c_l"][()], yerr=f["c_l_err"][()], fmt="o", color=LARGE, capsize=3)
+        b.errorbar(f["R"][()], 1 - f["c_s"][()], yerr=f["c_s_err"][()], fmt="^", color=SMALL, capsize=3)
+    b.set_xlim(R[0], R[-1])
+    b.set_ylim(0, 1)
+    b.set_xlabel("size ratio $R = d_l/d_s$ [–]")
+    b.set_ylabel("large-species concentration $c_l$ [–]")
+    b.set_title("regimes (built-in intruder model, R ≤ 3)")
+    b.legend(fontsize=8, loc="center right")
+    fig.tight_layout()
+    save(fig, out, name)
+
+
+def runs_of(g):
+    return [(m, g["runs"][m]) for m in strings(g["order"])]
+
+
+def fig_continuum(h, out, name):
+    g = h["continuum"][name.split("_", 1)[1]]
+    runs = runs_of(g)
+    ref = s(g.attrs["reference"])
+    two_d = bool(g.attrs["two_d"])
+    fig, axes = grid(len(runs) + 1, max_cols=4, height=3.4)
+    ref_c = g["runs"][ref]["c"][()]
+    if not two_d:
+        for ax, (m, r) in zip(axes, runs):
+            c, t, z = r["c"][()], r["time"][()], r["z"][()]
+            frames = sorted(set(int(round(k * (len(t) - 1) / 4)) for k in range(5)))
+            cmap = plt.get_cmap("viridis")
+            for j, k in enumerate(frames):
+                ax.plot(c[k, 0, :], z * 1e3, color=cmap(j / max(1, len(frames) - 1)), lw=1.6, label="t = %.3g s" % t[k])
+            ax.set_xlim(-0.02, 1.02)
+            ax.set_xlabel("$c_l$ [–]")
+            ax.set_ylabel("height z [mm]")
+            ax.set_title(m)
+            ax.legend(fontsize=7)
+        ax = axes[-1]
+        for m, r in runs:
+            ax.plot(r["c"][()][-1, 0, :] - ref_c[-1, 0, :], r["z"][()] * 1e3, color=MODEL_COLOUR.get(m, "k"),
+                    ls=MODEL_STYLE.get(m, "-"), lw=1.6, label=m)
+        ax.set_xlabel("final $c_l$ − %s [–]" % ref)
+        ax.set_ylabel("height z [mm]")
+        ax.set_title("difference at the end")
+        ax.legend(fontsize=7)
+    else:
+        for ax, (m, r) in zip(axes, runs):
+            c, x, z = r["c"][()], r["x"][()], r["z"][()]
+            im = ax.pcolormesh(x, z * 1e3, c[-1].T, cmap="cividis", vmin=0, vmax=1, shading="auto")
+            ax.set_title("%s, t = %.3g s" % (m, r["time"][()][-1]))
+            ax.set_xlabel("x [m]")
+            ax.set_ylabel("z [mm]")
+        fig.colorbar(im, ax=list(axes[:-1]), label="$c_l$ [–]", shrink=0.8)
+        ax = axes[-1]
+        for m, r in runs:
+            c, z = r["c"][()], r["z"][()]
+            ax.plot(c[-1, -1, :], z * 1e3, color=MODEL_COLOUR.get(m, "k"), ls=MODEL_STYLE.get(m, "-"), lw=1.6, label=m)
+        ax.set_xlabel("$c_l$ at the outlet column [–]")
+        ax.set_ylabel("z [mm]")
+        ax.set_title("final profile at the last x")
+        ax.legend(fontsize=7)
+    if not two_d:
+        fig.tight_layout()
+    save(fig, out, name)
+
+
+def fig_segindex(h, out, name):
+    g = h["continuum"][name.split("_", 1)[1]]
+    fig, ax = plt.subplots(figsize=(WIDTH * 0.7, 3.8))
+    for m, r in runs_of(g):
+        t, si = r["series_time"][()], r["segregation_index"][()]
+        keep = t > 0
+        ax.plot(t[keep], si[keep], color=MODEL_COLOUR.get(m, "k"), ls=MODEL_STYLE.get(m, "-"), lw=1.8, label=m)
+    ax.set_xscale("log")
+    ax.set_xlabel("time t [s]")
+    ax.set_ylabel("segregation index [–]")
+    ax.set_ylim(-0.02, 1.02)
+    ax.set_title(s(g.attrs["name"]))
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    save(fig, out, name)
+
+
+def fig_cost_dem(h, out, name):
+    g = h["cost"]["dem"]
+    wall, sig, blk, c = (g[k][()] for k in ("wall_seconds", "sigma_l", "block_std_l", "c_l"))
+    fig, ax = plt.subplots(figsize=(WIDTH * 0.7, 3.8))
+    ax.plot(wall, sig, "o", color=LARGE, label=r"standard error of $\hat F_l$ (autocorrelation)")
+    ax.plot(wall, blk, "s", color=OKABE["orange"], mfc="white", label="std of 1 s block means")
+    for w, e, cc in zip(wall, sig, c):
+        ax.annotate("$c_l$=%.2g" % cc, (w, e), textcoords="offset points", xytext=(4, 4), fontsize=8)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("wall time per DEM point [s]")
+    ax.set_ylabel(r"uncertainty of $\hat F_l$ [–]")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    save(fig, out, name)
+
+
+def fig_cost_continuum(h, out, name):
+    g = h["cost"]["continuum"]
+    tables = [g[k] for k in sorted(g, key=int)]
+    fig, axes = grid(len(tables), max_cols=3, height=3.8)
+    colours = [OKABE[k] for k in ("blue", "vermillion", "green", "orange", "purple", "sky", "black")]
+    markers = "os^Dv<>"
+    for ax, t in zip(axes, tables):
+        sec, err, par = t["seconds"][()], t["error"][()], t["pareto"][()].astype(bool)
+        integ, recon = strings(t["integrator"]), strings(t["reconstruction"])
+        ok = np.isfinite(err) & (err > 0) & np.isfinite(sec) & (sec > 0)
+        ikeys, rkeys = sorted(set(integ)), sorted(set(recon))
+        for i, ik in enumerate(ikeys):
+            for j, rk in enumerate(rkeys):
+                sel = ok & np.array([a == ik and b == rk for a, b in zip(integ, recon)])
+                if np.any(sel):
+                    ax.plot(sec[sel], err[sel], markers[j % len(markers)], color=colours[i % len(colours)], ms=5,
+                            alpha=0.85, label="%s, %s" % (ik, rk))
+        front = ok & par
+        if np.any(front):
+            order = np.argsort(sec[front])
+            ax.plot(sec[front][order], err[front][order], "-", color="k", lw=1.2, label="Pareto front")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("wall time [s]")
+        ax.set_ylabel("error (%s) [–]" % (s(t.attrs["error_norm"]) or "vs reference"))
+        ax.set_title("%s (%s)" % (s(t.attrs["scene"]), os.path.basename(os.path.dirname(s(t.attrs["file"]))) or "."))
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    save(fig, out, name)
+
+
+DRAW = {"forces": fig_forces, "partition": fig_partition, "flux": fig_flux, "ccrit": fig_ccrit,
+        "continuum": fig_continuum, "segindex": fig_segindex, "cost_dem": fig_cost_dem,
+        "cost_continuum": fig_cost_continuum}
+
+
+def main(argv):
+    if len(argv) != 3:
+        print(__doc__)
+        return 2
+    data, out = argv[1], argv[2]
+    failed = 0
+    with h5py.File(data, "r") as h:
+        for name in strings(h["figures"]["name"]):
+            key = name if name in DRAW else name.rsplit("_", 1)[0]
+            try:
+                DRAW[key](h, out, name)
+                print("drew fig_%s.png" % name)
+            except Exception:  # one bad figure must not cost the others
+                failed += 1
+                print("FAILED fig_%s.png:" % name)
+                traceback.print_exc(file=sys.stdout)
+                plt.close("all")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))

@@ -1,0 +1,18 @@
+#!/bin/bash
+# Regenerates the report test fixtures (small, committed; architecture.md rule 10) from a build:
+#   bash tests/data/report/make_fixtures.sh build/bin/segflow [CALIBRATION_DIR]
+# calibration.h5 is the quick R = 2 sweep (`segflow calibrate cases/calibrate_R2_quick.toml`,
+# about 14 min of DEM), copied as written; the continuum fields are the 1D chute on a coarse
+# 40-cell grid with every closure; the benchmark is `bench continuum --quick` on the shear layer.
+set -euo pipefail
+segflow=${1:?path to the segflow executable}
+cal=${2:-results/calibrate_R2_quick}
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/../../.." && pwd)
+rm -rf "$here/chute_1d" "$here/bench_continuum"
+cp "$cal/calibration.h5" "$here/calibration.h5"
+"$segflow" solve "$root/cases/chute_1d.toml" --models tanh linear quadratic size volume monodisperse \
+  --set continuum.solver.cells_z=40 --set continuum.solver.outputs=8 -o "$here/chute_1d"
+rm -f "$here"/chute_1d/*.xdmf "$here"/chute_1d/*.csv
+"$segflow" bench continuum --quick --scenes shear_layer_h20 -o "$here/bench_continuum"
+rm -f "$here"/bench_continuum/*.csv
