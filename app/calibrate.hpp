@@ -36,6 +36,10 @@ struct PointResult {
 std::filesystem::path point_result_file(const SweepPoint& p);
 std::optional<PointResult> read_point(const SweepPoint& p);  // nullopt: not done (or unreadable)
 
+// Runs the points that have no result yet, `jobs` `segflow dem` processes at a time, with a
+// line per start and per finish (with an ETA). Throws if any point failed (finished ones stay).
+void run_sweep_points(const std::vector<SweepPoint>& pts, std::int64_t jobs, std::int64_t threads);
+
 // The force points of finished runs that pass their quality checks; sigma is the tau_int
 // standard error (the block std when tau_int could not be estimated).
 std::vector<closures::ForcePoint> force_points(const std::vector<PointResult>& results);

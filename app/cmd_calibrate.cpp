@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "app/calibrate.hpp"
+#include "app/calibrate_study.hpp"
 #include "app/commands.hpp"
 #include "closures/intruder.hpp"
 #include "io/atomic_file.hpp"
@@ -30,12 +31,6 @@ using closures::FitSpecies;
 using closures::Model;
 
 namespace {
-
-std::string self_executable() {
-  std::error_code ec;
-  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string("segflow") : p.string();
-}
 
 // Starts `segflow dem` for one point, its output in the point's folder; returns the pid.
 pid_t start_point(const SweepPoint& p, std::int64_t threads) {
@@ -174,10 +169,12 @@ struct CalibrateOptions {
   std::int64_t jobs = 0;  // 0: the scene's calibrate.jobs
   bool fit_only = false;
   std::string emit_slurm;
+  std::string study;  // "cost" or "independence": calibrate_study.hpp
 };
 
 int calibrate(const CalibrateOptions& o) {
   if (o.scene.scene_path.empty()) throw std::invalid_argument("segflow calibrate needs a scene file (e.g. cases/calibrate_R2_quick.toml)");
+  if (!o.study.empty()) return run_study(o.study, o.scene, o.jobs);
   const io::Scene scene = load_scene(o.scene);
   const fs::path dir = output_dir(o.scene, scene);
   const std::vector<SweepPoint> pts = sweep_points(o.scene, dir);
@@ -300,6 +297,10 @@ int calibrate(const CalibrateOptions& o) {
 
 }  // namespace
 
+void run_sweep_points(const std::vector<SweepPoint>& pts, std::int64_t jobs, std::int64_t threads) {
+  run_points(pts, jobs, threads);
+}
+
 void register_calibrate_commands(CLI::App& app, int& status) {
   static CalibrateOptions o;
   CLI::App* cmd = app.add_subcommand(
@@ -310,6 +311,10 @@ void register_calibrate_commands(CLI::App& app, int& status) {
   cmd->add_option("--jobs", o.jobs, "points run at once (default: calibrate.jobs)")->check(CLI::Range(1, 256));
   cmd->add_flag("--fit-only", o.fit_only, "fit the finished points only (after a SLURM array, say)");
   cmd->add_option("--emit-slurm", o.emit_slurm, "write a SLURM job-array script (one task per point, then the fit)");
+  cmd->add_option("--study", o.study,
+                  "instead of the sweep, one point (c_l = 0.5) under changed settings: cost (box, window, dt, t_c:\n"
+                  "accuracy vs wall time) or independence (K_s, K_r x4 either way, depth +-30 %, gammadot x0.5, x2)")
+      ->check(CLI::IsMember({"cost", "independence"}));
   cmd->callback([&status] { status = run_guarded([] { return calibrate(o); }); });
 }
 

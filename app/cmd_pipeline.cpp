@@ -46,20 +46,13 @@ fs::path cases_folder(const std::string& given) {
   throw std::invalid_argument("cannot find the shipped scenes (cases/); pass --cases DIR");
 }
 
-std::string self() {
-  std::error_code ec;
-  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) throw std::runtime_error("cannot locate the segflow executable (/proc/self/exe)");
-  return p.string();
-}
-
 // Runs `segflow ARGS...` with this process's stdout/stderr (its progress shows); returns its status.
 int run_stage(const std::string& title, const std::vector<std::string>& args) {
   std::printf("\n=== %s\n    segflow", title.c_str());
   for (const std::string& a : args) std::printf(" %s", a.c_str());
   std::printf("\n");
   std::fflush(stdout);
-  const std::string exe = self();
+  const std::string exe = self_executable();
   std::vector<char*> argv = {const_cast<char*>(exe.c_str())};
   for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);

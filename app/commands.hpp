@@ -45,4 +45,7 @@ int run_guarded(const std::function<int()>& body);
 const std::string& command_line();
 void set_command_line(int argc, char** argv);
 
+// This executable's path (/proc/self/exe), for the commands that run segflow stages as processes.
+std::string self_executable();
+
 }  // namespace segflow::app

@@ -1,5 +1,6 @@
 #include <hdf5.h>
 
+#include <filesystem>
 #include <iostream>
 #include <stdexcept>
 
@@ -20,6 +21,12 @@ void set_command_line(int argc, char** argv) {
 }
 
 const std::string& command_line() { return g_command_line; }
+
+std::string self_executable() {
+  std::error_code ec;
+  const std::filesystem::path p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("segflow") : p.string();
+}
 
 void add_scene_options(CLI::App* cmd, SceneOptions& opt) {
   cmd->add_option("scene", opt.scene_path, "scene file (TOML); default: the built-in default scene");

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <set>
 
 #include "app/calibrate.hpp"
 #include "closures/closure.hpp"
@@ -63,6 +64,15 @@ TEST_CASE("calibrate --fit-only on synthetic point files recovers the closure", 
   const double el = r.attribute_double("/fits/R2/tanh_large", "F_l0_error"), es = r.attribute_double("/fits/R2/tanh_large", "F_s0_error");
   CHECK(std::fabs(lim.F_l0 - 1.3) < 3.0 * el);
   CHECK(std::fabs(lim.F_s0 - 0.4) < 3.0 * es);
+  // the covariance the report's c_crit errors need: its diagonal is the errors squared, and the
+  // tanh limits are correlated (both set the transition), so the off-diagonal is not zero
+  std::vector<std::size_t> dims;
+  const auto cov = r.doubles("/fits/R2/tanh_large/covariance", &dims);
+  REQUIRE(dims == std::vector<std::size_t>{2, 2});
+  CHECK(cov[0] == Approx(el * el).epsilon(1e-12));
+  CHECK(cov[3] == Approx(es * es).epsilon(1e-12));
+  CHECK(cov[1] == Approx(cov[2]).epsilon(1e-12));
+  CHECK(std::fabs(cov[1]) > 1e-3 * el * es);
   CHECK(r.doubles("/points/c_l").size() == 7);
   // calibration.h5 is itself a force-point file for `segflow closure fit`.
   CHECK(io::read_force_points((d / "calibration.h5").string()).size() == 14);
@@ -126,5 +136,38 @@ TEST_CASE("SLURM emission writes a job array of every point and their scenes", "
     CHECK_THAT(script, Catch::Contains(fs::absolute(p.dir).string()));
     CHECK_FALSE(fs::exists(app::point_result_file(p)));  // nothing was run
   }
+  fs::remove_all(d);
+}
+
+TEST_CASE("the cost study: one run per distinct setting, biases against each dimension's reference", "[calibrate][study]") {
+  const fs::path d = fresh_dir("study_cost");
+  REQUIRE(run("calibrate " + kTiny + " --study cost --jobs 2 -o " + d.string() +
+              " --set dem.box.width=4 --set dem.run.sample_interval=0.0025") == 0);
+  io::H5Reader r(d / "study_cost" / "study_cost.h5");
+  const auto dim = r.strings("/study/dimension"), point = r.strings("/study/point");
+  const auto F = r.doubles("/study/F_hat_l"), bias = r.doubles("/study/bias"), se = r.doubles("/study/sigma_l");
+  const auto ref = r.integers("/study/reference"), failed = r.integers("/study/failed");
+  REQUIRE(dim.size() == 13);  // box x3, window x4, dt x3, t_c x3
+  // rows that are the scene itself (box x1, dt = t_c/20, t_c as given) are one run, read once
+  std::set<std::string> runs(point.begin(), point.end());
+  CHECK(runs.size() == 8);
+  for (std::size_t k = 0; k < dim.size(); ++k) {
+    INFO(dim[k] << " row " << k);
+    REQUIRE(failed[k] == 0);
+    REQUIRE(std::isfinite(F[k]));
+    CHECK(se[k] > 0.0);
+    std::size_t rk = dim.size();
+    for (std::size_t j = 0; j < dim.size(); ++j)
+      if (ref[j] && dim[j] == dim[k]) rk = j;
+    REQUIRE(rk < dim.size());
+    CHECK(bias[k] == Approx(F[k] - F[rk]).margin(1e-12));
+  }
+  // the longest window is the long run's own window: cutting its series reproduces its F_hat_l
+  for (std::size_t k = 0; k < dim.size(); ++k)
+    if (dim[k] == "duration" && ref[k]) {
+      io::H5Reader run_file(d / "study_cost" / "points" / point[k] / "dem_run.h5");
+      CHECK(F[k] == Approx(run_file.attribute_double("/results", "F_hat_l")).epsilon(1e-12));
+    }
+  CHECK(fs::exists(d / "study_cost" / "study_cost.csv"));
   fs::remove_all(d);
 }
