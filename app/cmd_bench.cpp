@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "app/commands.hpp"
+#include "dem/cuda/backend.hpp"
 #include "dem/shear_cell.hpp"
 
 namespace segflow::app {
@@ -28,11 +29,16 @@ struct BenchOptions {
   double settle = 0.3;  // s of settling before the shear warm-up
   double scale = 1.0;   // multiplies L and W (4: four times the particles)
   std::vector<int> threads = {1, 2};
+  std::string device = "cpu";
+  std::string bed = "issue";  // "issue": the issue-3 bed; "paper": the paper's 35 x 10 d_l box
+  double size_ratio = 2.0;
+  int cpu_steps = 0;          // with --device gpu: also time the CPU on the GPU-prepared state
 };
 
 struct BenchRun {
   std::size_t particles = 0;
   int steps = 0, threads = 0;
+  std::string device = "cpu";
   double seconds = 0.0, particle_steps_per_s = 0.0, ns_per_particle_step = 0.0;
   dem::Timers split;
   std::int64_t rebuilds = 0;
@@ -55,13 +61,17 @@ std::string cpu_name() {
   return "unknown CPU";
 }
 
-dem::ShearCellSpec bench_spec(double scale) {
+// The issue-3 bed (12 x 6 x 12 d_l, R = 2, ~4 400 particles; --scale multiplies L and W), or the
+// paper's box (Duan et al. 2022: 35 x 10 d_l, here 28 d_l deep): ~50 000 particles at R = 2 and
+// ~156 000 at R = 3, the sizes the CUDA backend is for (issue 7).
+dem::ShearCellSpec bench_spec(const BenchOptions& o) {
   dem::ShearCellSpec s;
-  s.bed.size_ratio = 2.0;
+  const bool paper = o.bed == "paper";
+  s.bed.size_ratio = o.size_ratio;
   s.bed.c_l = 0.5;
-  s.bed.length = 12.0 * scale * s.bed.d_l;
-  s.bed.width = 6.0 * scale * s.bed.d_l;
-  s.bed.depth = 12.0 * s.bed.d_l;
+  s.bed.length = (paper ? 35.0 : 12.0) * o.scale * s.bed.d_l;
+  s.bed.width = (paper ? 10.0 : 6.0) * o.scale * s.bed.d_l;
+  s.bed.depth = (paper ? 28.0 : 12.0) * s.bed.d_l;
   s.bed.seed = 1;
   s.numerics.steps_per_collision = 20;
   s.numerics.skin = 0.2 * s.bed.d_l / s.bed.size_ratio;
@@ -70,55 +80,93 @@ dem::ShearCellSpec bench_spec(double scale) {
   return s;
 }
 
+// Times `steps` steps of s (already on its device), counting contacts only on the CPU (on the GPU
+// that would need a synchronisation per step).
+BenchRun time_steps(dem::System& s, int steps, int threads) {
+  const dem::Counters c0 = s.counters();
+  const dem::Timers t0 = s.timers();
+  const bool gpu = s.accelerated();
+  const auto w0 = std::chrono::steady_clock::now();
+  std::int64_t touching = 0;
+  for (int k = 0; k < steps; ++k) {
+    s.step();
+    if (!gpu) touching += s.counters().touching;
+  }
+  if (gpu) (void)s.kinetic_energy();  // a reduction: waits for the device to finish
+  BenchRun r;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  r.device = gpu ? "gpu" : "cpu";
+  r.particles = s.particles().size();  // (synchronizes the host copy, after the clock stopped)
+  r.steps = steps;
+  r.threads = threads;
+  const double ps = static_cast<double>(r.particles) * steps;
+  r.particle_steps_per_s = ps / r.seconds;
+  r.ns_per_particle_step = 1e9 * r.seconds / ps;
+  r.split.integrate = s.timers().integrate - t0.integrate;
+  r.split.neighbor = s.timers().neighbor - t0.neighbor;
+  r.split.contacts = s.timers().contacts - t0.contacts;
+  r.split.effects = s.timers().effects - t0.effects;
+  r.rebuilds = s.counters().neighbor_builds - c0.neighbor_builds;
+  r.contacts_per_particle = gpu ? 2.0 * static_cast<double>(s.counters().touching) / static_cast<double>(r.particles)
+                                : 2.0 * static_cast<double>(touching) / ps;
+  r.data_bytes = gpu ? s.accelerator_bytes() : s.particles().bytes() + s.neighbors().bytes() + s.buffer_bytes();
+  r.peak_rss_kib = peak_rss_kib();
+  return r;
+}
+
 int run_bench(const BenchOptions& o) {
-  const dem::ShearCellSpec spec = bench_spec(o.scale);
+  if (o.size_ratio < 1.0 || o.size_ratio > 4.0) throw std::invalid_argument("--size-ratio: 1 <= R <= 4");
+  const bool gpu = o.device == "gpu";
+  if (gpu) {
+    const dem::CudaStatus st = dem::cuda_status();
+    if (!st.device) throw std::invalid_argument("--device gpu: " + st.detail);
+  }
+  const dem::ShearCellSpec spec = bench_spec(o);
   omp_set_num_threads(1);
   dem::System base = dem::make_system(spec);
   const auto settle_steps = static_cast<std::int64_t>(o.settle / base.dt());
   if (!o.json)
-    std::printf("segflow bench dem: %zu particles, settling %lld steps, shear warm-up %d steps, timing %d steps\n",
-                base.particles().size(), static_cast<long long>(settle_steps), o.warmup, o.steps);
-  base.run(settle_steps);
-  base.set_shearing(true);
-  base.run(o.warmup);
+    std::printf("segflow bench dem: %zu particles (%s bed, R = %g), %s, settling %lld steps, shear warm-up %d steps, "
+                "timing %d steps\n",
+                base.particles().size(), o.bed.c_str(), o.size_ratio, gpu ? "GPU" : "CPU",
+                static_cast<long long>(settle_steps), o.warmup, o.steps);
   std::vector<BenchRun> runs;
-  for (int T : o.threads) {
-    omp_set_num_threads(T);
-    dem::System s = base;  // same warmed-up state for every thread count
-    s.set_threads(T);
-    const dem::Counters c0 = s.counters();
-    const dem::Timers t0 = s.timers();
-    const auto w0 = std::chrono::steady_clock::now();
-    std::int64_t touching = 0;
-    for (int k = 0; k < o.steps; ++k) {
-      s.step();
-      touching += s.counters().touching;
+  if (gpu) {
+    // Prepared on the device (a paper-size bed would take minutes on the CPU), then timed there;
+    // with --cpu-steps, the CPU is timed from the same prepared state for the speed-up.
+    base.attach(dem::make_cuda_accelerator(base));
+    base.run(settle_steps);
+    base.set_shearing(true);
+    base.run(o.warmup);
+    runs.push_back(time_steps(base, o.steps, 0));
+    if (o.cpu_steps > 0) {
+      base.detach();
+      for (int T : o.threads) {
+        omp_set_num_threads(T);
+        dem::System s = base;
+        s.set_threads(T);
+        runs.push_back(time_steps(s, o.cpu_steps, T));
+      }
     }
-    BenchRun r;
-    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-    r.particles = s.particles().size();
-    r.steps = o.steps;
-    r.threads = T;
-    const double ps = static_cast<double>(r.particles) * o.steps;
-    r.particle_steps_per_s = ps / r.seconds;
-    r.ns_per_particle_step = 1e9 * r.seconds / ps;
-    r.split.integrate = s.timers().integrate - t0.integrate;
-    r.split.neighbor = s.timers().neighbor - t0.neighbor;
-    r.split.contacts = s.timers().contacts - t0.contacts;
-    r.split.effects = s.timers().effects - t0.effects;
-    r.rebuilds = s.counters().neighbor_builds - c0.neighbor_builds;
-    r.contacts_per_particle = 2.0 * static_cast<double>(touching) / ps;
-    r.data_bytes = s.particles().bytes() + s.neighbors().bytes() + s.buffer_bytes();
-    r.peak_rss_kib = peak_rss_kib();
-    runs.push_back(r);
+  } else {
+    base.run(settle_steps);
+    base.set_shearing(true);
+    base.run(o.warmup);
+    for (int T : o.threads) {
+      omp_set_num_threads(T);
+      dem::System s = base;  // same warmed-up state for every thread count
+      s.set_threads(T);
+      runs.push_back(time_steps(s, o.steps, T));
+    }
   }
   if (o.json) {
     std::ostringstream j;
-    j << "{\"benchmark\": \"dem\", \"cpu\": \"" << cpu_name() << "\", \"cores\": " << sysconf(_SC_NPROCESSORS_ONLN)
-      << ", \"runs\": [";
+    j << "{\"benchmark\": \"dem\", \"bed\": \"" << o.bed << "\", \"size_ratio\": " << o.size_ratio
+      << ", \"cpu\": \"" << cpu_name() << "\", \"cores\": " << sysconf(_SC_NPROCESSORS_ONLN) << ", \"gpu\": \""
+      << (gpu ? dem::cuda_status().detail : std::string("none")) << "\", \"runs\": [";
     for (std::size_t k = 0; k < runs.size(); ++k) {
       const BenchRun& r = runs[k];
-      j << (k ? ", " : "") << "{\"particles\": " << r.particles << ", \"steps\": " << r.steps
+      j << (k ? ", " : "") << "{\"device\": \"" << r.device << "\", \"particles\": " << r.particles << ", \"steps\": " << r.steps
         << ", \"threads\": " << r.threads << ", \"seconds\": " << r.seconds
         << ", \"particle_steps_per_s\": " << r.particle_steps_per_s
         << ", \"ns_per_particle_step\": " << r.ns_per_particle_step
@@ -135,8 +183,12 @@ int run_bench(const BenchOptions& o) {
                 sysconf(_SC_NPROCESSORS_ONLN));
     for (const BenchRun& r : runs) {
       const double tot = r.seconds;
-      std::printf("  %d thread%s: %.2f M particle-steps/s (%.1f ns per particle-step), %.2f s\n", r.threads,
-                  r.threads > 1 ? "s" : " ", r.particle_steps_per_s / 1e6, r.ns_per_particle_step, tot);
+      if (r.device == "gpu")
+        std::printf("  GPU (%s): %.2f M particle-steps/s (%.2f ns per particle-step), %.2f s\n",
+                    dem::cuda_status().detail.c_str(), r.particle_steps_per_s / 1e6, r.ns_per_particle_step, tot);
+      else
+        std::printf("  %d thread%s: %.2f M particle-steps/s (%.1f ns per particle-step), %.2f s\n", r.threads,
+                    r.threads > 1 ? "s" : " ", r.particle_steps_per_s / 1e6, r.ns_per_particle_step, tot);
       std::printf("    split: contacts %.0f%%  neighbour search %.0f%%  effects+walls %.0f%%  integration %.0f%%  "
                   "output 0%%  other %.0f%%\n",
                   100 * r.split.contacts / tot, 100 * r.split.neighbor / tot, 100 * r.split.effects / tot,
@@ -157,7 +209,8 @@ void register_bench_dem(CLI::App& app, int& status) {
   CLI::App* bench = bench_group(app);
   static BenchOptions o;
   CLI::App* dem = bench->add_subcommand(
-      "dem", "DEM throughput on the issue-3 bed (R = 2, c_l = 0.5, 12 x 6 x 12 d_l, ~4 400 particles), 1 and 2 threads");
+      "dem", "DEM throughput: the issue-3 bed (R = 2, c_l = 0.5, 12 x 6 x 12 d_l, ~4 400 particles) on 1 and 2 threads,\n"
+      "or --bed paper / --device gpu (the CUDA backend)");
   dem->add_flag("--json", o.json, "print one JSON object");
   dem->add_option("--steps", o.steps, "timed steps per thread count")->capture_default_str()->check(CLI::Range(1, 100000000));
   dem->add_option("--warmup", o.warmup, "shear steps before timing")->capture_default_str();
@@ -165,6 +218,18 @@ void register_bench_dem(CLI::App& app, int& status) {
       ->capture_default_str()
       ->check(CLI::Range(0.5, 16.0));
   dem->add_option("--threads", o.threads, "thread counts to time")->delimiter(',')->capture_default_str();
+  dem->add_option("--settle", o.settle, "seconds of settling before the shear warm-up")->capture_default_str()
+      ->check(CLI::Range(0.0, 10.0));
+  dem->add_option("--device", o.device, "cpu or gpu (the CUDA backend)")->capture_default_str()
+      ->check(CLI::IsMember({"cpu", "gpu"}));
+  dem->add_option("--bed", o.bed, "issue (12 x 6 x 12 d_l, ~4 400 particles at R = 2) or paper (35 x 10 x 28 d_l: "
+                                  "~50 000 at R = 2, ~156 000 at R = 3)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"issue", "paper"}));
+  dem->add_option("--size-ratio", o.size_ratio, "R = d_l / d_s of the bed")->capture_default_str();
+  dem->add_option("--cpu-steps", o.cpu_steps,
+                  "with --device gpu: also time the CPU (--threads) for this many steps from the GPU-prepared state")
+      ->capture_default_str();
   dem->callback([&status] { status = run_guarded([] { return run_bench(o); }); });
 }
 

@@ -17,6 +17,7 @@
 #include "app/commands.hpp"
 #include "app/progress.hpp"
 #include "dem/checkpoint.hpp"
+#include "dem/cuda/backend.hpp"
 #include "dem/shear_cell.hpp"
 #include "io/atomic_file.hpp"
 #include "io/h5.hpp"
@@ -242,6 +243,7 @@ void write_results(const fs::path& h5, const fs::path& xdmf, const io::Scene& sc
   w.attribute("/results", "n_large", static_cast<std::int64_t>(r.n_large));
   w.attribute("/results", "n_small", static_cast<std::int64_t>(r.n_small));
   w.attribute("/results", "threads", static_cast<std::int64_t>(sys.threads()));
+  w.attribute("/results", "device", std::string(sys.accelerated() ? "gpu" : "cpu"));
   w.group("/quality");
   auto Q = [&](const char* name, bool ok) { w.attribute("/quality", name, static_cast<std::int64_t>(ok ? 1 : 0)); };
   w.attribute("/quality", "core_slope_over_shear_rate", r.quality.core_slope);
@@ -259,6 +261,7 @@ void write_results(const fs::path& h5, const fs::path& xdmf, const io::Scene& sc
 
 struct DemOptions {
   int threads = 0;
+  std::string device;  // "cpu" or "gpu"; empty: the scene's dem.device
   bool resume = false;
   std::int64_t kill_after_step = 0;  // hidden, for the resume test: checkpoint after this step, then SIGKILL
 };
@@ -270,6 +273,13 @@ int run_dem(const SceneOptions& opt, const DemOptions& dopt) {
   if (dopt.threads > 0) omp_set_num_threads(dopt.threads);
   const fs::path dir = opt.output_dir.empty() ? fs::path(scene.string("output.dir")) : fs::path(opt.output_dir);
   const fs::path ckpt = dir / "dem_checkpoint.h5";
+  const std::string device = dopt.device.empty() ? scene.string("dem.device") : dopt.device;
+  if (device == "gpu") {  // refuse before any work when no GPU can be had
+    const dem::CudaStatus st = dem::cuda_status();
+    if (!st.device)
+      throw std::invalid_argument(std::string(dopt.device.empty() ? "dem.device = \"gpu\"" : "--device gpu") + ": " +
+                                  st.detail);
+  }
   const std::string identity = run_identity(scene);
   if (dopt.resume && !fs::exists(ckpt))
     throw std::invalid_argument("--resume: no checkpoint " + ckpt.string() +
@@ -291,6 +301,7 @@ int run_dem(const SceneOptions& opt, const DemOptions& dopt) {
       throw std::invalid_argument(std::string("--resume: ") + e.what());
     }
   }
+  if (device == "gpu") sys.attach(dem::make_cuda_accelerator(sys));  // after a restore: it takes the state
   const auto& ph = sys.physics();
   const auto& b = spec.bed;
   std::printf("segflow dem: %s\n", opt.scene_path.c_str());
@@ -317,7 +328,10 @@ int run_dem(const SceneOptions& opt, const DemOptions& dopt) {
     std::printf("  resumed    from %s: %s, %.4g s done (%lld steps, %.1f s of wall time before)\n",
                 ckpt.string().c_str(), cell.phase() == dem::Phase::prepare ? "preparing" : "shearing", cell.phase_time(),
                 static_cast<long long>(sys.counters().steps), wall_before);
-  std::printf("  threads    %d\n\n", sys.threads());
+  if (device == "gpu")
+    std::printf("  device     GPU: %s (CUDA backend; the CPU thread only drives it)\n\n", dem::cuda_status().detail.c_str());
+  else
+    std::printf("  device     CPU, %d thread%s\n\n", sys.threads(), sys.threads() > 1 ? "s" : "");
   std::fflush(stdout);
 
   auto wall_now = [&] { return wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(); };
@@ -327,6 +341,7 @@ int run_dem(const SceneOptions& opt, const DemOptions& dopt) {
     info.identity = identity;
     info.threads = sys.threads();
     info.wall_seconds = wall_now();
+    info.device = device;
     dem::write_checkpoint(ckpt, cell, info);
   };
   auto last_save = std::chrono::steady_clock::now();
@@ -372,9 +387,10 @@ int run_dem(const SceneOptions& opt, const DemOptions& dopt) {
               100 * q.lid_fluctuation, q.core_slope, q.core_r2);
   std::printf("  Delta at window start = %+.4f d_l; window Delta = %+.4f +- %.4f d_l\n", q.delta_at_start / b.d_l,
               r.stats_delta.mean / b.d_l, r.stats_delta.se / b.d_l);
-  std::printf("  contacts per particle %.3f   neighbour rebuilds %lld   %.1f ns per particle-step (%.2f M/s, %d threads, %.1f s)\n",
+  const std::string where = sys.accelerated() ? std::string("GPU") : std::to_string(sys.threads()) + " threads";
+  std::printf("  contacts per particle %.3f   neighbour rebuilds %lld   %.1f ns per particle-step (%.2f M/s, %s, %.1f s)\n",
               r.contacts_per_particle, static_cast<long long>(sys.counters().neighbor_builds), 1e9 * wall / (steps * n),
-              steps * n / wall / 1e6, sys.threads(), wall);
+              steps * n / wall / 1e6, where.c_str(), wall);
   if (!q.all_ok()) {
     std::printf("\n  WARNING: this F_hat fails quality checks; do not use it as a measurement:\n");
     for (const auto& f : q.failures()) std::printf("  WARNING:   %s\n", f.c_str());
@@ -403,6 +419,8 @@ void register_dem_commands(CLI::App& app, int& status) {
   dem->add_flag("--resume", dopt.resume,
                 "continue a killed run from DIR/dem_checkpoint.h5 (written every dem.checkpoint_interval s of wall "
                 "time); refused for a checkpoint of another scene");
+  dem->add_option("--device", dopt.device, "cpu (OpenMP) or gpu (the CUDA backend); default: the scene's dem.device")
+      ->check(CLI::IsMember({"cpu", "gpu"}));
   dem->add_option("--debug-kill-after-step", dopt.kill_after_step)->group("");  // tests only
   dem->callback([&status] { status = run_guarded([] { return run_dem(opt, dopt); }); });
 }

@@ -11,3 +11,18 @@ segflow_target_defaults(segflow_dem)
 add_library(segflow_dem_checkpoint STATIC checkpoint.cpp)
 target_link_libraries(segflow_dem_checkpoint PUBLIC segflow_dem segflow_io)
 segflow_target_defaults(segflow_dem_checkpoint)
+
+# Accelerators (cuda/backend.hpp): the CUDA backend when SEGFLOW_HAVE_CUDA (root CMakeLists.txt),
+# otherwise a stub that refuses --device gpu with the reason; always the host emulation of the
+# backend's engine, which the CPU tests run.
+if(SEGFLOW_HAVE_CUDA)
+  add_library(segflow_dem_gpu STATIC cuda/emulation.cpp cuda/backend.cu)
+  # Extended lambdas: the engine's kernels are __host__ __device__ lambdas (engine.hpp).
+  target_compile_options(segflow_dem_gpu PRIVATE $<$<COMPILE_LANGUAGE:CUDA>:--extended-lambda>)
+  target_link_libraries(segflow_dem_gpu PUBLIC segflow_dem CUDA::cudart_static)  # static: no libcudart to find at run time
+  target_compile_definitions(segflow_dem_gpu PUBLIC SEGFLOW_HAVE_CUDA=1)
+else()
+  add_library(segflow_dem_gpu STATIC cuda/emulation.cpp cuda/no_cuda.cpp)
+  target_link_libraries(segflow_dem_gpu PUBLIC segflow_dem)
+endif()
+segflow_target_defaults(segflow_dem_gpu)

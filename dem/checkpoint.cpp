@@ -99,6 +99,7 @@ struct CheckpointAccess {
     // writing only reads through them.
     auto& cell = const_cast<ShearCell&>(cell_c);
     System& s = cell.sys_;
+    s.synchronize();  // an accelerated run: bring the host copy up to date first
     io::H5Writer w(file);
     w.write("/identity", std::vector<std::string>{info.identity});
     w.group("/system");
@@ -160,6 +161,7 @@ struct CheckpointAccess {
     info.wall_seconds = r.attribute_double("/", "wall_seconds");
     info.device = r.attribute_string("/", "device");
     System& s = cell.sys_;
+    if (s.accelerated()) throw std::logic_error("read_checkpoint: restore before attaching an accelerator");
     const auto n = static_cast<std::size_t>(r.attribute_int("/", "particles"));
     if (n != s.p_.size())
       throw CheckpointMismatch(name + " holds " + std::to_string(n) + " particles, this scene's bed " +

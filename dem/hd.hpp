@@ -12,3 +12,11 @@
 #else
 #define SEGFLOW_HD inline
 #endif
+
+// Lambdas passed to an execution policy (dem/cuda/engine.hpp) run on the device under nvcc
+// (extended lambdas, --extended-lambda) and as plain host lambdas otherwise.
+#if defined(__CUDACC__)
+#define SEGFLOW_LAMBDA __host__ __device__
+#else
+#define SEGFLOW_LAMBDA
+#endif

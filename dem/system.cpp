@@ -82,6 +82,11 @@ System::System(Particles p, Box box, Effects effects, Physics phys, Numerics num
 }
 
 void System::refresh() {
+  if (accel_.p) {
+    accel_.p->refresh(*this);
+    accel_.stale = true;
+    return;
+  }
   // Outside changes: the predicted velocities are the current ones.
   p_.pvx = p_.vx; p_.pvy = p_.vy; p_.pvz = p_.vz;
   p_.pwx = p_.wx; p_.pwy = p_.wy; p_.pwz = p_.wz;
@@ -347,7 +352,30 @@ void System::compute_forces(bool update_history) {
   }
 }
 
+void System::attach(std::unique_ptr<Accelerator> a) {
+  sync();
+  accel_.p = std::move(a);
+  accel_.stale = false;
+}
+
+void System::detach() {
+  sync();
+  accel_.p.reset();
+}
+
+void System::pull() {
+  accel_.stale = false;
+  accel_.p->download(*this);
+}
+
 void System::step() {
+  if (accel_.p) {
+    accel_.p->step(*this);
+    accel_.stale = true;
+    time_ += law_.dt;
+    ++counters_.steps;
+    return;
+  }
   auto t0 = Clock::now();
   kick_drift();
   timers_.integrate += seconds_since(t0);
@@ -368,6 +396,7 @@ void System::step() {
 }
 
 double System::kinetic_energy() const {
+  if (accel_.p) return accel_.p->kinetic_energy();
   double e = 0.0;
   for (std::size_t k = 0; k < p_.size(); ++k) {
     e += 0.5 * p_.mass[k] * (p_.vx[k] * p_.vx[k] + p_.vy[k] * p_.vy[k] + p_.vz[k] * p_.vz[k]);
@@ -377,12 +406,14 @@ double System::kinetic_energy() const {
 }
 
 Vec3 System::momentum() const {
+  sync();
   Vec3 m{0.0, 0.0, 0.0};
   for (std::size_t k = 0; k < p_.size(); ++k) m = m + p_.mass[k] * Vec3{p_.vx[k], p_.vy[k], p_.vz[k]};
   return m;
 }
 
 bool System::finite() const {
+  sync();
   for (std::size_t k = 0; k < p_.size(); ++k)
     if (!std::isfinite(p_.x[k] + p_.y[k] + p_.z[k] + p_.vx[k] + p_.vy[k] + p_.vz[k])) return false;
   return true;

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "dem/accelerator.hpp"
 #include "dem/contact.hpp"
 #include "dem/effects.hpp"
 #include "dem/neighbor.hpp"
@@ -82,16 +83,18 @@ class System {
   void set_time(double t) { time_ = t; }
   double dt() const { return law_.dt; }
   const ContactLaw& law() const { return law_; }
-  const Particles& particles() const { return p_; }
-  Particles& particles_mutable() { return p_; }  // tests and bed preparation; call refresh() after
+  const Particles& particles() const { sync(); return p_; }
+  Particles& particles_mutable() { sync(); return p_; }  // tests and bed preparation; call refresh() after
   void refresh();  // rebuild the list and re-evaluate forces after outside changes (no history update)
-  const NeighborList& neighbors() const { return nl_; }
-  NeighborList& neighbors_mutable() { return nl_; }
+  const NeighborList& neighbors() const { sync(); return nl_; }
+  NeighborList& neighbors_mutable() { sync(); return nl_; }
   const Box& box() const { return box_; }
   const Effects& effects() const { return fx_; }
   const Physics& physics() const { return phys_; }
   Physics& physics_mutable() { return phys_; }
   const Numerics& numerics() const { return num_; }
+  // steps is always current; touching and neighbor_builds are as of the last synchronize() when an
+  // accelerator runs the system (every state accessor below synchronizes).
   const Counters& counters() const { return counters_; }
   const Timers& timers() const { return timers_; }
   int threads() const { return threads_; }
@@ -99,18 +102,18 @@ class System {
   std::size_t buffer_bytes() const { return buffers_.capacity() * sizeof(double); }
 
   // Lid state.
-  double lid_z() const { return lid_z_; }
-  double lid_vz() const { return lid_vz_; }
-  void set_lid(double z, double vz) { lid_z_ = z; lid_vz_ = vz; }
-  double lid_force() const { return lid_fz_; }  // z force of the particles on the lid [N]
+  double lid_z() const { sync(); return lid_z_; }
+  double lid_vz() const { sync(); return lid_vz_; }
+  void set_lid(double z, double vz) { sync(); lid_z_ = z; lid_vz_ = vz; }
+  double lid_force() const { sync(); return lid_fz_; }  // z force of the particles on the lid [N]
   double lid_area() const { return box_.length * box_.width; }
 
   // Species bookkeeping and the spring at the current positions.
   std::size_t n_large() const { return n_l_; }
   std::size_t n_small() const { return n_s_; }
   double mean_mass(Species s) const { return s == kLarge ? mbar_l_ : mbar_s_; }
-  const SpringForces& spring() const { return spring_; }
-  double species_height(Species s) const { return s == kLarge ? Z_l_ : Z_s_; }
+  const SpringForces& spring() const { sync(); return spring_; }
+  double species_height(Species s) const { sync(); return s == kLarge ? Z_l_ : Z_s_; }
 
   double kinetic_energy() const;  // translational + rotational [J]
   Vec3 momentum() const;          // [kg m/s]
@@ -118,10 +121,25 @@ class System {
 
   std::int64_t steps_done() const { return counters_.steps; }
 
+  // The accelerator (CUDA backend) that runs step() from now on, taking the current state; the
+  // host copy is refreshed on demand. detach() brings the state back and runs on the CPU again.
+  void attach(std::unique_ptr<Accelerator> a);
+  void detach();
+  bool accelerated() const { return static_cast<bool>(accel_.p); }
+  const char* device_name() const { return accel_.p ? accel_.p->name() : "cpu"; }
+  std::size_t accelerator_bytes() const { return accel_.p ? accel_.p->bytes() : 0; }
+  void synchronize() const { sync(); }
+
  private:
   // dem/checkpoint.cpp saves and restores every member (particles, list with history, lid,
   // clock, species sums, rebuild state), so a resumed run continues bit for bit.
   friend struct CheckpointAccess;
+  template <class Exec>
+  friend class DeviceEngine;  // dem/cuda/engine.hpp: reads the state to upload, writes it to download
+  void sync() const {
+    if (accel_.stale) const_cast<System*>(this)->pull();  // logically const: refreshes the host mirror
+  }
+  void pull();
   void compute_forces(bool update_history);
   void body_and_walls(bool update_history);
   void pair_contacts(bool update_history);
@@ -148,6 +166,7 @@ class System {
   SpringForces spring_{0.0, 0.0, 0.0};
   bool rebuild_due_ = false;
   double build_time_ = 0.0, build_shear_ = 0.0, cut_max_ = 0.0;  // state of the last neighbour build
+  AcceleratorSlot accel_;
 };
 
 }  // namespace segflow::dem

@@ -1,0 +1,52 @@
+// An accelerator advances a System's state somewhere else (the CUDA backend, dem/cuda/): System
+// owns it, hands it each step, and brings its own host copy of the state up to date only when a
+// caller reads that state (synchronize()). The physics is the same kernels either way: an
+// accelerator calls contact.hpp, effects.hpp and integrator.hpp on its own data layout.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+
+namespace segflow::dem {
+
+class System;
+
+class Accelerator {
+ public:
+  virtual ~Accelerator() = default;
+  // One velocity-Verlet step of the accelerator's state, with the System's current parameters
+  // (shearing on or off, physics). The System counts the step and advances its clock itself.
+  virtual void step(const System& host) = 0;
+  // Writes the whole state (particles in the accelerator's order, the half neighbour list with
+  // its springs, lid, species heights, spring, counters, rebuild state) into `host`.
+  virtual void download(System& host) = 0;
+  // System::refresh() there: predicted velocities = current ones, a fresh neighbour list, forces
+  // without a history update.
+  virtual void refresh(const System& host) = 0;
+  virtual double kinetic_energy() = 0;  // reduced where the state lives [J]
+  virtual const char* name() const = 0;
+  virtual std::size_t bytes() const = 0;  // memory held where the state lives
+};
+
+// The slot in System: moving a System moves its accelerator; copying one that has an accelerator
+// is refused (the copy would share device state, or hold a stale host copy).
+class AcceleratorSlot {
+ public:
+  AcceleratorSlot() = default;
+  AcceleratorSlot(AcceleratorSlot&&) noexcept = default;
+  AcceleratorSlot& operator=(AcceleratorSlot&&) noexcept = default;
+  AcceleratorSlot(const AcceleratorSlot& o) {
+    if (o.p) throw std::logic_error("a System running on an accelerator cannot be copied; copy it before attaching");
+  }
+  AcceleratorSlot& operator=(const AcceleratorSlot& o) {
+    if (o.p) throw std::logic_error("a System running on an accelerator cannot be copied; copy it before attaching");
+    p.reset();
+    return *this;
+  }
+  std::unique_ptr<Accelerator> p;
+  bool stale = false;  // the host copy lags the accelerator's state
+};
+
+}  // namespace segflow::dem

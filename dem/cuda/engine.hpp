@@ -1,0 +1,705 @@
+// The CUDA backend's step, written once over an execution policy Exec (exec_cuda.cuh: the GPU;
+// exec_host.hpp: serial loops on the CPU, so the CPU test suite checks this logic without a GPU).
+//
+// Data: device-resident structure of arrays, the same 33 double arrays as Particles (one buffer,
+// in Particles::double_arrays() order) plus species and id. One step mirrors System::step():
+//   1. kick-drift kernel (integrator.hpp), then one reduction for the species heights Z_l, Z_s
+//      and the largest non-affine displacement; the lid and the Verlet criterion on the host
+//      (the same scalar code as the CPU, a few doubles copied back);
+//   2. if due, the neighbour build on the device: cell keys, stable sort by key (Thrust's radix
+//      sort, which is CUB's), particles permuted into cell order, cell starts by binary search,
+//      a FULL list (both directions of every pair, counted, scanned, filled), so that
+//   3. the force kernel gives each particle its own thread and needs no atomics: body effects,
+//      walls and every pair of its row (contact.hpp, effects.hpp); the lid force is a reduction
+//      of per-particle contributions; then the final-kick kernel.
+// Contact history: each direction of a pair holds its own spring (xi_ba = -xi_ab; the kernels are
+// exactly antisymmetric under a <-> b in IEEE arithmetic, so the two copies stay exact negatives).
+// A rebuild carries it by particle-pair key: the old list is kept with partner ids, and each new
+// entry (a, b) looks its spring up in the old row of id(a). Upload converts the CPU's half list
+// into that form, download converts back, so a state moves between CPU and GPU with its history.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "dem/accelerator.hpp"
+#include "dem/contact.hpp"
+#include "dem/effects.hpp"
+#include "dem/integrator.hpp"
+#include "dem/system.hpp"
+
+namespace segflow::dem {
+
+// Raw pointers to the device arrays, passed by value into the kernels.
+struct DeviceView {
+  std::size_t n = 0;
+  double *x, *y, *z, *vx, *vy, *vz, *wx, *wy, *wz, *fx, *fy, *fz, *tx, *ty, *tz;
+  double *pvx, *pvy, *pvz, *pwx, *pwy, *pwz, *radius, *mass, *inv_mass, *inv_inertia, *volume;
+  double *xib_x, *xib_y, *xit_x, *xit_y, *x0, *y0, *z0;
+  std::uint8_t* species;
+  std::int32_t* id;
+  const std::int32_t *start, *j;  // full list
+  const double* m_eff;
+  double* xi;  // 3 per entry: the spring of the row's particle relative to the partner
+};
+
+// The order of the 33 arrays in DeviceView and in Particles::double_arrays() (checked at upload).
+inline const char* const* device_array_names() {
+  static const char* const names[] = {"x",   "y",   "z",      "vx",   "vy",       "vz",          "wx",
+                                      "wy",  "wz",  "fx",     "fy",   "fz",       "tx",          "ty",
+                                      "tz",  "pvx", "pvy",    "pvz",  "pwx",      "pwy",         "pwz",
+                                      "radius", "mass", "inv_mass", "inv_inertia", "volume", "xib_x",
+                                      "xib_y", "xit_x", "xit_y", "x0", "y0",   "z0"};
+  return names;
+}
+constexpr int kDeviceArrays = 33;
+
+// The cell grid of a neighbour build (the same construction as neighbor.cpp).
+struct CellGrid {
+  int nx = 1, ny = 1, nz = 1;
+  double cx = 1.0, cy = 1.0, cz = 1.0, z0 = 0.0;
+  SEGFLOW_HD int cell(double x, double y, double z) const {
+    int ix = static_cast<int>(x / cx), iy = static_cast<int>(y / cy), iz = static_cast<int>((z - z0) / cz);
+    ix = ix < 0 ? 0 : (ix > nx - 1 ? nx - 1 : ix);
+    iy = iy < 0 ? 0 : (iy > ny - 1 ? ny - 1 : iy);
+    iz = iz < 0 ? 0 : (iz > nz - 1 ? nz - 1 : iz);
+    return (iz * ny + iy) * nx + ix;
+  }
+};
+
+struct Sum3 {
+  double a, b, c;
+};
+
+template <class Exec>
+class DeviceEngine final : public Accelerator {
+ public:
+  explicit DeviceEngine(const System& host) { upload(host); }
+  ~DeviceEngine() override { free_all(); }
+  DeviceEngine(const DeviceEngine&) = delete;
+  DeviceEngine& operator=(const DeviceEngine&) = delete;
+
+  const char* name() const override { return Exec::name(); }
+
+  // ---- upload: the host System's whole state, its half list turned into the old full list ----
+  void upload(const System& s) {
+    const Particles& p = s.p_;
+    n_ = p.size();
+    box_ = s.box_;
+    fx_ = s.fx_;
+    law_ = s.law_;
+    skin_ = s.nl_.skin;
+    cut_max_ = s.cut_max_;
+    n_l_ = static_cast<double>(s.n_l_);
+    n_s_ = static_cast<double>(s.n_s_);
+    vol_l_ = s.vol_l_;
+    vol_s_ = s.vol_s_;
+    time_ = s.time_;
+    lid_z_ = s.lid_z_;
+    lid_vz_ = s.lid_vz_;
+    lid_pvz_ = s.lid_pvz_;
+    lid_fz_ = s.lid_fz_;
+    Z_l_ = s.Z_l_;
+    Z_s_ = s.Z_s_;
+    spring_ = s.spring_;
+    counters_ = s.counters_;
+    nl_builds_ = s.nl_.builds;
+    build_time_ = s.build_time_;
+    build_shear_ = s.build_shear_;
+
+    std::vector<Particles::NamedArray> arrays = const_cast<Particles&>(p).double_arrays();
+    if (arrays.size() != static_cast<std::size_t>(kDeviceArrays))
+      throw std::logic_error("DeviceEngine: Particles has " + std::to_string(arrays.size()) + " arrays, the engine 33");
+    for (int a = 0; a < kDeviceArrays; ++a)
+      if (std::string(arrays[static_cast<std::size_t>(a)].name) != device_array_names()[a])
+        throw std::logic_error(std::string("DeviceEngine: array order differs at ") + arrays[static_cast<std::size_t>(a)].name);
+    ensure(data_, kDeviceArrays * n_);
+    ensure(data2_, kDeviceArrays * n_);
+    for (int a = 0; a < kDeviceArrays; ++a)
+      ex_.to_device(data_.p + static_cast<std::size_t>(a) * n_, arrays[static_cast<std::size_t>(a)].values->data(), n_);
+    ensure(species_, n_);
+    ensure(species2_, n_);
+    ensure(id_, n_);
+    ensure(id2_, n_);
+    ex_.to_device(species_.p, p.species.data(), n_);
+    ex_.to_device(id_.p, p.id.data(), n_);
+    for (auto* b : {&red0_, &red1_, &red2_}) ensure(*b, n_);
+    ensure(keys_, n_);
+    ensure(order_, n_);
+    ensure(count_, n_ + 1);
+    ensure(row_of_id_, n_);
+
+    // The CPU's half list (row a: partners b > a with the spring of a relative to b) as the
+    // "old" full list the first device build carries history from.
+    const NeighborList& nl = s.nl_;
+    std::vector<std::int32_t> ostart(n_ + 1, 0), opartner, rows(n_);
+    std::vector<double> oxi;
+    if (fx_.contacts && nl.start.size() == n_ + 1) {
+      for (std::size_t a = 0; a < n_; ++a)
+        for (std::int32_t e = nl.start[a]; e < nl.start[a + 1]; ++e) {
+          ++ostart[a + 1];
+          ++ostart[static_cast<std::size_t>(nl.j[static_cast<std::size_t>(e)]) + 1];
+        }
+      for (std::size_t a = 0; a < n_; ++a) ostart[a + 1] += ostart[a];
+      opartner.resize(static_cast<std::size_t>(ostart[n_]));
+      oxi.resize(3 * opartner.size());
+      std::vector<std::int32_t> fill(ostart.begin(), ostart.end() - 1);
+      for (std::size_t a = 0; a < n_; ++a)
+        for (std::int32_t e = nl.start[a]; e < nl.start[a + 1]; ++e) {
+          const auto b = static_cast<std::size_t>(nl.j[static_cast<std::size_t>(e)]);
+          const double* x = &nl.xi[3 * static_cast<std::size_t>(e)];
+          const auto sa = static_cast<std::size_t>(fill[a]++), sb = static_cast<std::size_t>(fill[b]++);
+          opartner[sa] = p.id[b];
+          opartner[sb] = p.id[a];
+          for (std::size_t c = 0; c < 3; ++c) {
+            oxi[3 * sa + c] = x[c];
+            oxi[3 * sb + c] = -x[c];
+          }
+        }
+    }
+    for (std::size_t a = 0; a < n_; ++a) rows[static_cast<std::size_t>(p.id[a])] = static_cast<std::int32_t>(a);
+    ensure(old_start_, n_ + 1);
+    ex_.to_device(old_start_.p, ostart.data(), n_ + 1);
+    ensure(old_partner_, opartner.size());
+    ex_.to_device(old_partner_.p, opartner.data(), opartner.size());
+    ensure(old_xi_, oxi.size());
+    ex_.to_device(old_xi_.p, oxi.data(), oxi.size());
+    ex_.to_device(row_of_id_.p, rows.data(), n_);
+    have_old_ = !opartner.empty();
+    set_view();
+    if (fx_.contacts) build(/*history_from_list=*/false);
+    build_time_ = s.time_;
+    build_shear_ = s.current_shear_rate();
+  }
+
+  // ---- download: everything back into the host System (half list in the device's order) ----
+  void download(System& s) override {
+    Particles& p = s.p_;
+    std::vector<Particles::NamedArray> arrays = p.double_arrays();
+    for (int a = 0; a < kDeviceArrays; ++a) {
+      arrays[static_cast<std::size_t>(a)].values->resize(n_);
+      ex_.to_host(arrays[static_cast<std::size_t>(a)].values->data(), data_.p + static_cast<std::size_t>(a) * n_, n_);
+    }
+    p.species.resize(n_);
+    p.id.resize(n_);
+    ex_.to_host(p.species.data(), species_.p, n_);
+    ex_.to_host(p.id.data(), id_.p, n_);
+    NeighborList& nl = s.nl_;
+    nl.start.assign(n_ + 1, 0);
+    nl.j.clear();
+    nl.m_eff.clear();
+    nl.xi.clear();
+    if (fx_.contacts) {
+      std::vector<std::int32_t> st(n_ + 1), jj(entries_);
+      std::vector<double> me(entries_), xx(3 * entries_);
+      ex_.to_host(st.data(), start_.p, n_ + 1);
+      ex_.to_host(jj.data(), j_.p, entries_);
+      ex_.to_host(me.data(), m_eff_.p, entries_);
+      ex_.to_host(xx.data(), xi_.p, 3 * entries_);
+      for (std::size_t a = 0; a < n_; ++a) {
+        for (std::int32_t e = st[a]; e < st[a + 1]; ++e) {
+          const auto ue = static_cast<std::size_t>(e);
+          if (static_cast<std::size_t>(jj[ue]) <= a) continue;
+          nl.j.push_back(jj[ue]);
+          nl.m_eff.push_back(me[ue]);
+          nl.xi.insert(nl.xi.end(), {xx[3 * ue], xx[3 * ue + 1], xx[3 * ue + 2]});
+        }
+        nl.start[a + 1] = static_cast<std::int32_t>(nl.j.size());
+      }
+    }
+    nl.builds = nl_builds_;
+    s.time_ = time_;
+    s.lid_z_ = lid_z_;
+    s.lid_vz_ = lid_vz_;
+    s.lid_pvz_ = lid_pvz_;
+    s.lid_fz_ = lid_fz_;
+    s.Z_l_ = Z_l_;
+    s.Z_s_ = Z_s_;
+    s.spring_ = spring_;
+    const std::int64_t steps = s.counters_.steps;  // the System counts its own steps
+    s.counters_ = counters_;
+    s.counters_.steps = steps;
+    s.counters_.touching = fx_.contacts ? touching() : 0;
+    s.build_time_ = build_time_;
+    s.build_shear_ = build_shear_;
+    s.rebuild_due_ = false;
+  }
+
+  double kinetic_energy() override {
+    const DeviceView v = view_;
+    return ex_.transform_reduce(
+        n_,
+        [=] SEGFLOW_LAMBDA(std::size_t k) {
+          return 0.5 * v.mass[k] * (v.vx[k] * v.vx[k] + v.vy[k] * v.vy[k] + v.vz[k] * v.vz[k]) +
+                 0.5 / v.inv_inertia[k] * (v.wx[k] * v.wx[k] + v.wy[k] * v.wy[k] + v.wz[k] * v.wz[k]);
+        },
+        0.0, [] SEGFLOW_LAMBDA(double a, double b) { return a + b; });
+  }
+
+  // Pair contacts (each once) at the current positions.
+  std::int64_t touching() {
+    const DeviceView v = view_;
+    const double L = box_.length, W = box_.width;
+    return ex_.transform_reduce(
+        n_,
+        [=] SEGFLOW_LAMBDA(std::size_t a) {
+          std::int64_t c = 0;
+          for (std::int32_t e = v.start[a]; e < v.start[a + 1]; ++e) {
+            const auto b = static_cast<std::size_t>(v.j[e]);
+            if (b <= a) continue;
+            const double dx = min_image(v.x[a] - v.x[b], L, 0.5 * L), dy = min_image(v.y[a] - v.y[b], W, 0.5 * W);
+            const double dz = v.z[a] - v.z[b], rs = v.radius[a] + v.radius[b];
+            c += dx * dx + dy * dy + dz * dz < rs * rs ? 1 : 0;
+          }
+          return c;
+        },
+        std::int64_t{0}, [] SEGFLOW_LAMBDA(std::int64_t a, std::int64_t b) { return a + b; });
+  }
+
+  // ---- one step (System::step() for the device) ----
+  void step(const System& s) override {
+    const double gd = s.current_shear_rate();
+    const Physics& ph = s.phys_;
+    kick_drift(gd, ph);
+    if (rebuild_due_) {
+      build(true);
+      ++counters_.neighbor_builds;
+      build_time_ = time_ + law_.dt;
+      build_shear_ = gd;
+    }
+    forces(gd, ph, /*update_history=*/true, /*final_kick=*/true);
+    time_ += law_.dt;
+  }
+
+  // System::refresh() for the device: predicted velocities = current ones, species heights, a
+  // fresh list, forces without a history update.
+  void refresh(const System& s) override {
+    const DeviceView v = view_;
+    ex_.for_each(n_, [=] SEGFLOW_LAMBDA(std::size_t k) {
+      v.pvx[k] = v.vx[k]; v.pvy[k] = v.vy[k]; v.pvz[k] = v.vz[k];
+      v.pwx[k] = v.wx[k]; v.pwy[k] = v.wy[k]; v.pwz[k] = v.wz[k];
+    });
+    lid_pvz_ = lid_vz_;
+    const Sum3 zs = ex_.transform_reduce(
+        n_, [=] SEGFLOW_LAMBDA(std::size_t k) {
+          const double zv = v.z[k] * v.volume[k];
+          return v.species[k] == kLarge ? Sum3{zv, 0.0, 0.0} : Sum3{0.0, zv, 0.0};
+        },
+        Sum3{0.0, 0.0, 0.0}, [] SEGFLOW_LAMBDA(Sum3 a, Sum3 b) { return Sum3{a.a + b.a, a.b + b.b, 0.0}; });
+    Z_l_ = vol_l_ > 0.0 ? zs.a / vol_l_ : 0.0;
+    Z_s_ = vol_s_ > 0.0 ? zs.b / vol_s_ : 0.0;
+    if (fx_.contacts) {
+      build(true);
+      ++counters_.neighbor_builds;
+      build_time_ = time_;
+      build_shear_ = s.current_shear_rate();
+    }
+    forces(s.current_shear_rate(), s.phys_, false, false);
+  }
+
+  // The kernels; public because CUDA's extended lambdas may not live in private member functions.
+  void kick_drift(double gd, const Physics& ph) {
+    const DeviceView v = view_;
+    const double h = law_.half_dt, dt = law_.dt, L = box_.length, W = box_.width, hL = 0.5 * L, hW = 0.5 * W;
+    const double t_since = time_ + dt - build_time_;
+    const double shift = build_shear_ * t_since;
+    double* r0 = red0_.p;
+    double* r1 = red1_.p;
+    double* r2 = red2_.p;
+    ex_.for_each(n_, [=] SEGFLOW_LAMBDA(std::size_t k) {
+      const double im = v.inv_mass[k], ii = v.inv_inertia[k];
+      kick(v.vx[k], v.fx[k], im, h);
+      kick(v.vy[k], v.fy[k], im, h);
+      kick(v.vz[k], v.fz[k], im, h);
+      kick(v.wx[k], v.tx[k], ii, h);
+      kick(v.wy[k], v.ty[k], ii, h);
+      kick(v.wz[k], v.tz[k], ii, h);
+      double pvx = v.vx[k], pvy = v.vy[k], pvz = v.vz[k], pwx = v.wx[k], pwy = v.wy[k], pwz = v.wz[k];
+      kick(pvx, v.fx[k], im, h);
+      kick(pvy, v.fy[k], im, h);
+      kick(pvz, v.fz[k], im, h);
+      kick(pwx, v.tx[k], ii, h);
+      kick(pwy, v.ty[k], ii, h);
+      kick(pwz, v.tz[k], ii, h);
+      v.pvx[k] = pvx; v.pvy[k] = pvy; v.pvz[k] = pvz;
+      v.pwx[k] = pwx; v.pwy[k] = pwy; v.pwz[k] = pwz;
+      double xk = v.x[k], yk = v.y[k], zk = v.z[k];
+      drift(xk, v.vx[k], dt);
+      drift(yk, v.vy[k], dt);
+      drift(zk, v.vz[k], dt);
+      xk = wrap(xk, L);
+      yk = wrap(yk, W);
+      v.x[k] = xk; v.y[k] = yk; v.z[k] = zk;
+      const double zv = zk * v.volume[k];
+      const bool large = v.species[k] == kLarge;
+      r0[k] = large ? zv : 0.0;
+      r1[k] = large ? 0.0 : zv;
+      const double dx = min_image(xk - v.x0[k] - shift * v.z0[k], L, hL), dy = min_image(yk - v.y0[k], W, hW);
+      const double dz = zk - v.z0[k];
+      r2[k] = dx * dx + dy * dy + dz * dz;
+    });
+    const Sum3 red = ex_.transform_reduce(
+        n_, [=] SEGFLOW_LAMBDA(std::size_t k) { return Sum3{r0[k], r1[k], r2[k]}; }, Sum3{0.0, 0.0, 0.0},
+        [] SEGFLOW_LAMBDA(Sum3 a, Sum3 b) { return Sum3{a.a + b.a, a.b + b.b, a.c > b.c ? a.c : b.c}; });
+    // From here the scalar code of System::kick_drift().
+    Z_l_ = vol_l_ > 0.0 ? red.a / vol_l_ : 0.0;
+    Z_s_ = vol_s_ > 0.0 ? red.b / vol_s_ : 0.0;
+    if (fx_.walls) {
+      const double a = (lid_fz_ - ph.P_wall * box_.length * box_.width) / ph.lid_mass;
+      lid_vz_ += h * a;
+      lid_pvz_ = lid_vz_ + h * a;
+      lid_z_ += dt * lid_vz_;
+    }
+    const double amax = std::sqrt(red.c);
+    rebuild_due_ = fx_.contacts && (gd != build_shear_ || 2.0 * amax + build_shear_ * t_since * (cut_max_ + 2.0 * amax) > skin_);
+  }
+
+  void forces(double gd, const Physics& ph, bool update_history, bool final_kick) {
+    const bool grav = fx_.gravity, stab = fx_.shear_stabilizer, spring = fx_.restoring_spring, walls = fx_.walls,
+               pairs = fx_.contacts;
+    if (spring) {
+      spring_ = restoring_spring(ph.K_r, Z_l_, Z_s_, n_l_, n_s_);
+      ++counters_.restoring_spring;
+    } else {
+      spring_ = SpringForces{0.0, 0.0, Z_l_ - Z_s_};
+    }
+    if (grav) ++counters_.gravity;
+    if (stab) ++counters_.shear_stabilizer;
+    if (walls) ++counters_.walls;
+    if (pairs) ++counters_.contacts;
+    const DeviceView v = view_;
+    const ContactLaw law = law_;
+    const double g = ph.gravity, Ks = ph.K_s, F_l = spring_.large, F_s = spring_.small, H = lid_z_;
+    const Vec3 lid_v{gd * H, 0.0, lid_vz_}, lid_pv{gd * H, 0.0, lid_pvz_};
+    const double L = box_.length, W = box_.width, hL = 0.5 * L, hW = 0.5 * W, h = law_.half_dt;
+    double* lidf = red0_.p;
+    ex_.for_each(n_, [=] SEGFLOW_LAMBDA(std::size_t k) {
+      double fx = 0.0, fy = 0.0, fz = 0.0, tx = 0.0, ty = 0.0, tz = 0.0, lf = 0.0;
+      const double r = v.radius[k], zk = v.z[k];
+      if (grav) fz += gravity_force_z(v.mass[k], g);
+      if (stab) fx += shear_stabilizer_force_x(Ks, gd, v.pvx[k], zk);
+      if (spring) fz += v.species[k] == kLarge ? F_l : F_s;
+      const Vec3 vel{v.vx[k], v.vy[k], v.vz[k]}, w{v.wx[k], v.wy[k], v.wz[k]};
+      const Vec3 pv{v.pvx[k], v.pvy[k], v.pvz[k]}, pw{v.pwx[k], v.pwy[k], v.pwz[k]};
+      if (walls) {
+        ContactResult c;
+        if (zk < r) {
+          Vec3 xi{v.xib_x[k], v.xib_y[k], 0.0};
+          if (wall_contact(law, zk, 0.0, r, vel, w, pv, pw, v.mass[k], xi, update_history, c)) {
+            fx += c.force.x; fy += c.force.y; fz += c.force.z;
+            tx += c.torque_a.x; ty += c.torque_a.y; tz += c.torque_a.z;
+          }
+          v.xib_x[k] = xi.x;
+          v.xib_y[k] = xi.y;
+        } else {
+          v.xib_x[k] = v.xib_y[k] = 0.0;
+        }
+        if (zk + r > H) {
+          Vec3 xi{v.xit_x[k], v.xit_y[k], 0.0};
+          if (wall_contact(law, zk, H, r, vel - lid_v, w, pv - lid_pv, pw, v.mass[k], xi, update_history, c)) {
+            fx += c.force.x; fy += c.force.y; fz += c.force.z;
+            tx += c.torque_a.x; ty += c.torque_a.y; tz += c.torque_a.z;
+            lf -= c.force.z;
+          }
+          v.xit_x[k] = xi.x;
+          v.xit_y[k] = xi.y;
+        } else {
+          v.xit_x[k] = v.xit_y[k] = 0.0;
+        }
+      }
+      if (pairs) {
+        const double xa = v.x[k], ya = v.y[k];
+        const std::int32_t e1 = v.start[k + 1];
+        for (std::int32_t e = v.start[k]; e < e1; ++e) {
+          const auto b = static_cast<std::size_t>(v.j[e]);
+          const double dx = min_image(xa - v.x[b], L, hL), dy = min_image(ya - v.y[b], W, hW), dz = zk - v.z[b];
+          const double rb = v.radius[b], rs = r + rb;
+          const double d2 = dx * dx + dy * dy + dz * dz;
+          double* s = v.xi + 3 * static_cast<std::size_t>(e);
+          if (d2 >= rs * rs) {
+            if (update_history) s[0] = s[1] = s[2] = 0.0;
+            continue;
+          }
+          Vec3 hs{s[0], s[1], s[2]};
+          const ContactVelocity half{Vec3{vel.x - v.vx[b], vel.y - v.vy[b], vel.z - v.vz[b]},
+                                     Vec3{r * w.x + rb * v.wx[b], r * w.y + rb * v.wy[b], r * w.z + rb * v.wz[b]}};
+          const ContactVelocity full{Vec3{pv.x - v.pvx[b], pv.y - v.pvy[b], pv.z - v.pvz[b]},
+                                     Vec3{r * pw.x + rb * v.pwx[b], r * pw.y + rb * v.pwy[b], r * pw.z + rb * v.pwz[b]}};
+          const ContactResult c = contact_force(law, Vec3{dx, dy, dz}, std::sqrt(d2), r, rb, half, full, half.v_ab,
+                                                v.m_eff[e], hs, update_history);
+          s[0] = hs.x; s[1] = hs.y; s[2] = hs.z;
+          fx += c.force.x; fy += c.force.y; fz += c.force.z;
+          tx += c.torque_a.x; ty += c.torque_a.y; tz += c.torque_a.z;
+        }
+      }
+      v.fx[k] = fx; v.fy[k] = fy; v.fz[k] = fz;
+      v.tx[k] = tx; v.ty[k] = ty; v.tz[k] = tz;
+      lidf[k] = lf;
+    });
+    // The final kick is its own pass: the force pass reads the partners' velocities.
+    if (final_kick)
+      ex_.for_each(n_, [=] SEGFLOW_LAMBDA(std::size_t k) {
+        const double im = v.inv_mass[k], ii = v.inv_inertia[k];
+        kick(v.vx[k], v.fx[k], im, h);
+        kick(v.vy[k], v.fy[k], im, h);
+        kick(v.vz[k], v.fz[k], im, h);
+        kick(v.wx[k], v.tx[k], ii, h);
+        kick(v.wy[k], v.ty[k], ii, h);
+        kick(v.wz[k], v.tz[k], ii, h);
+      });
+    if (walls) {
+      lid_fz_ = ex_.transform_reduce(
+          n_, [=] SEGFLOW_LAMBDA(std::size_t k) { return lidf[k]; }, 0.0,
+          [] SEGFLOW_LAMBDA(double a, double b) { return a + b; });
+      if (final_kick) lid_vz_ += h * (lid_fz_ - ph.P_wall * box_.length * box_.width) / ph.lid_mass;
+    } else {
+      lid_fz_ = 0.0;
+    }
+  }
+
+  // The neighbour build. history_from_list: carry the springs of the current device list
+  // (false right after upload, where the old list came from the host).
+  void build(bool history_from_list) {
+    DeviceView v = view_;
+    const std::size_t n = n_;
+    // 1. Old list with partner ids, and each id's old row.
+    if (history_from_list && entries_ > 0) {
+      std::swap(old_start_, start_);
+      std::swap(old_xi_, xi_);
+      ensure(old_partner_, entries_);
+      const std::int32_t* jj = j_.p;
+      const std::int32_t* ids = id_.p;
+      std::int32_t* op = old_partner_.p;
+      ex_.for_each(entries_, [=] SEGFLOW_LAMBDA(std::size_t e) { op[e] = ids[jj[e]]; });
+      std::int32_t* rows = row_of_id_.p;
+      ex_.for_each(n, [=] SEGFLOW_LAMBDA(std::size_t a) { rows[ids[a]] = static_cast<std::int32_t>(a); });
+      have_old_ = true;
+    } else if (history_from_list) {
+      have_old_ = false;
+    }
+    // 2. The grid (as neighbor.cpp): z range by reduction.
+    const Sum3 zr = ex_.transform_reduce(
+        n, [=] SEGFLOW_LAMBDA(std::size_t k) { return Sum3{v.z[k], v.z[k], 0.0}; }, Sum3{1e300, -1e300, 0.0},
+        [] SEGFLOW_LAMBDA(Sum3 a, Sum3 b) { return Sum3{a.a < b.a ? a.a : b.a, a.b > b.b ? a.b : b.b, 0.0}; });
+    const double cut = cut_max_;
+    if (box_.length < 2.0 * cut || box_.width < 2.0 * cut)
+      throw std::invalid_argument("periodic box narrower than twice the neighbour cutoff");
+    CellGrid g;
+    g.nx = std::max(1, static_cast<int>(box_.length / cut));
+    g.ny = std::max(1, static_cast<int>(box_.width / cut));
+    g.cx = box_.length / g.nx;
+    g.cy = box_.width / g.ny;
+    g.z0 = zr.a;
+    const double span = zr.b - zr.a;
+    g.nz = std::max(1, std::min(1 << 16, static_cast<int>(span / cut)));
+    g.cz = std::max(cut, span / g.nz);
+    const std::size_t ncell = static_cast<std::size_t>(g.nx) * static_cast<std::size_t>(g.ny) * static_cast<std::size_t>(g.nz);
+    // 3. Cell keys, stable sort, permutation of every array into cell order.
+    std::int32_t* keys = keys_.p;
+    std::int32_t* order = order_.p;
+    ex_.for_each(n, [=] SEGFLOW_LAMBDA(std::size_t k) {
+      keys[k] = g.cell(v.x[k], v.y[k], v.z[k]);
+      order[k] = static_cast<std::int32_t>(k);
+    });
+    ex_.sort_pairs(keys, order, n);
+    const double* src = data_.p;
+    double* dst = data2_.p;
+    ex_.for_each(static_cast<std::size_t>(kDeviceArrays) * n, [=] SEGFLOW_LAMBDA(std::size_t q) {
+      const std::size_t a = q / n, k = q % n;
+      dst[q] = src[a * n + static_cast<std::size_t>(order[k])];
+    });
+    std::swap(data_, data2_);
+    {
+      const std::uint8_t* s8 = species_.p;
+      std::uint8_t* d8 = species2_.p;
+      const std::int32_t* si = id_.p;
+      std::int32_t* di = id2_.p;
+      ex_.for_each(n, [=] SEGFLOW_LAMBDA(std::size_t k) {
+        d8[k] = s8[order[k]];
+        di[k] = si[order[k]];
+      });
+      std::swap(species_, species2_);
+      std::swap(id_, id2_);
+    }
+    set_view();
+    v = view_;
+    ex_.for_each(n, [=] SEGFLOW_LAMBDA(std::size_t k) {
+      v.x0[k] = v.x[k];
+      v.y0[k] = v.y[k];
+      v.z0[k] = v.z[k];
+    });
+    // 4. Cell starts: the first sorted index with key >= c (binary search over sorted keys).
+    ensure(cell_start_, ncell + 1);
+    std::int32_t* cs = cell_start_.p;
+    const std::int32_t ni = static_cast<std::int32_t>(n);
+    ex_.for_each(ncell + 1, [=] SEGFLOW_LAMBDA(std::size_t c) {
+      std::int32_t lo = 0, hi = ni;
+      const auto key = static_cast<std::int32_t>(c);
+      while (lo < hi) {
+        const std::int32_t mid = lo + (hi - lo) / 2;
+        if (keys[mid] < key) lo = mid + 1;
+        else hi = mid;
+      }
+      cs[c] = lo;
+    });
+    // 5. Full list: count, scan, fill (with the springs looked up by pair key).
+    const double L = box_.length, W = box_.width, hL = 0.5 * L, hW = 0.5 * W, skin = skin_;
+    std::int32_t* cnt = count_.p;
+    auto visit = [=] SEGFLOW_LAMBDA(std::size_t a, std::int32_t* out_j, double* out_m, double* out_xi,
+                                    const std::int32_t* ostart, const std::int32_t* opartner, const double* oxi,
+                                    const std::int32_t* rows, bool have_old) -> std::int32_t {
+      const int c = g.cell(v.x[a], v.y[a], v.z[a]);
+      const int ix = c % g.nx, iy = (c / g.nx) % g.ny, iz = c / (g.nx * g.ny);
+      int seen[27];
+      int nseen = 0;
+      std::int32_t count = 0;
+      const std::int32_t ida = v.id[a];
+      const std::int32_t row = have_old ? rows[ida] : 0;
+      for (int dz = -1; dz <= 1; ++dz) {
+        const int jz = iz + dz;
+        if (jz < 0 || jz >= g.nz) continue;
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int jc = (jz * g.ny + (iy + dy + g.ny) % g.ny) * g.nx + (ix + dx + g.nx) % g.nx;
+            bool dup = false;
+            for (int q = 0; q < nseen; ++q) dup |= seen[q] == jc;
+            if (dup) continue;
+            seen[nseen++] = jc;
+            for (std::int32_t b = cs[jc]; b < cs[jc + 1]; ++b) {
+              const auto bb = static_cast<std::size_t>(b);
+              if (bb == a) continue;
+              const double ddx = min_image(v.x[a] - v.x[bb], L, hL);
+              const double ddy = min_image(v.y[a] - v.y[bb], W, hW);
+              const double ddz = v.z[a] - v.z[bb];
+              const double rc = v.radius[a] + v.radius[bb] + skin;
+              if (ddx * ddx + ddy * ddy + ddz * ddz >= rc * rc) continue;
+              if (out_j) {
+                out_j[count] = b;
+                out_m[count] = v.mass[a] * v.mass[bb] / (v.mass[a] + v.mass[bb]);
+                double s0 = 0.0, s1 = 0.0, s2 = 0.0;
+                if (have_old) {
+                  const std::int32_t idb = v.id[bb];
+                  for (std::int32_t e = ostart[row]; e < ostart[row + 1]; ++e)
+                    if (opartner[e] == idb) {
+                      s0 = oxi[3 * e];
+                      s1 = oxi[3 * e + 1];
+                      s2 = oxi[3 * e + 2];
+                      break;
+                    }
+                }
+                out_xi[3 * count] = s0;
+                out_xi[3 * count + 1] = s1;
+                out_xi[3 * count + 2] = s2;
+              }
+              ++count;
+            }
+          }
+      }
+      return count;
+    };
+    ex_.for_each(n, [=] SEGFLOW_LAMBDA(std::size_t a) {
+      cnt[a] = visit(a, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, false);
+    });
+    std::int32_t zero = 0;
+    ex_.to_device(cnt + n, &zero, 1);
+    ensure(start_, n + 1);
+    ex_.exclusive_scan(cnt, start_.p, n + 1);
+    std::int32_t total = 0;
+    ex_.to_host(&total, start_.p + n, 1);
+    entries_ = static_cast<std::size_t>(total);
+    ensure(j_, entries_);
+    ensure(m_eff_, entries_);
+    ensure(xi_, 3 * entries_);
+    std::int32_t* st = start_.p;
+    std::int32_t* jj = j_.p;
+    double* mm = m_eff_.p;
+    double* xx = xi_.p;
+    const std::int32_t* ostart = old_start_.p;
+    const std::int32_t* opartner = old_partner_.p;
+    const double* oxi = old_xi_.p;
+    const std::int32_t* rows = row_of_id_.p;
+    const bool have_old = have_old_;
+    ex_.for_each(n, [=] SEGFLOW_LAMBDA(std::size_t a) {
+      const std::int32_t s0 = st[a];
+      visit(a, jj + s0, mm + s0, xx + 3 * static_cast<std::size_t>(s0), ostart, opartner, oxi, rows, have_old);
+    });
+    ++nl_builds_;
+    set_view();
+  }
+
+  std::size_t bytes() const override {
+    std::size_t b = 0;
+    b += data_.cap * sizeof(double) * 2 + (species_.cap + species2_.cap) + (id_.cap + id2_.cap) * 4;
+    b += (red0_.cap + red1_.cap + red2_.cap) * sizeof(double) + (keys_.cap + order_.cap + count_.cap + row_of_id_.cap) * 4;
+    b += (start_.cap + j_.cap + old_start_.cap + old_partner_.cap + cell_start_.cap) * 4;
+    b += (m_eff_.cap + xi_.cap + old_xi_.cap) * sizeof(double);
+    return b;
+  }
+
+ private:
+  template <class T>
+  struct Buf {
+    T* p = nullptr;
+    std::size_t cap = 0;
+  };
+  template <class T>
+  void ensure(Buf<T>& b, std::size_t n) {
+    if (n <= b.cap && b.p) return;
+    if (b.p) ex_.release(b.p);
+    const std::size_t c = n + n / 4 + 16;  // headroom: lists grow and shrink a little between builds
+    b.p = ex_.template alloc<T>(c);
+    b.cap = c;
+  }
+  template <class T>
+  void drop(Buf<T>& b) {
+    if (b.p) ex_.release(b.p);
+    b.p = nullptr;
+    b.cap = 0;
+  }
+  void free_all() {
+    drop(data_); drop(data2_); drop(species_); drop(species2_); drop(id_); drop(id2_);
+    drop(red0_); drop(red1_); drop(red2_); drop(keys_); drop(order_); drop(count_); drop(row_of_id_);
+    drop(start_); drop(j_); drop(m_eff_); drop(xi_); drop(old_start_); drop(old_partner_); drop(old_xi_);
+    drop(cell_start_);
+  }
+  void set_view() {
+    double* const base = data_.p;
+    double** members[kDeviceArrays] = {&view_.x,   &view_.y,   &view_.z,   &view_.vx,  &view_.vy,  &view_.vz,
+                                       &view_.wx,  &view_.wy,  &view_.wz,  &view_.fx,  &view_.fy,  &view_.fz,
+                                       &view_.tx,  &view_.ty,  &view_.tz,  &view_.pvx, &view_.pvy, &view_.pvz,
+                                       &view_.pwx, &view_.pwy, &view_.pwz, &view_.radius, &view_.mass,
+                                       &view_.inv_mass, &view_.inv_inertia, &view_.volume, &view_.xib_x,
+                                       &view_.xib_y, &view_.xit_x, &view_.xit_y, &view_.x0, &view_.y0, &view_.z0};
+    for (int a = 0; a < kDeviceArrays; ++a) *members[a] = base + static_cast<std::size_t>(a) * n_;
+    view_.n = n_;
+    view_.species = species_.p;
+    view_.id = id_.p;
+    view_.start = start_.p;
+    view_.j = j_.p;
+    view_.m_eff = m_eff_.p;
+    view_.xi = xi_.p;
+  }
+
+  Exec ex_;
+  std::size_t n_ = 0, entries_ = 0;
+  Box box_;
+  Effects fx_;
+  ContactLaw law_;
+  double skin_ = 0.0, cut_max_ = 0.0, n_l_ = 0.0, n_s_ = 0.0, vol_l_ = 0.0, vol_s_ = 0.0;
+  double time_ = 0.0, lid_z_ = 0.0, lid_vz_ = 0.0, lid_pvz_ = 0.0, lid_fz_ = 0.0, Z_l_ = 0.0, Z_s_ = 0.0;
+  SpringForces spring_{0.0, 0.0, 0.0};
+  Counters counters_;
+  std::int64_t nl_builds_ = 0;
+  double build_time_ = 0.0, build_shear_ = 0.0;
+  bool rebuild_due_ = false, have_old_ = false;
+  DeviceView view_{};
+  Buf<double> data_, data2_, red0_, red1_, red2_, m_eff_, xi_, old_xi_;
+  Buf<std::uint8_t> species_, species2_;
+  Buf<std::int32_t> id_, id2_, keys_, order_, count_, row_of_id_, start_, j_, old_start_, old_partner_, cell_start_;
+};
+
+}  // namespace segflow::dem
