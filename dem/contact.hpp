@@ -151,4 +151,18 @@ SEGFLOW_HD ContactResult contact_force(const ContactLaw& L, Vec3 r, double d, do
   return out;
 }
 
+// A listed sphere pair from the two particles' motion: velocities v(n+1/2), omega(n+1/2) and the
+// predicted full-step ones (see above). The per-pair part shared by the CPU loop (system.cpp)
+// and the CUDA engine (cuda/engine.hpp).
+struct SphereMotion {
+  Vec3 v, w, pv, pw;
+};
+SEGFLOW_HD ContactResult sphere_contact(const ContactLaw& L, Vec3 r, double d, double r_a, double r_b,
+                                        const SphereMotion& a, const SphereMotion& b, double m_eff, Vec3& xi,
+                                        bool update_history) {
+  const ContactVelocity half{a.v - b.v, r_a * a.w + r_b * b.w};
+  const ContactVelocity full{a.pv - b.pv, r_a * a.pw + r_b * b.pw};
+  return contact_force(L, r, d, r_a, r_b, half, full, half.v_ab, m_eff, xi, update_history);
+}
+
 }  // namespace segflow::dem

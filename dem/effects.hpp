@@ -65,4 +65,55 @@ SEGFLOW_HD bool wall_contact(const ContactLaw& L, double z, double z_wall, doubl
   return true;
 }
 
+// The body effects and both walls on one particle: the per-particle part of every force
+// evaluation, shared by the CPU loop (system.cpp) and the CUDA engine (cuda/engine.hpp). Only the
+// listed effects contribute; the wall springs are the particle's own (updated when asked).
+struct BodyForces {
+  bool gravity = false, shear_stabilizer = false, restoring_spring = false, walls = false;
+  double g = 0.0, K_s = 0.0, shear_rate = 0.0;  // [m/s^2], [N s/m], [1/s]
+  double F_l = 0.0, F_s = 0.0;                  // the spring's z force on a large / small particle [N]
+  double lid_z = 0.0;                           // H [m]
+  Vec3 lid_v{0.0, 0.0, 0.0}, lid_pv{0.0, 0.0, 0.0};  // lid velocity now and predicted [m/s]
+};
+struct ParticleForce {
+  Vec3 f, t;      // force [N] and torque [N m] on the particle
+  double lid_fz;  // z force of this particle on the lid [N]
+};
+
+SEGFLOW_HD ParticleForce body_and_wall_forces(const ContactLaw& L, const BodyForces& B, bool large, double mass,
+                                              double r, double z, Vec3 v, Vec3 w, Vec3 pv, Vec3 pw, double& xib_x,
+                                              double& xib_y, double& xit_x, double& xit_y, bool update_history) {
+  double fx = 0.0, fy = 0.0, fz = 0.0, tx = 0.0, ty = 0.0, tz = 0.0, lid_fz = 0.0;
+  if (B.gravity) fz += gravity_force_z(mass, B.g);
+  if (B.shear_stabilizer) fx += shear_stabilizer_force_x(B.K_s, B.shear_rate, pv.x, z);
+  if (B.restoring_spring) fz += large ? B.F_l : B.F_s;
+  if (B.walls) {
+    ContactResult c;
+    if (z < r) {
+      Vec3 xi{xib_x, xib_y, 0.0};
+      if (wall_contact(L, z, 0.0, r, v, w, pv, pw, mass, xi, update_history, c)) {
+        fx += c.force.x; fy += c.force.y; fz += c.force.z;
+        tx += c.torque_a.x; ty += c.torque_a.y; tz += c.torque_a.z;
+      }
+      xib_x = xi.x;
+      xib_y = xi.y;
+    } else {
+      xib_x = xib_y = 0.0;
+    }
+    if (z + r > B.lid_z) {
+      Vec3 xi{xit_x, xit_y, 0.0};
+      if (wall_contact(L, z, B.lid_z, r, v - B.lid_v, w, pv - B.lid_pv, pw, mass, xi, update_history, c)) {
+        fx += c.force.x; fy += c.force.y; fz += c.force.z;
+        tx += c.torque_a.x; ty += c.torque_a.y; tz += c.torque_a.z;
+        lid_fz -= c.force.z;
+      }
+      xit_x = xi.x;
+      xit_y = xi.y;
+    } else {
+      xit_x = xit_y = 0.0;
+    }
+  }
+  return ParticleForce{Vec3{fx, fy, fz}, Vec3{tx, ty, tz}, lid_fz};
+}
+
 }  // namespace segflow::dem

@@ -204,52 +204,32 @@ void System::body_and_walls(bool update_history) {
   if (grav) ++counters_.gravity;
   if (stab) ++counters_.shear_stabilizer;
   if (walls) ++counters_.walls;
-  const double g = phys_.gravity, Ks = phys_.K_s, gd = current_shear_rate();
-  const double F_l = spring_.large, F_s = spring_.small;
-  const double H = lid_z_;
-  const Vec3 lid_v{gd * H, 0.0, lid_vz_}, lid_pv{gd * H, 0.0, lid_pvz_};
+  const double gd = current_shear_rate();
+  BodyForces B;
+  B.gravity = grav;
+  B.shear_stabilizer = stab;
+  B.restoring_spring = spring;
+  B.walls = walls;
+  B.g = phys_.gravity;
+  B.K_s = phys_.K_s;
+  B.shear_rate = gd;
+  B.F_l = spring_.large;
+  B.F_s = spring_.small;
+  B.lid_z = lid_z_;
+  B.lid_v = Vec3{gd * lid_z_, 0.0, lid_vz_};
+  B.lid_pv = Vec3{gd * lid_z_, 0.0, lid_pvz_};
   const ContactLaw L = law_;
   double lid_f = 0.0;
   Particles& P = p_;
 #pragma omp parallel for schedule(static) reduction(+ : lid_f) if (n >= kParallelMin)
   for (std::size_t k = 0; k < n; ++k) {
-    double fx = 0.0, fy = 0.0, fz = 0.0, tx = 0.0, ty = 0.0, tz = 0.0;
-    if (grav) fz += gravity_force_z(P.mass[k], g);
-    if (stab) fx += shear_stabilizer_force_x(Ks, gd, P.pvx[k], P.z[k]);
-    if (spring) fz += P.species[k] == kLarge ? F_l : F_s;
-    if (walls) {
-      const double r = P.radius[k], zk = P.z[k];
-      const Vec3 v{P.vx[k], P.vy[k], P.vz[k]};
-      const Vec3 w{P.wx[k], P.wy[k], P.wz[k]};
-      const Vec3 pv{P.pvx[k], P.pvy[k], P.pvz[k]};
-      const Vec3 pw{P.pwx[k], P.pwy[k], P.pwz[k]};
-      ContactResult c;
-      if (zk < r) {
-        Vec3 xi{P.xib_x[k], P.xib_y[k], 0.0};
-        if (wall_contact(L, zk, 0.0, r, v, w, pv, pw, P.mass[k], xi, update_history, c)) {
-          fx += c.force.x; fy += c.force.y; fz += c.force.z;
-          tx += c.torque_a.x; ty += c.torque_a.y; tz += c.torque_a.z;
-        }
-        P.xib_x[k] = xi.x;
-        P.xib_y[k] = xi.y;
-      } else {
-        P.xib_x[k] = P.xib_y[k] = 0.0;
-      }
-      if (zk + r > H) {
-        Vec3 xi{P.xit_x[k], P.xit_y[k], 0.0};
-        if (wall_contact(L, zk, H, r, v - lid_v, w, pv - lid_pv, pw, P.mass[k], xi, update_history, c)) {
-          fx += c.force.x; fy += c.force.y; fz += c.force.z;
-          tx += c.torque_a.x; ty += c.torque_a.y; tz += c.torque_a.z;
-          lid_f -= c.force.z;
-        }
-        P.xit_x[k] = xi.x;
-        P.xit_y[k] = xi.y;
-      } else {
-        P.xit_x[k] = P.xit_y[k] = 0.0;
-      }
-    }
-    P.fx[k] = fx; P.fy[k] = fy; P.fz[k] = fz;
-    P.tx[k] = tx; P.ty[k] = ty; P.tz[k] = tz;
+    const ParticleForce pf = body_and_wall_forces(
+        L, B, P.species[k] == kLarge, P.mass[k], P.radius[k], P.z[k], Vec3{P.vx[k], P.vy[k], P.vz[k]},
+        Vec3{P.wx[k], P.wy[k], P.wz[k]}, Vec3{P.pvx[k], P.pvy[k], P.pvz[k]}, Vec3{P.pwx[k], P.pwy[k], P.pwz[k]},
+        P.xib_x[k], P.xib_y[k], P.xit_x[k], P.xit_y[k], update_history);
+    P.fx[k] = pf.f.x; P.fy[k] = pf.f.y; P.fz[k] = pf.f.z;
+    P.tx[k] = pf.t.x; P.ty[k] = pf.t.y; P.tz[k] = pf.t.z;
+    lid_f += pf.lid_fz;
   }
   lid_fz_ = lid_f;
 }
@@ -288,8 +268,8 @@ void System::pair_contacts(bool update_history) {
     for (std::size_t a = 0; a < n; ++a) {
       // Particle a's state in registers (the stores to partners could alias it otherwise).
       const double xa = x[a], ya = y[a], za = z[a], ra = rad[a];
-      const double vxa = vx[a], vya = vy[a], vza = vz[a], wxa = wx[a], wya = wy[a], wza = wz[a];
-      const double pvxa = pvx[a], pvya = pvy[a], pvza = pvz[a], pwxa = pwx[a], pwya = pwy[a], pwza = pwz[a];
+      const SphereMotion ma{Vec3{vx[a], vy[a], vz[a]}, Vec3{wx[a], wy[a], wz[a]}, Vec3{pvx[a], pvy[a], pvz[a]},
+                            Vec3{pwx[a], pwy[a], pwz[a]}};
       double fxa = 0.0, fya = 0.0, fza = 0.0, txa = 0.0, tya = 0.0, tza = 0.0;
       const std::int32_t e1 = start[a + 1];
       for (std::int32_t e = start[a]; e < e1; ++e) {
@@ -306,14 +286,10 @@ void System::pair_contacts(bool update_history) {
         }
         ++touching;
         Vec3 h{s[0], s[1], s[2]};
-        const double rb = rad[b];
-        const ContactVelocity half{Vec3{vxa - vx[b], vya - vy[b], vza - vz[b]},
-                                   Vec3{ra * wxa + rb * wx[b], ra * wya + rb * wy[b], ra * wza + rb * wz[b]}};
-        const ContactVelocity full{
-            Vec3{pvxa - pvx[b], pvya - pvy[b], pvza - pvz[b]},
-            Vec3{ra * pwxa + rb * pwx[b], ra * pwya + rb * pwy[b], ra * pwza + rb * pwz[b]}};
+        const SphereMotion mb{Vec3{vx[b], vy[b], vz[b]}, Vec3{wx[b], wy[b], wz[b]}, Vec3{pvx[b], pvy[b], pvz[b]},
+                              Vec3{pwx[b], pwy[b], pwz[b]}};
         const ContactResult c =
-            contact_force(law, Vec3{dx, dy, dz}, std::sqrt(d2), ra, rb, half, full, half.v_ab, meff[e], h, update_history);
+            sphere_contact(law, Vec3{dx, dy, dz}, std::sqrt(d2), ra, rad[b], ma, mb, meff[e], h, update_history);
         s[0] = h.x; s[1] = h.y; s[2] = h.z;
         fxa += c.force.x; fya += c.force.y; fza += c.force.z;
         txa += c.torque_a.x; tya += c.torque_a.y; tza += c.torque_a.z;

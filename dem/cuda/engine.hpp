@@ -373,44 +373,29 @@ class DeviceEngine final : public Accelerator {
     if (pairs) ++counters_.contacts;
     const DeviceView v = view_;
     const ContactLaw law = law_;
-    const double g = ph.gravity, Ks = ph.K_s, F_l = spring_.large, F_s = spring_.small, H = lid_z_;
-    const Vec3 lid_v{gd * H, 0.0, lid_vz_}, lid_pv{gd * H, 0.0, lid_pvz_};
+    BodyForces B;  // as System::body_and_walls()
+    B.gravity = grav;
+    B.shear_stabilizer = stab;
+    B.restoring_spring = spring;
+    B.walls = walls;
+    B.g = ph.gravity;
+    B.K_s = ph.K_s;
+    B.shear_rate = gd;
+    B.F_l = spring_.large;
+    B.F_s = spring_.small;
+    B.lid_z = lid_z_;
+    B.lid_v = Vec3{gd * lid_z_, 0.0, lid_vz_};
+    B.lid_pv = Vec3{gd * lid_z_, 0.0, lid_pvz_};
     const double L = box_.length, W = box_.width, hL = 0.5 * L, hW = 0.5 * W, h = law_.half_dt;
     double* lidf = red0_.p;
     ex_.for_each(n_, [=] SEGFLOW_LAMBDA(std::size_t k) {
-      double fx = 0.0, fy = 0.0, fz = 0.0, tx = 0.0, ty = 0.0, tz = 0.0, lf = 0.0;
       const double r = v.radius[k], zk = v.z[k];
-      if (grav) fz += gravity_force_z(v.mass[k], g);
-      if (stab) fx += shear_stabilizer_force_x(Ks, gd, v.pvx[k], zk);
-      if (spring) fz += v.species[k] == kLarge ? F_l : F_s;
-      const Vec3 vel{v.vx[k], v.vy[k], v.vz[k]}, w{v.wx[k], v.wy[k], v.wz[k]};
-      const Vec3 pv{v.pvx[k], v.pvy[k], v.pvz[k]}, pw{v.pwx[k], v.pwy[k], v.pwz[k]};
-      if (walls) {
-        ContactResult c;
-        if (zk < r) {
-          Vec3 xi{v.xib_x[k], v.xib_y[k], 0.0};
-          if (wall_contact(law, zk, 0.0, r, vel, w, pv, pw, v.mass[k], xi, update_history, c)) {
-            fx += c.force.x; fy += c.force.y; fz += c.force.z;
-            tx += c.torque_a.x; ty += c.torque_a.y; tz += c.torque_a.z;
-          }
-          v.xib_x[k] = xi.x;
-          v.xib_y[k] = xi.y;
-        } else {
-          v.xib_x[k] = v.xib_y[k] = 0.0;
-        }
-        if (zk + r > H) {
-          Vec3 xi{v.xit_x[k], v.xit_y[k], 0.0};
-          if (wall_contact(law, zk, H, r, vel - lid_v, w, pv - lid_pv, pw, v.mass[k], xi, update_history, c)) {
-            fx += c.force.x; fy += c.force.y; fz += c.force.z;
-            tx += c.torque_a.x; ty += c.torque_a.y; tz += c.torque_a.z;
-            lf -= c.force.z;
-          }
-          v.xit_x[k] = xi.x;
-          v.xit_y[k] = xi.y;
-        } else {
-          v.xit_x[k] = v.xit_y[k] = 0.0;
-        }
-      }
+      const SphereMotion ma{Vec3{v.vx[k], v.vy[k], v.vz[k]}, Vec3{v.wx[k], v.wy[k], v.wz[k]},
+                            Vec3{v.pvx[k], v.pvy[k], v.pvz[k]}, Vec3{v.pwx[k], v.pwy[k], v.pwz[k]}};
+      const ParticleForce bw = body_and_wall_forces(law, B, v.species[k] == kLarge, v.mass[k], r, zk, ma.v, ma.w, ma.pv,
+                                                    ma.pw, v.xib_x[k], v.xib_y[k], v.xit_x[k], v.xit_y[k],
+                                                    update_history);
+      double fx = bw.f.x, fy = bw.f.y, fz = bw.f.z, tx = bw.t.x, ty = bw.t.y, tz = bw.t.z;
       if (pairs) {
         const double xa = v.x[k], ya = v.y[k];
         const std::int32_t e1 = v.start[k + 1];
@@ -425,12 +410,10 @@ class DeviceEngine final : public Accelerator {
             continue;
           }
           Vec3 hs{s[0], s[1], s[2]};
-          const ContactVelocity half{Vec3{vel.x - v.vx[b], vel.y - v.vy[b], vel.z - v.vz[b]},
-                                     Vec3{r * w.x + rb * v.wx[b], r * w.y + rb * v.wy[b], r * w.z + rb * v.wz[b]}};
-          const ContactVelocity full{Vec3{pv.x - v.pvx[b], pv.y - v.pvy[b], pv.z - v.pvz[b]},
-                                     Vec3{r * pw.x + rb * v.pwx[b], r * pw.y + rb * v.pwy[b], r * pw.z + rb * v.pwz[b]}};
-          const ContactResult c = contact_force(law, Vec3{dx, dy, dz}, std::sqrt(d2), r, rb, half, full, half.v_ab,
-                                                v.m_eff[e], hs, update_history);
+          const SphereMotion mb{Vec3{v.vx[b], v.vy[b], v.vz[b]}, Vec3{v.wx[b], v.wy[b], v.wz[b]},
+                                Vec3{v.pvx[b], v.pvy[b], v.pvz[b]}, Vec3{v.pwx[b], v.pwy[b], v.pwz[b]}};
+          const ContactResult c =
+              sphere_contact(law, Vec3{dx, dy, dz}, std::sqrt(d2), r, rb, ma, mb, v.m_eff[e], hs, update_history);
           s[0] = hs.x; s[1] = hs.y; s[2] = hs.z;
           fx += c.force.x; fy += c.force.y; fz += c.force.z;
           tx += c.torque_a.x; ty += c.torque_a.y; tz += c.torque_a.z;
@@ -438,7 +421,7 @@ class DeviceEngine final : public Accelerator {
       }
       v.fx[k] = fx; v.fy[k] = fy; v.fz[k] = fz;
       v.tx[k] = tx; v.ty[k] = ty; v.tz[k] = tz;
-      lidf[k] = lf;
+      lidf[k] = bw.lid_fz;
     });
     // The final kick is its own pass: the force pass reads the partners' velocities.
     if (final_kick)

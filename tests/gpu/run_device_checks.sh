@@ -22,33 +22,37 @@ GUARD=540
 SUMMARY=$OUT/summary.txt
 : > "$SUMMARY"
 say() { echo "$*" | tee -a "$SUMMARY"; }
-# step NAME CMD...: runs CMD under the guard, its output in $OUT/NAME.log; returns its status.
+# step NAME LOG CMD...: runs CMD under the guard, its output appended to $OUT/LOG.log; returns its
+# status. (At most 8 files come back from a device run: summary, build, two test logs, two bench
+# logs, two JSON.)
 step() {
-  local name=$1
-  shift
+  local name=$1 log=$2
+  shift 2
   local t0=$SECONDS
   say "== $name: $*"
-  timeout -k 10 "$GUARD" "$@" > "$OUT/$name.log" 2>&1
+  echo "== $name: $*" >> "$OUT/$log.log"
+  timeout -k 10 "$GUARD" "$@" >> "$OUT/$log.log" 2>&1
   local rc=$?
   say "   $name: exit $rc after $((SECONDS - t0)) s$([ $rc -eq 124 ] && echo ' (guard timeout)')"
   return $rc
 }
 
 say "segflow device checks, $(date -u +%FT%TZ), tree $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo '?')$(git -C "$ROOT" diff --quiet 2>/dev/null || echo ' + local changes')"
-nvidia-smi > "$OUT/nvidia-smi.txt" 2>&1 || say "nvidia-smi failed (no driver?)"
+nvidia-smi >> "$SUMMARY" 2>&1 || say "nvidia-smi failed (no driver?)"
 say "GPU: $(nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader 2>/dev/null || echo none)"
 say "CPU: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cores"
 
 BIN=""
+RUN=()  # prefix of every segflow command: the bundle's library path, for those commands only
 JOBS=$(nproc)
-if step configure cmake -S "$ROOT" -B "$ROOT/build-gpu" -DCMAKE_BUILD_TYPE=Release -DSEGFLOW_CUDA=ON &&
-   step build cmake --build "$ROOT/build-gpu" -j "$JOBS" --target segflow segflow_dem_tests; then
+if step configure build cmake -S "$ROOT" -B "$ROOT/build-gpu" -DCMAKE_BUILD_TYPE=Release -DSEGFLOW_CUDA=ON &&
+   step build build cmake --build "$ROOT/build-gpu" -j "$JOBS" --target segflow segflow_dem_tests; then
   BIN=$ROOT/build-gpu/bin
   say "binaries: built here ($BIN)"
 elif [ -x "$ROOT/tests/gpu/bundle/bin/segflow_dem_tests" ]; then
   BIN=$ROOT/tests/gpu/bundle/bin
-  export LD_LIBRARY_PATH=$ROOT/tests/gpu/bundle/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}
-  say "binaries: the configure/build here failed (see configure.log, build.log); using the prebuilt bundle"
+  RUN=(env "LD_LIBRARY_PATH=$ROOT/tests/gpu/bundle/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}")
+  say "binaries: the configure/build here failed (see build.log); using the prebuilt bundle"
   say "          $(cat "$ROOT/tests/gpu/bundle/SOURCE" 2>/dev/null || echo '(no SOURCE note)')"
 else
   say "FAILED: no build and no tests/gpu/bundle (run tests/gpu/make_bundle.sh on the development machine and carry it)"
@@ -56,14 +60,14 @@ else
 fi
 
 status=0
-step gpu_tests "$BIN/segflow_dem_tests" "[gpu]" --durations yes --success || status=1
+step gpu_tests gpu_tests "${RUN[@]}" "$BIN/segflow_dem_tests" "[gpu]" --durations yes --success || status=1
 grep -E "CUDA device:|SKIPPED|quick shear cell:|test cases|assertions" "$OUT/gpu_tests.log" | tee -a "$SUMMARY"
 grep -q "SKIPPED: no CUDA device" "$OUT/gpu_tests.log" && { say "FAILED: the tests saw no CUDA device"; status=1; }
-step backend_emulation_tests "$BIN/segflow_dem_tests" "[backend]" --durations yes || status=1
+step backend_emulation_tests backend_tests "${RUN[@]}" "$BIN/segflow_dem_tests" "[backend]" --durations yes || status=1
 
-step bench_paper_R2 "$BIN/segflow" bench dem --device gpu --bed paper --size-ratio 2 --settle 0.1 --warmup 2000 \
+step bench_paper_R2 bench_paper_R2 "${RUN[@]}" "$BIN/segflow" bench dem --device gpu --bed paper --size-ratio 2 --settle 0.1 --warmup 2000 \
   --steps 5000 --cpu-steps 200 --threads 2 --json || status=1
-step bench_paper_R3 "$BIN/segflow" bench dem --device gpu --bed paper --size-ratio 3 --settle 0.1 --warmup 1000 \
+step bench_paper_R3 bench_paper_R3 "${RUN[@]}" "$BIN/segflow" bench dem --device gpu --bed paper --size-ratio 3 --settle 0.1 --warmup 1000 \
   --steps 3000 --json || status=1
 for r in R2 R3; do
   grep '^{' "$OUT/bench_paper_$r.log" > "$OUT/bench_paper_$r.json" 2>/dev/null
