@@ -5,9 +5,13 @@
 // machine runs it); "[gpu]" runs the same checks on the device, and SKIPS with a message when the
 // build has no CUDA backend or no device is present.
 #include <omp.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <functional>
 #include <iostream>
 #include <memory>
@@ -268,4 +272,19 @@ TEST_CASE("backend engine (host emulation) runs the whole shear-cell protocol li
   CHECK(ec.steps == cc.steps);
   CHECK(ec.restoring_spring == cc.restoring_spring);
   CHECK(ec.neighbor_builds > 0);
+}
+
+TEST_CASE("segflow dem/bench --device gpu without a usable GPU: exit status 2, nothing written", "[dem][backend][cli]") {
+  if (cuda_status().device) return;  // a GPU is there: the [gpu] tests cover it
+  const auto d = std::filesystem::temp_directory_path() / ("segflow_test_nogpu_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(d);
+  const std::string scene = std::string(SEGFLOW_SOURCE_DIR) + "/tests/dem/data/dem_tiny.toml";
+  auto run = [](const std::string& args) {
+    const int st = std::system((std::string(SEGFLOW_BIN) + " " + args + " > /dev/null 2>&1").c_str());
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  };
+  CHECK(run("dem " + scene + " --device gpu -o " + d.string()) == 2);
+  CHECK(run("dem " + scene + " --set dem.device=gpu -o " + d.string()) == 2);
+  CHECK(run("bench dem --device gpu --steps 1") == 2);
+  CHECK_FALSE(std::filesystem::exists(d));
 }
