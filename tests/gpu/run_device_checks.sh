@@ -61,7 +61,8 @@ fi
 
 status=0
 step gpu_tests gpu_tests "${RUN[@]}" "$BIN/segflow_dem_tests" "[gpu]" --durations yes --success || status=1
-grep -E "CUDA device:|SKIPPED|quick shear cell:|test cases|assertions" "$OUT/gpu_tests.log" | tee -a "$SUMMARY"
+grep -E "CUDA device:|SKIPPED|quick shear cell:|refresh: force|one step: force|after 1000 steps|test cases|assertions" \
+  "$OUT/gpu_tests.log" | sort -u | tee -a "$SUMMARY"
 grep -q "SKIPPED: no CUDA device" "$OUT/gpu_tests.log" && { say "FAILED: the tests saw no CUDA device"; status=1; }
 step backend_emulation_tests backend_tests "${RUN[@]}" "$BIN/segflow_dem_tests" "[backend]" --durations yes || status=1
 
