@@ -96,7 +96,7 @@ void forces_agree(const Factory& make) {
   INFO("refresh: force " << d0.force << ", torque " << d0.torque);
   CHECK(d0.force <= 1e-12);
   CHECK(d0.torque <= 1e-12);
-  CHECK(dev.lid_force() == Approx(cpu.lid_force()).epsilon(1e-12));
+  CHECK(dev.lid_force() == Approx(cpu.lid_force()).epsilon(1e-12).margin(1e-15));
   CHECK(dev.counters().touching == cpu.counters().touching);
   // One full step (history updated, rotated, capped): the same again.
   cpu.step();
@@ -105,7 +105,9 @@ void forces_agree(const Factory& make) {
   INFO("one step: force " << d1.force << ", torque " << d1.torque);
   CHECK(d1.force <= 1e-12);
   CHECK(d1.torque <= 1e-12);
-  CHECK(dev.spring().delta == Approx(cpu.spring().delta).epsilon(1e-12));
+  // Delta is a small difference of two ~2 cm means: the device's tree-ordered sums change it by
+  // ~1e-17 m, hence an absolute margin next to the relative one.
+  CHECK(dev.spring().delta == Approx(cpu.spring().delta).epsilon(1e-12).margin(1e-15));
 }
 
 void trajectories_agree(const Factory& make) {
