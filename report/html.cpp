@@ -86,6 +86,25 @@ void figures_of(std::ostringstream& o, const PageInputs& p, const std::string& s
         << "\"><figcaption>" << html_escape(f.caption) << "</figcaption></figure>\n";
 }
 
+void study_table(std::ostringstream& o, const Study& st, const std::string& title) {
+  o << "<h3>" << html_escape(title) << "</h3>\n<p>From " << html_escape(st.file) << ".</p>\n<table><tr><th>changed</th>"
+       "<th>setting</th><th>F̂_l</th><th>σ</th><th>bias</th><th>± (bias)</th><th>|bias|/±</th><th>wall time [s]</th>"
+       "<th>I</th><th>note</th></tr>\n";
+  for (std::size_t k = 0; k < st.dimension.size(); ++k) {
+    const std::string i = "[" + std::to_string(k) + "]";
+    const double ratio = st.bias_error[k] > 0.0 ? std::abs(st.bias[k]) / st.bias_error[k] : NAN;
+    std::string note = st.failed[k] ? "run failed" : st.reference[k] ? "reference" : "";
+    if (!st.failed[k] && !st.quality_ok[k]) note += std::string(note.empty() ? "" : "; ") + "fails a quality check";
+    o << "<tr>" << cell(st.dimension[k]) << cell(st.setting[k]) << src_cell(st.F[k], st.file, "/study/F_hat_l" + i)
+      << src_cell(st.sigma[k], st.file, "/study/sigma_l" + i) << src_cell(st.bias[k], st.file, "/study/bias" + i, "%.3f")
+      << src_cell(st.bias_error[k], st.file, "/study/bias_error" + i, "%.3f") << cell(num(ratio, "%.1f"), true)
+      << src_cell(st.wall_seconds[k], st.file, "/study/wall_seconds" + i, "%.0f")
+      << src_cell(st.inertial_number[k], st.file, "/study/inertial_number" + i, "%.3f")
+      << (note.empty() || note == "reference" ? cell(note) : "<td class=\"warn\">" + html_escape(note) + "</td>") << "</tr>\n";
+  }
+  o << "</table>\n";
+}
+
 void section_forces(std::ostringstream& o, const PageInputs& p) {
   const ReportData& d = *p.data;
   o << "<h2 id=\"forces\">1. Segregation forces F̂ vs concentration</h2>\n";
@@ -135,6 +154,10 @@ void section_forces(std::ostringstream& o, const PageInputs& p) {
     o << "</table>\n<p>The virtual spring is internal (N_l F_res,l + N_s F_res,s = 0 at every sample), so the "
          "small-species force of a run is a linear transform of its large-species force: fits to small-species "
          "data repeat the large-species fit, and the figure uses the large-species fits.</p>\n";
+  for (const Study& st : p.inputs->studies)
+    if (st.kind == "independence")
+      study_table(o, st, "The paper's independence claims, checked: F̂_l at c_l = 0.5 with one control changed "
+                         "(|bias|/± above about 2 means the claim fails in this box)");
 }
 
 void section_critical(std::ostringstream& o, const PageInputs& p) {
@@ -184,7 +207,7 @@ void section_continuum(std::ostringstream& o, const PageInputs& p) {
 void section_cost(std::ostringstream& o, const PageInputs& p) {
   const ReportData& d = *p.data;
   o << "<h2 id=\"cost\">6. What accuracy costs</h2>\n";
-  if (d.dem_cost.empty() && d.continuum_cost.empty()) {
+  if (d.dem_cost.empty() && d.continuum_cost.empty() && p.inputs->studies.empty()) {
     o << "<p class=\"notice\">No DEM points and no continuum benchmark in the inputs.</p>\n";
     return;
   }
@@ -196,6 +219,8 @@ void section_cost(std::ostringstream& o, const PageInputs& p) {
       << "error falls as 1/√(window length) only once the window is long compared with the force's correlation "
       << "time; the block std (the paper's measure) is the spread of 1 s block means.</p>\n";
   }
+  for (const Study& st : p.inputs->studies)
+    if (st.kind == "cost") study_table(o, st, "DEM cost study: what each setting buys (bias against the dimension's most expensive setting)");
   for (const CostTable& t : d.continuum_cost) {
     const BenchTable* b = nullptr;
     for (const BenchTable& x : p.inputs->benches)

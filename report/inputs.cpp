@@ -164,6 +164,27 @@ DemRun read_dem_run(const io::H5Reader& r, const std::string& file) {
   return d;
 }
 
+Study read_study(const io::H5Reader& r, const std::string& file) {
+  Study st;
+  st.file = file;
+  st.kind = r.attribute_string("/study", "kind");
+  st.dimension = r.strings("/study/dimension");
+  st.setting = r.strings("/study/setting");
+  st.value = r.doubles("/study/value");
+  st.F = r.doubles("/study/F_hat_l");
+  st.sigma = r.doubles("/study/sigma_l");
+  st.bias = r.doubles("/study/bias");
+  st.bias_error = r.doubles("/study/bias_error");
+  st.wall_seconds = r.doubles("/study/wall_seconds");
+  st.inertial_number = r.doubles("/study/inertial_number");
+  st.reference = r.integers("/study/reference");
+  st.quality_ok = r.integers("/study/quality_ok");
+  st.failed = r.integers("/study/failed");
+  require_same_length(file, "/study", st.dimension.size(), st.setting, st.value, st.F, st.sigma, st.bias, st.bias_error,
+                      st.wall_seconds, st.inertial_number, st.reference, st.quality_ok, st.failed);
+  return st;
+}
+
 // Reads one file into `in`, or records why it was skipped.
 void read_one(const fs::path& path, const std::string& shown, Inputs& in) {
   try {
@@ -180,13 +201,16 @@ void read_one(const fs::path& path, const std::string& shown, Inputs& in) {
     } else if (r.exists("/results") && r.exists("/series/F_hat_l")) {
       in.dem_runs.push_back(read_dem_run(r, shown));
       in.provenance.push_back(provenance_of(r, shown, "DEM run"));
+    } else if (r.exists("/study/F_hat_l")) {
+      in.studies.push_back(read_study(r, shown));
+      in.provenance.push_back(provenance_of(r, shown, "DEM " + in.studies.back().kind + " study"));
     } else if (r.exists("/closures/c_l")) {
       const Provenance p = provenance_of(r, shown, "closure table");
       const double R = scene_size_ratio(p.scene);
       if (R >= 1.0) in.closure_table_ratios.push_back(R);
       in.provenance.push_back(p);
     } else {
-      in.notices.push_back(shown + ": not a result segflow writes (no /points, /fields, /table, /results or /closures); skipped");
+      in.notices.push_back(shown + ": not a result segflow writes (no /points, /fields, /table, /results, /study or /closures); skipped");
     }
   } catch (const std::exception& e) {
     std::string why = e.what();
@@ -200,12 +224,13 @@ bool skipped_name(const fs::path& p) {
   return n == "report_data.h5" || n.find("checkpoint") != std::string::npos || n.rfind('.', 0) == 0;
 }
 
-// A calibration's per-point dem_run.h5 files are represented by its calibration.h5.
+// A calibration's (or a study's) per-point dem_run.h5 files are represented by its summary file.
 bool inside_calibration(const fs::path& file, const fs::path& root) {
   if (file.filename() != "dem_run.h5") return false;
   for (fs::path q = file.parent_path().parent_path(); !q.empty(); q = q.parent_path()) {
     std::error_code ec;
-    if (fs::exists(q / "calibration.h5", ec)) return true;
+    for (const char* summary : {"calibration.h5", "study_cost.h5", "study_independence.h5"})
+      if (fs::exists(q / summary, ec)) return true;
     if (fs::equivalent(q, root, ec) || q == q.parent_path()) break;
   }
   return false;

@@ -67,11 +67,20 @@ struct DemRun {
   std::int64_t particles = 0;
 };
 
+// study_<kind>.h5 (segflow calibrate --study cost|independence): one point under changed settings.
+struct Study {
+  std::string file, kind;
+  std::vector<std::string> dimension, setting;
+  std::vector<double> value, F, sigma, bias, bias_error, wall_seconds, inertial_number;
+  std::vector<std::int64_t> reference, quality_ok, failed;
+};
+
 struct Inputs {
   std::vector<Calibration> calibrations;
   std::vector<Fields> fields;
   std::vector<BenchTable> benches;
   std::vector<DemRun> dem_runs;
+  std::vector<Study> studies;
   std::vector<double> closure_table_ratios;  // size ratios of closure tables found (segflow closure table)
   std::vector<Provenance> provenance;        // one per file used
   std::vector<std::string> notices;          // files skipped and why

@@ -308,9 +308,39 @@ def fig_cost_continuum(h, out, name):
     save(fig, out, name)
 
 
+def fig_study_cost(h, out, name):
+    g = h["studies"]
+    studies = [g[k] for k in sorted(g, key=int) if s(g[k].attrs["kind"]) == "cost"]
+    fig, ax = plt.subplots(figsize=(WIDTH * 0.75, 4.2))
+    colours = [OKABE[k] for k in ("blue", "vermillion", "green", "orange", "purple", "sky")]
+    for st in studies:
+        dims, sets = strings(st["dimension"]), strings(st["setting"])
+        F, sig, bias, wall = (st[k][()] for k in ("F_hat_l", "sigma_l", "bias", "wall_seconds"))
+        failed = st["failed"][()].astype(bool)
+        for i, dname in enumerate(dict.fromkeys(dims)):
+            sel = np.array([d == dname for d in dims]) & ~failed
+            if not np.any(sel):
+                continue
+            order = np.argsort(wall[sel])
+            w, e, b = wall[sel][order], sig[sel][order], np.abs(bias[sel][order])
+            col = colours[i % len(colours)]
+            ax.plot(w, e, "o-", color=col, lw=1.2, label="%s: σ" % dname)
+            nz = b > 0
+            ax.plot(w[nz], b[nz], "s", color=col, mfc="white", ms=6, label="%s: |bias|" % dname)
+            for ww, ee, ss in zip(w, e, np.array(sets)[sel][order]):
+                ax.annotate(ss, (ww, ee), textcoords="offset points", xytext=(3, 3), fontsize=7, color=col)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("wall time per DEM point [s]")
+    ax.set_ylabel(r"uncertainty of $\hat F_l$ at $c_l$ = 0.5 [–]")
+    ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    save(fig, out, name)
+
+
 DRAW = {"forces": fig_forces, "partition": fig_partition, "flux": fig_flux, "ccrit": fig_ccrit,
         "continuum": fig_continuum, "segindex": fig_segindex, "cost_dem": fig_cost_dem,
-        "cost_continuum": fig_cost_continuum}
+        "cost_continuum": fig_cost_continuum, "study_cost": fig_study_cost}
 
 
 def main(argv):

@@ -151,7 +151,7 @@ ReportSummary build_report(const std::vector<fs::path>& paths, const ReportOptio
   if (opt.output.empty()) throw std::invalid_argument("segflow report: -o DIR is required");
   const Inputs in = read_inputs(paths);  // throws for a path that does not exist
   const ReportData data = compute_report(in);
-  const std::vector<FigureSpec> figs = figure_list(data);
+  const std::vector<FigureSpec> figs = figure_list(data, in);
 
   const fs::path final_dir = fs::absolute(opt.output).lexically_normal();
   fs::create_directories(final_dir.parent_path());

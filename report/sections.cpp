@@ -211,6 +211,12 @@ ContinuumComparison make_comparison(const std::string& name, std::vector<const F
 
 }  // namespace
 
+bool has_study(const Inputs& in, const std::string& kind) {
+  for (const Study& st : in.studies)
+    if (st.kind == kind) return true;
+  return false;
+}
+
 ReportData compute_report(const Inputs& in) {
   ReportData d;
   for (double R : size_ratios(in)) {
@@ -279,13 +285,13 @@ ReportData compute_report(const Inputs& in) {
                                "left out of section 6");
     }
   }
-  if (d.dem_cost.empty() && d.continuum_cost.empty())
+  if (d.dem_cost.empty() && d.continuum_cost.empty() && in.studies.empty())
     d.notices.push_back("No DEM points and no continuum benchmark in the inputs: section 6 is empty "
                         "(run `segflow calibrate` and `segflow bench continuum`).");
   return d;
 }
 
-std::vector<FigureSpec> figure_list(const ReportData& d) {
+std::vector<FigureSpec> figure_list(const ReportData& d, const Inputs& in) {
   std::vector<FigureSpec> f;
   if (!d.panels.empty()) {
     f.push_back({"forces", "forces",
@@ -313,6 +319,10 @@ std::vector<FigureSpec> figure_list(const ReportData& d) {
   }
   if (!d.dem_cost.empty())
     f.push_back({"cost_dem", "cost", "DEM: standard error of F̂_l vs wall time per point (each point one DEM run)."});
+  if (has_study(in, "cost"))
+    f.push_back({"study_cost", "cost",
+                 "DEM cost study (one point, c_l = 0.5, one setting changed at a time): standard error (filled) and "
+                 "|bias| against the dimension's most expensive setting (open) of F̂_l vs wall time per point."});
   if (!d.continuum_cost.empty())
     f.push_back({"cost_continuum", "cost",
                  "Continuum: error vs wall time for every integrator × grid × tolerance; the line joins the Pareto "
@@ -449,6 +459,19 @@ void write_report_data(const ReportData& d, const Inputs& in, const std::vector<
     w.attribute(g, "scene", t.scene);
     w.attribute(g, "file", t.file);
     w.attribute(g, "error_norm", t.rows.empty() ? std::string() : b->error_norm[t.rows.front()]);
+  }
+  for (std::size_t k = 0; k < in.studies.size(); ++k) {
+    const Study& st = in.studies[k];
+    const std::string g = "/studies/" + std::to_string(k);
+    w.write(g + "/dimension", st.dimension);
+    w.write(g + "/setting", st.setting);
+    w.write(g + "/F_hat_l", st.F, "1");
+    w.write(g + "/sigma_l", st.sigma, "1");
+    w.write(g + "/bias", st.bias, "1");
+    w.write(g + "/wall_seconds", st.wall_seconds, "s");
+    w.write(g + "/reference", st.reference, "1");
+    w.write(g + "/failed", st.failed, "1");
+    w.attribute(g, "kind", st.kind);
   }
   std::vector<std::string> names, sections, captions;
   for (const FigureSpec& f : figs) {

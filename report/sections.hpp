@@ -91,7 +91,7 @@ struct FigureSpec {
   std::string section;  // "forces", "partition", ...
   std::string caption;
 };
-std::vector<FigureSpec> figure_list(const ReportData& d);
+std::vector<FigureSpec> figure_list(const ReportData& d, const Inputs& in);
 void write_report_data(const ReportData& d, const Inputs& in, const std::vector<FigureSpec>& figs,
                        const std::filesystem::path& file);
 

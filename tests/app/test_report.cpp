@@ -122,14 +122,15 @@ TEST_CASE("report from the fixtures: real figures, existing links, numbers equal
       ++figures;
     }
   }
-  // forces, partition, flux, c_crit, continuum profiles, segregation index, DEM cost, continuum cost
-  CHECK(figures == 8);
+  // forces, partition, flux, c_crit, continuum profiles, segregation index, DEM cost, DEM cost
+  // study, continuum cost
+  CHECK(figures == 9);
   CHECK(html.find("was not drawn") == std::string::npos);
 
   // numbers in the tables equal the numbers in the inputs
   const std::regex cell(
       "<td class=\"n\" data-h5-file=\"([^\"]+)\" data-h5=\"([^\"]+)\" data-value=\"([^\"]+)\">([^<]*)</td>");
-  std::size_t checked = 0, from_calibration = 0, from_fields = 0, from_bench = 0;
+  std::size_t checked = 0, from_calibration = 0, from_fields = 0, from_bench = 0, from_study = 0;
   for (auto it = std::sregex_iterator(html.begin(), html.end(), cell); it != std::sregex_iterator(); ++it) {
     const std::string file = (*it)[1], source = (*it)[2], shown = (*it)[4];
     const double value = std::strtod((*it)[3].str().c_str(), nullptr);
@@ -147,11 +148,14 @@ TEST_CASE("report from the fixtures: real figures, existing links, numbers equal
     from_calibration += file.find("calibration.h5") != std::string::npos;
     from_fields += file.find("fields_") != std::string::npos;
     from_bench += file.find("bench_continuum.h5") != std::string::npos;
+    from_study += file.find("study_cost.h5") != std::string::npos;
   }
   CHECK(from_calibration >= 6 * 7);  // every point of the sweep, every column
   CHECK(from_fields >= 6 * 4);       // every closure of the chute
   CHECK(from_bench >= 1);            // the Pareto front
-  CHECK(checked == from_calibration + from_fields + from_bench);
+  CHECK(from_study >= 13 * 6);       // every row of the cost study
+  CHECK(checked == from_calibration + from_fields + from_bench + from_study);
+  CHECK(html.find("run failed") != std::string::npos);  // the study's refused settings are shown as such
 }
 
 TEST_CASE("report with missing, partial or corrupt inputs shows what there is, with notices", "[report]") {

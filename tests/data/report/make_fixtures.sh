@@ -16,3 +16,9 @@ cp "$cal/calibration.h5" "$here/calibration.h5"
 rm -f "$here"/chute_1d/*.xdmf "$here"/chute_1d/*.csv
 "$segflow" bench continuum --quick --scenes shear_layer_h20 -o "$here/bench_continuum"
 rm -f "$here"/bench_continuum/*.csv
+# a DEM cost study on the tiny test scene (seconds): two of its rows fail (a box too narrow for
+# the DEM, a window too short to estimate), which the report must show as failed rows
+"$segflow" calibrate "$root/tests/data/calibrate_tiny.toml" --study cost --jobs 2 -o "$here/.study_tmp" || true
+mkdir -p "$here/study_cost"
+cp "$here/.study_tmp/study_cost/study_cost.h5" "$here/study_cost/study_cost.h5"
+rm -rf "$here/.study_tmp"
