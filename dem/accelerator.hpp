@@ -19,9 +19,9 @@ class Accelerator {
   // One velocity-Verlet step of the accelerator's state, with the System's current parameters
   // (shearing on or off, physics). The System counts the step and advances its clock itself.
   virtual void step(const System& host) = 0;
-  // Writes the whole state (particles in the accelerator's order, the half neighbour list with
-  // its springs, lid, species heights, spring, counters, rebuild state) into `host`.
-  virtual void download(System& host) = 0;
+  // Writes the state (particles in the accelerator's order, lid, species heights, spring,
+  // counters, rebuild state) into `host`; with_list also the half neighbour list with its springs.
+  virtual void download(System& host, bool with_list) = 0;
   // System::refresh() there: predicted velocities = current ones, a fresh neighbour list, forces
   // without a history update.
   virtual void refresh(const System& host) = 0;
@@ -46,7 +46,8 @@ class AcceleratorSlot {
     return *this;
   }
   std::unique_ptr<Accelerator> p;
-  bool stale = false;  // the host copy lags the accelerator's state
+  bool stale = false;       // the host copy of particles and scalars lags the accelerator's state
+  bool list_stale = false;  // the host neighbour list does
 };
 
 }  // namespace segflow::dem

@@ -53,7 +53,7 @@ void ShearCell::prepare(const Progress& progress, const StepHook& after_step) {
 }
 
 void ShearCell::sample() {
-  sys_.synchronize();  // the counters read below are current only after it (accelerated runs)
+  sys_.synchronize_state();  // the counters read below are current only after it (accelerated runs)
   const double t = t_.size() ? t_.back() + spec_.sample_interval : spec_.sample_interval;
   t_.push_back(t);
   Fl_.push_back(sys_.spring().large);

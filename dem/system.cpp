@@ -84,7 +84,7 @@ System::System(Particles p, Box box, Effects effects, Physics phys, Numerics num
 void System::refresh() {
   if (accel_.p) {
     accel_.p->refresh(*this);
-    accel_.stale = true;
+    accel_.stale = accel_.list_stale = true;
     return;
   }
   // Outside changes: the predicted velocities are the current ones.
@@ -329,25 +329,26 @@ void System::compute_forces(bool update_history) {
 }
 
 void System::attach(std::unique_ptr<Accelerator> a) {
-  sync();
+  sync_all();
   accel_.p = std::move(a);
-  accel_.stale = false;
+  accel_.stale = accel_.list_stale = false;
 }
 
 void System::detach() {
-  sync();
+  sync_all();
   accel_.p.reset();
 }
 
-void System::pull() {
+void System::pull(bool with_list) {
   accel_.stale = false;
-  accel_.p->download(*this);
+  if (with_list) accel_.list_stale = false;
+  accel_.p->download(*this, with_list);
 }
 
 void System::step() {
   if (accel_.p) {
     accel_.p->step(*this);
-    accel_.stale = true;
+    accel_.stale = accel_.list_stale = true;
     time_ += law_.dt;
     ++counters_.steps;
     return;

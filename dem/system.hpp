@@ -84,10 +84,10 @@ class System {
   double dt() const { return law_.dt; }
   const ContactLaw& law() const { return law_; }
   const Particles& particles() const { sync(); return p_; }
-  Particles& particles_mutable() { sync(); return p_; }  // tests and bed preparation; call refresh() after
+  Particles& particles_mutable() { sync_all(); return p_; }  // tests and bed preparation; call refresh() after
   void refresh();  // rebuild the list and re-evaluate forces after outside changes (no history update)
-  const NeighborList& neighbors() const { sync(); return nl_; }
-  NeighborList& neighbors_mutable() { sync(); return nl_; }
+  const NeighborList& neighbors() const { sync_all(); return nl_; }
+  NeighborList& neighbors_mutable() { sync_all(); return nl_; }
   const Box& box() const { return box_; }
   const Effects& effects() const { return fx_; }
   const Physics& physics() const { return phys_; }
@@ -128,7 +128,10 @@ class System {
   bool accelerated() const { return static_cast<bool>(accel_.p); }
   const char* device_name() const { return accel_.p ? accel_.p->name() : "cpu"; }
   std::size_t accelerator_bytes() const { return accel_.p ? accel_.p->bytes() : 0; }
-  void synchronize() const { sync(); }
+  // The whole host copy, neighbour list included (checkpoints); synchronize_state() leaves the list
+  // out (sampling: particles and scalars, a fraction of the bytes).
+  void synchronize() const { sync_all(); }
+  void synchronize_state() const { sync(); }
 
  private:
   // dem/checkpoint.cpp saves and restores every member (particles, list with history, lid,
@@ -136,10 +139,14 @@ class System {
   friend struct CheckpointAccess;
   template <class Exec>
   friend class DeviceEngine;  // dem/cuda/engine.hpp: reads the state to upload, writes it to download
+  // Logically const: they refresh the host mirror of the accelerator's state.
   void sync() const {
-    if (accel_.stale) const_cast<System*>(this)->pull();  // logically const: refreshes the host mirror
+    if (accel_.stale) const_cast<System*>(this)->pull(false);
   }
-  void pull();
+  void sync_all() const {
+    if (accel_.stale || accel_.list_stale) const_cast<System*>(this)->pull(true);
+  }
+  void pull(bool with_list);
   void compute_forces(bool update_history);
   void body_and_walls(bool update_history);
   void pair_contacts(bool update_history);

@@ -176,8 +176,9 @@ class DeviceEngine final : public Accelerator {
     build_shear_ = s.current_shear_rate();
   }
 
-  // ---- download: everything back into the host System (half list in the device's order) ----
-  void download(System& s) override {
+  // ---- download: the state back into the host System; with_list the half list too (in the
+  // device's particle order; without it the host's list is stale, and System knows it) ----
+  void download(System& s, bool with_list) override {
     Particles& p = s.p_;
     std::vector<Particles::NamedArray> arrays = p.double_arrays();
     for (int a = 0; a < kDeviceArrays; ++a) {
@@ -189,11 +190,13 @@ class DeviceEngine final : public Accelerator {
     ex_.to_host(p.species.data(), species_.p, n_);
     ex_.to_host(p.id.data(), id_.p, n_);
     NeighborList& nl = s.nl_;
-    nl.start.assign(n_ + 1, 0);
-    nl.j.clear();
-    nl.m_eff.clear();
-    nl.xi.clear();
-    if (fx_.contacts) {
+    if (with_list) nl.start.assign(n_ + 1, 0);
+    if (with_list) {
+      nl.j.clear();
+      nl.m_eff.clear();
+      nl.xi.clear();
+    }
+    if (with_list && fx_.contacts) {
       std::vector<std::int32_t> st(n_ + 1), jj(entries_);
       std::vector<double> me(entries_), xx(3 * entries_);
       ex_.to_host(st.data(), start_.p, n_ + 1);
