@@ -16,6 +16,7 @@
 #include "app/calibrate.hpp"
 #include "app/calibrate_study.hpp"
 #include "app/commands.hpp"
+#include "app/mpi_session.hpp"
 #include "closures/intruder.hpp"
 #include "io/atomic_file.hpp"
 #include "io/closure_io.hpp"
@@ -40,9 +41,13 @@ pid_t start_point(const SweepPoint& p, std::int64_t threads) {
   const std::string log = (p.dir / "log.txt").string(), th = std::to_string(threads);
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
   std::vector<std::string> args = {exe, "dem", scene, "-o", out, "--threads", th};
+  // a point killed mid-run (a stopped sweep) continues from its checkpoint instead of restarting
+  if (fs::exists(p.dir / "dem_checkpoint.h5")) args.push_back("--resume");
+  // append, so a resumed run's log keeps the first part
+  const int log_mode = args.back() == "--resume" ? O_APPEND : O_TRUNC;
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | log_mode, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -198,14 +203,37 @@ int calibrate(const CalibrateOptions& o) {
       << "  sbatch --dependency=afterok:${SLURM_ARRAY_JOB_ID} --job-name=segflow-fit --wrap=\"" << self_executable()
       << " calibrate " << fs::absolute(o.scene.scene_path).string() << " --fit-only -o " << fs::absolute(dir).string() << "\"\nfi\n"
       << "p=${points[$SLURM_ARRAY_TASK_ID]}\n"
+      << "resume=\"\"; [ -f \"$p/dem_checkpoint.h5\" ] && resume=--resume  # a preempted task continues\n"
       << "[ -f \"$p/dem_run.h5\" ] || " << self_executable() << " dem \"$p/scene.toml\" -o \"$p\" --threads " << threads
-      << " > \"$p/log.txt\" 2>&1\n";
+      << " $resume >> \"$p/log.txt\" 2>&1\n";
     io::write_text_atomic(o.emit_slurm, s.str());
     std::printf("results: %s (SLURM job array of %zu points + the fit)\n", o.emit_slurm.c_str(), pts.size());
     return kExitOk;
   }
 
-  if (!o.fit_only) run_points(pts, jobs, threads);
+  if (!o.fit_only) {
+    const MpiSession mpi;
+    if (mpi.size() > 1) {
+      std::vector<SweepPoint> mine;
+      for (std::size_t k = 0; k < pts.size(); ++k)
+        if (static_cast<int>(k % static_cast<std::size_t>(mpi.size())) == mpi.rank()) mine.push_back(pts[k]);
+      std::printf("  MPI rank %d of %d: %zu of the %zu points\n", mpi.rank(), mpi.size(), mine.size(), pts.size());
+      std::fflush(stdout);
+      long long failed = 0;
+      try {
+        run_points(mine, jobs, threads);
+      } catch (const std::runtime_error& e) {
+        std::printf("  MPI rank %d: %s\n", mpi.rank(), e.what());
+        failed = 1;
+      }
+      const long long ranks_failed = mpi.all_failures(failed);  // also the barrier before the fit
+      if (mpi.rank() != 0) return failed ? kExitFailure : kExitOk;
+      if (ranks_failed > 0)
+        throw std::runtime_error(std::to_string(ranks_failed) + " rank(s) had failed points; fix and rerun (finished points are kept)");
+    } else {
+      run_points(pts, jobs, threads);
+    }
+  }
 
   std::vector<PointResult> res;
   std::map<double, std::vector<PointResult>> by_R;

@@ -14,7 +14,8 @@ root=$(pwd)
 
 packages=(cmake g++ make pkg-config git libsundials-dev libsuitesparse-dev libeigen3-dev libfftw3-dev
           libhdf5-dev hdf5-tools catch2 libtomlplusplus-dev libcli11-dev
-          python3-matplotlib python3-h5py python3-numpy)  # the report's figures (/usr/bin/python3)
+          python3-matplotlib python3-h5py python3-numpy  # the report's figures (/usr/bin/python3)
+          openmpi-bin libopenmpi-dev)                     # mpirun sweeps (segflow calibrate)
 
 missing=()
 for p in "${packages[@]}"; do

@@ -11,6 +11,9 @@ add_executable(segflow_tests
 target_link_libraries(segflow_tests PRIVATE segflow_test_main segflow_app segflow_io segflow_closures Catch2::Catch2)
 target_compile_definitions(segflow_tests PRIVATE
   SEGFLOW_BIN="$<TARGET_FILE:segflow>" SEGFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(MPI_CXX_FOUND)
+  target_compile_definitions(segflow_tests PRIVATE SEGFLOW_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()
 add_dependencies(segflow_tests segflow)
 segflow_target_defaults(segflow_tests)
 catch_discover_tests(segflow_tests)

@@ -171,3 +171,30 @@ TEST_CASE("the cost study: one run per distinct setting, biases against each dim
   CHECK(fs::exists(d / "study_cost" / "study_cost.csv"));
   fs::remove_all(d);
 }
+
+TEST_CASE("mpirun -np 2 over a tiny sweep gives the serial run's result set", "[calibrate][mpi]") {
+#ifndef SEGFLOW_MPIEXEC
+  WARN("segflow was built without MPI: the mpirun test is skipped");
+#else
+  const fs::path d = fresh_dir("calibrate_mpi");
+  REQUIRE(run("calibrate " + kTiny + " -o " + (d / "serial").string()) == 0);
+  // root in CI: Open MPI refuses root unless told; the sanitizers would report MPI's own
+  // allocations at exit as leaks
+  const std::string cmd = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ASAN_OPTIONS=detect_leaks=0 " +
+                          std::string(SEGFLOW_MPIEXEC) + " --oversubscribe -np 2 " + SEGFLOW_BIN + " calibrate " + kTiny +
+                          " -o " + (d / "mpi").string() + " > " + (d / "mpi.log").string() + " 2>&1";
+  const int st = std::system(cmd.c_str());
+  std::ifstream in(d / "mpi.log");
+  const std::string log((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  INFO(log);
+  REQUIRE(WIFEXITED(st));
+  REQUIRE(WEXITSTATUS(st) == 0);
+  CHECK(log.find("MPI rank 0 of 2: 1 of the 2 points") != std::string::npos);
+  CHECK(log.find("MPI rank 1 of 2: 1 of the 2 points") != std::string::npos);
+  io::H5Reader a(d / "serial" / "calibration.h5"), b(d / "mpi" / "calibration.h5");
+  // every point is a one-thread DEM run, bit-for-bit reproducible wherever it ran
+  for (const char* ds : {"/points/c_l", "/points/F_hat_l", "/points/sigma_l", "/points/F_hat_s", "/points/sigma_s"})
+    CHECK(a.doubles(ds) == b.doubles(ds));
+  fs::remove_all(d);
+#endif
+}
