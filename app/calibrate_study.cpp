@@ -80,6 +80,12 @@ std::vector<Variant> independence_variants(const io::Scene& s) {
     v.push_back({"K_r", "K_r x " + g6(f), Kr * f, {"dem.restoring_spring.stiffness=" + g6(Kr * f)}, false});
   for (double f : {0.7, 1.3}) v.push_back({"depth", "bed depth x " + g6(f), D * f, {"dem.box.depth=" + g6(D * f)}, false});
   for (double f : {0.5, 2.0}) v.push_back({"shear_rate", "gammadot x " + g6(f), gd * f, {"dem.flow.shear_rate=" + g6(gd * f)}, false});
+  // replicas (another random bed, nothing else changed): the run-to-run scatter every other row
+  // must be read against, which a single run's autocorrelation error does not capture
+  const auto seed = s.integer("dem.seed");
+  for (std::int64_t k = 1; k <= 2; ++k)
+    v.push_back({"seed", "seed " + std::to_string(seed + k), static_cast<double>(seed + k),
+                 {"dem.seed=" + std::to_string(seed + k)}, false});
   return v;
 }
 
