@@ -75,6 +75,26 @@ struct BodyForces {
   double lid_z = 0.0;                           // H [m]
   Vec3 lid_v{0.0, 0.0, 0.0}, lid_pv{0.0, 0.0, 0.0};  // lid velocity now and predicted [m/s]
 };
+// The step's BodyForces, the same on every backend: the lid moves at U = gammadot H along x.
+SEGFLOW_HD BodyForces make_body_forces(bool gravity, bool stabilizer, bool spring, bool walls, double g, double K_s,
+                                       double shear_rate, const SpringForces& sp, double lid_z, double lid_vz,
+                                       double lid_pvz) {
+  BodyForces B;
+  B.gravity = gravity;
+  B.shear_stabilizer = stabilizer;
+  B.restoring_spring = spring;
+  B.walls = walls;
+  B.g = g;
+  B.K_s = K_s;
+  B.shear_rate = shear_rate;
+  B.F_l = sp.large;
+  B.F_s = sp.small;
+  B.lid_z = lid_z;
+  B.lid_v = Vec3{shear_rate * lid_z, 0.0, lid_vz};
+  B.lid_pv = Vec3{shear_rate * lid_z, 0.0, lid_pvz};
+  return B;
+}
+
 struct ParticleForce {
   Vec3 f, t;      // force [N] and torque [N m] on the particle
   double lid_fz;  // z force of this particle on the lid [N]

@@ -205,19 +205,8 @@ void System::body_and_walls(bool update_history) {
   if (stab) ++counters_.shear_stabilizer;
   if (walls) ++counters_.walls;
   const double gd = current_shear_rate();
-  BodyForces B;
-  B.gravity = grav;
-  B.shear_stabilizer = stab;
-  B.restoring_spring = spring;
-  B.walls = walls;
-  B.g = phys_.gravity;
-  B.K_s = phys_.K_s;
-  B.shear_rate = gd;
-  B.F_l = spring_.large;
-  B.F_s = spring_.small;
-  B.lid_z = lid_z_;
-  B.lid_v = Vec3{gd * lid_z_, 0.0, lid_vz_};
-  B.lid_pv = Vec3{gd * lid_z_, 0.0, lid_pvz_};
+  const BodyForces B =
+      make_body_forces(grav, stab, spring, walls, phys_.gravity, phys_.K_s, gd, spring_, lid_z_, lid_vz_, lid_pvz_);
   const ContactLaw L = law_;
   double lid_f = 0.0;
   Particles& P = p_;

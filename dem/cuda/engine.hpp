@@ -376,19 +376,8 @@ class DeviceEngine final : public Accelerator {
     if (pairs) ++counters_.contacts;
     const DeviceView v = view_;
     const ContactLaw law = law_;
-    BodyForces B;  // as System::body_and_walls()
-    B.gravity = grav;
-    B.shear_stabilizer = stab;
-    B.restoring_spring = spring;
-    B.walls = walls;
-    B.g = ph.gravity;
-    B.K_s = ph.K_s;
-    B.shear_rate = gd;
-    B.F_l = spring_.large;
-    B.F_s = spring_.small;
-    B.lid_z = lid_z_;
-    B.lid_v = Vec3{gd * lid_z_, 0.0, lid_vz_};
-    B.lid_pv = Vec3{gd * lid_z_, 0.0, lid_pvz_};
+    const BodyForces B =
+        make_body_forces(grav, stab, spring, walls, ph.gravity, ph.K_s, gd, spring_, lid_z_, lid_vz_, lid_pvz_);
     const double L = box_.length, W = box_.width, hL = 0.5 * L, hW = 0.5 * W, h = law_.half_dt;
     double* lidf = red0_.p;
     ex_.for_each(n_, [=] SEGFLOW_LAMBDA(std::size_t k) {
