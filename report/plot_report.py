@@ -313,6 +313,7 @@ def fig_study_cost(h, out, name):
     studies = [g[k] for k in sorted(g, key=int) if s(g[k].attrs["kind"]) == "cost"]
     fig, ax = plt.subplots(figsize=(WIDTH * 0.75, 4.2))
     colours = [OKABE[k] for k in ("blue", "vermillion", "green", "orange", "purple", "sky")]
+    labelled, texts = {}, {}
     for st in studies:
         dims, sets = strings(st["dimension"]), strings(st["setting"])
         F, sig, bias, wall = (st[k][()] for k in ("F_hat_l", "sigma_l", "bias", "wall_seconds"))
@@ -328,7 +329,16 @@ def fig_study_cost(h, out, name):
             nz = b > 0
             ax.plot(w[nz], b[nz], "s", color=col, mfc="white", ms=6, label="%s: |bias|" % dname)
             for ww, ee, ss in zip(w, e, np.array(sets)[sel][order]):
-                ax.annotate(ss, (ww, ee), textcoords="offset points", xytext=(3, 3), fontsize=7, color=col)
+                key = (round(float(ww), 6), round(float(ee), 9))
+                if key in labelled:  # the scene's own run stands in every dimension: label it once
+                    labelled[key] = "the scene as given"
+                    continue
+                labelled[key] = ss
+                texts[key] = ax.annotate(ss, (ww, ee), textcoords="offset points", xytext=(3, 3), fontsize=7, color=col)
+    for key, label in labelled.items():
+        if label == "the scene as given":
+            texts[key].set_text(label)
+            texts[key].set_color("k")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("wall time per DEM point [s]")

@@ -318,7 +318,9 @@ std::vector<FigureSpec> figure_list(const ReportData& d, const Inputs& in) {
                  "Segregation index vs time for each closure (" + d.continuum[k].name + ")."});
   }
   if (!d.dem_cost.empty())
-    f.push_back({"cost_dem", "cost", "DEM: standard error of F̂_l vs wall time per point (each point one DEM run)."});
+    f.push_back({"cost_dem", "cost", "DEM: standard error of F̂_l vs wall time per point. Each point is one run at its own concentration, "
+                 "so this shows what each point cost (low c_l: more, smaller grains); the cost study below "
+                 "shows what a setting buys."});
   if (has_study(in, "cost"))
     f.push_back({"study_cost", "cost",
                  "DEM cost study (one point, c_l = 0.5, one setting changed at a time): standard error (filled) and "
