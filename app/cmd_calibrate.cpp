@@ -42,11 +42,11 @@ pid_t start_point(const SweepPoint& p, std::int64_t threads) {
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   std::vector<std::string> args = {exe, "dem", scene, "-o", out, "--threads", th};
-  // a point killed mid-run (a stopped sweep) continues from its checkpoint instead of restarting
-  if (fs::exists(p.dir / "dem_checkpoint.h5")) args.push_back("--resume");
-  // append, so a resumed run's log keeps the first part
-  const int log_mode = args.back() == "--resume" ? O_APPEND : O_TRUNC;
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | log_mode, 0644);
+  // a point killed mid-run (a stopped sweep) continues from its checkpoint instead of restarting,
+  // and its log keeps the first part
+  const bool resume = fs::exists(p.dir / "dem_checkpoint.h5");
+  if (resume) args.push_back("--resume");
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | (resume ? O_APPEND : O_TRUNC), 0644);
   posix_spawn_file_actions_adddup2(&fa, 1, 2);
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());

@@ -50,21 +50,15 @@ Calibration read_calibration(const io::H5Reader& r, const std::string& file) {
   c.file = file;
   c.c_l = r.doubles("/points/c_l");
   c.size_ratio = r.doubles("/points/size_ratio");
-  c.shear_rate = r.doubles("/points/shear_rate");
   c.F_l = r.doubles("/points/F_hat_l");
   c.sigma_l = r.doubles("/points/sigma_l");
   c.F_s = r.doubles("/points/F_hat_s");
   c.sigma_s = r.doubles("/points/sigma_s");
   c.block_l = r.doubles("/points/block_std_l");
-  c.block_s = r.doubles("/points/block_std_s");
-  c.sum_rule = r.doubles("/points/sum_rule_residual");
-  c.inertial_number = r.doubles("/points/inertial_number");
-  c.solid_fraction = r.doubles("/points/solid_fraction");
   c.wall_seconds = r.doubles("/points/wall_seconds");
   c.quality_ok = r.integers("/points/quality_ok");
-  require_same_length(file, "/points", c.c_l.size(), c.size_ratio, c.shear_rate, c.F_l, c.sigma_l, c.F_s, c.sigma_s,
-                      c.block_l, c.block_s, c.sum_rule, c.inertial_number, c.solid_fraction, c.wall_seconds,
-                      c.quality_ok);
+  require_same_length(file, "/points", c.c_l.size(), c.size_ratio, c.F_l, c.sigma_l, c.F_s, c.sigma_s, c.block_l,
+                      c.wall_seconds, c.quality_ok);
   if (!r.exists("/fits")) return c;
   for (const std::string& rg : r.children("/fits")) {
     if (rg.size() < 2 || rg[0] != 'R') continue;
@@ -99,11 +93,7 @@ Fields read_fields(const io::H5Reader& r, const std::string& file) {
   Fields f;
   f.file = file;
   f.closure = r.attribute_string("/closure", "model");
-  for (const char* p : {"F_l0", "F_s0", "B", "a", "b", "size_ratio"})
-    if (r.has_attribute("/closure", p)) f.closure_parameters.emplace_back(p, r.attribute_double("/closure", p));
-  f.scene_text = attr_or(r, "/", "scene");
-  f.size_ratio = scene_size_ratio(f.scene_text);
-  f.scene_name = fs::path(file).parent_path().filename().string();
+  f.size_ratio = scene_size_ratio(attr_or(r, "/", "scene"));
   std::vector<std::size_t> dims;
   f.c = r.doubles("/fields/c", &dims);
   if (dims.size() != 3) throw io::H5Error(file + ": /fields/c is not [time][x][z]");
@@ -117,14 +107,12 @@ Fields read_fields(const io::H5Reader& r, const std::string& file) {
     throw io::H5Error(file + ": /fields/c does not match /fields/time, /grid/x, /grid/z (a partial file?)");
   f.series_time = r.doubles("/series/time");
   f.segregation_index = r.doubles("/series/segregation_index");
-  f.mass = r.doubles("/series/mass");
-  require_same_length(file, "/series", f.series_time.size(), f.segregation_index, f.mass);
+  require_same_length(file, "/series", f.series_time.size(), f.segregation_index);
   f.wall_seconds = r.attribute_double("/solver", "wall_seconds");
   f.mass_drift = r.attribute_double("/solver", "mass_drift");
   f.steps = r.attribute_int("/solver", "steps");
   f.rhs_evals = r.attribute_int("/solver", "rhs_evals_implicit") + r.attribute_int("/solver", "rhs_evals_explicit");
   f.steady = r.attribute_int("/solver", "steady");
-  f.integrator = r.attribute_string("/solver", "integrator");
   return f;
 }
 
@@ -139,14 +127,12 @@ BenchTable read_bench(const io::H5Reader& r, const std::string& file) {
   b.cells_x = r.integers("/table/cells_x");
   b.cells_z = r.integers("/table/cells_z");
   b.steps = r.integers("/table/steps");
-  b.steady = r.integers("/table/steady");
   b.pareto = r.integers("/table/pareto");
   b.rtol = r.doubles("/table/rtol");
   b.error = r.doubles("/table/error");
   b.seconds = r.doubles("/table/seconds");
-  b.observed_order = r.doubles("/table/observed_order");
   require_same_length(file, "/table", b.scene.size(), b.integrator, b.reconstruction, b.error_norm, b.cells_x,
-                      b.cells_z, b.steps, b.steady, b.pareto, b.rtol, b.error, b.seconds, b.observed_order);
+                      b.cells_z, b.steps, b.pareto, b.rtol, b.error, b.seconds);
   return b;
 }
 
@@ -159,8 +145,6 @@ DemRun read_dem_run(const io::H5Reader& r, const std::string& file) {
   d.F_s = r.attribute_double("/results", "F_hat_s");
   d.F_s_se = r.attribute_double("/results", "F_hat_s_se");
   d.wall_seconds = r.attribute_double("/results", "wall_seconds");
-  d.ns_per_particle_step = r.attribute_double("/results", "ns_per_particle_step");
-  d.particles = r.attribute_int("/results", "n_large") + r.attribute_int("/results", "n_small");
   return d;
 }
 

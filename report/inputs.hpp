@@ -21,8 +21,7 @@ struct Provenance {
 // calibration.h5 (segflow calibrate): one row per DEM point, and the fits.
 struct Calibration {
   std::string file;
-  std::vector<double> c_l, size_ratio, shear_rate, F_l, sigma_l, F_s, sigma_s, block_l, block_s, sum_rule,
-      inertial_number, solid_fraction, wall_seconds;
+  std::vector<double> c_l, size_ratio, F_l, sigma_l, F_s, sigma_s, block_l, wall_seconds;
   std::vector<std::int64_t> quality_ok;
   struct Fit {
     double R = 0.0;
@@ -40,31 +39,26 @@ struct Calibration {
 struct Fields {
   std::string file;
   std::string closure;                            // /closure@model
-  std::vector<std::pair<std::string, double>> closure_parameters;
-  std::string scene_text;                         // root @scene (groups files into one comparison)
-  std::string scene_name;                         // folder of the file: what the user called the run
   double size_ratio = 0.0;                        // mixture.size_ratio of the scene (0: unknown)
   std::size_t nt = 0, nx = 0, nz = 0;
   std::vector<double> time, x, z, c;              // c[t][x][z]
-  std::vector<double> series_time, segregation_index, mass;
+  std::vector<double> series_time, segregation_index;
   double wall_seconds = 0.0, mass_drift = 0.0;
   std::int64_t steps = 0, rhs_evals = 0, steady = 0;
-  std::string integrator;
 };
 
 // bench_continuum.h5 (segflow bench continuum): error and cost per integrator x grid x rtol.
 struct BenchTable {
   std::string file;
   std::vector<std::string> scene, integrator, reconstruction, error_norm;
-  std::vector<std::int64_t> cells_x, cells_z, steps, steady, pareto;
-  std::vector<double> rtol, error, seconds, observed_order;
+  std::vector<std::int64_t> cells_x, cells_z, steps, pareto;
+  std::vector<double> rtol, error, seconds;
 };
 
 // dem_run.h5 (segflow dem) that is not part of a calibration folder.
 struct DemRun {
   std::string file;
-  double c_l = 0, F_l = 0, F_l_se = 0, F_s = 0, F_s_se = 0, wall_seconds = 0, ns_per_particle_step = 0;
-  std::int64_t particles = 0;
+  double c_l = 0, F_l = 0, F_l_se = 0, F_s = 0, F_s_se = 0, wall_seconds = 0;
 };
 
 // study_<kind>.h5 (segflow calibrate --study cost|independence): one point under changed settings.

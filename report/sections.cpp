@@ -102,8 +102,8 @@ ClosurePanel make_panel(const Inputs& in, double R) {
     const std::string par = parameter_text(models[m]);
     mc.label = mc.model + (par.empty() && how[m].empty() ? "" : " (" + how[m] + (how[m].empty() || par.empty() ? "" : ": ") + par + ")");
     for (double c : p.c) {
-      mc.F_l.push_back(c > 0.0 ? models[m].F_l(c) : models[m].F_l(1e-12));
-      mc.F_s.push_back(c < 1.0 ? models[m].F_s(c) : models[m].F_s(1.0 - 1e-12));
+      mc.F_l.push_back(models[m].F_l(c));  // the closures are exact at c = 0 and 1
+      mc.F_s.push_back(models[m].F_s(c));
       mc.f_l.push_back(models[m].f_l(c));
       mc.G.push_back(models[m].G(c));
     }
