@@ -4,6 +4,25 @@
 
 namespace segflow::io {
 
+std::string xdmf_time_slice(const std::string& h5_file, const std::string& path, std::size_t t, std::size_t T,
+                            const std::vector<std::size_t>& slice, const std::string& indent) {
+  std::ostringstream start, stride, count, space, dims;
+  start << t;
+  stride << 1;
+  count << 1;
+  space << T;
+  for (std::size_t n : slice) {
+    start << " 0";
+    stride << " 1";
+    count << " " << n;
+    space << " " << n;
+    dims << (dims.tellp() > 0 ? " " : "") << n;
+  }
+  return indent + "<DataItem Dimensions=\"" + dims.str() + "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" +
+         h5_file + ":" + path + "|" + start.str() + ":" + stride.str() + ":" + count.str() + ":" + space.str() +
+         "</DataItem>\n";
+}
+
 std::string xdmf_structured_2d(const XdmfGrid& g) {
   std::ostringstream o;
   o.precision(17);
@@ -21,11 +40,9 @@ std::string xdmf_structured_2d(const XdmfGrid& g) {
       << "Format=\"HDF\">" << g.h5_file << ":" << g.nodes << "</DataItem>\n    </Geometry>\n";
     for (const auto& [name, path] : g.fields)
       o << "    <Attribute Name=\"" << name << "\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
-        << "     <DataItem ItemType=\"HyperSlab\" Dimensions=\"" << cells << "\" Type=\"HyperSlab\">\n"
-        << "      <DataItem Dimensions=\"3 3\" Format=\"XML\">" << t << " 0 0  1 1 1  1 " << cells << "</DataItem>\n"
-        << "      <DataItem Dimensions=\"" << T << " " << cells << "\" NumberType=\"Float\" Precision=\"8\" "
-        << "Format=\"HDF\">" << g.h5_file << ":" << path << "</DataItem>\n"
-        << "     </DataItem>\n    </Attribute>\n";
+        << xdmf_time_slice(g.h5_file, path, static_cast<std::size_t>(t), static_cast<std::size_t>(T),
+                           {static_cast<std::size_t>(g.nx), static_cast<std::size_t>(g.nz)}, "     ")
+        << "    </Attribute>\n";
     for (const auto& [name, path] : g.static_fields)
       o << "    <Attribute Name=\"" << name << "\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
         << "     <DataItem Dimensions=\"" << cells << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">"

@@ -2,6 +2,7 @@
 // read its arrays as a mesh with fields. The data stay in the HDF5 file.
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -20,5 +21,12 @@ struct XdmfGrid {
 };
 
 std::string xdmf_structured_2d(const XdmfGrid& g);
+
+// A DataItem reading slice t of an HDF5 dataset of shape [T][slice...] (a time series), in the
+// Xdmf 3 form "file:/path|start:stride:count:dataspace" that ParaView's default Xdmf3 reader
+// understands. (The nested ItemType="HyperSlab" form is read by ParaView's legacy XDMF reader
+// only: the Xdmf3 reader shows an empty grid; checked with ParaView 5.11, Debian 12.)
+std::string xdmf_time_slice(const std::string& h5_file, const std::string& path, std::size_t t, std::size_t T,
+                            const std::vector<std::size_t>& slice, const std::string& indent);
 
 }  // namespace segflow::io
