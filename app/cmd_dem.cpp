@@ -22,6 +22,7 @@
 #include "io/atomic_file.hpp"
 #include "io/h5.hpp"
 #include "io/scene_schema.hpp"
+#include "io/xdmf.hpp"
 
 namespace segflow::app {
 
@@ -56,6 +57,12 @@ dem::ShearCellSpec dem_spec(const io::Scene& sc) {
   s.numerics.skin = sc.real("dem.numerics.skin") * d_s;
   s.overburden_depth = sc.real("dem.walls.overburden_depth") * d_l;
   s.overburden_solid_fraction = sc.real("dem.walls.overburden_solid_fraction");
+  s.bumpy_walls = sc.string("dem.walls.type") == "bumpy";
+  s.bumpy_diameter = sc.real("dem.walls.bumpy_diameter") * d_l;
+  s.bumpy_coverage = sc.real("dem.walls.bumpy_coverage");
+  if (s.bumpy_walls && s.bumpy_diameter < (1.0 + s.bed.spread) * d_s)
+    throw sc.error("dem.walls.bumpy_diameter", "must be at least the largest small diameter (1 + spread) d_s = " +
+                                                   std::to_string((1.0 + s.bed.spread) / R) + " d_l");
   s.settle_time = sc.real("dem.run.settle_time");
   s.shear_time = sc.real("dem.run.shear_time");
   s.average_start = sc.real("dem.run.average_start");
@@ -153,11 +160,8 @@ std::string xdmf_text(const std::string& h5_name, const dem::ShearCellResult& r)
         << "    <Time Value=\"" << r.snapshots[t].time << "\"/>\n"
         << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << N << "\"/>\n"
         << "    <Geometry GeometryType=\"XYZ\">\n"
-        << "     <DataItem ItemType=\"HyperSlab\" Dimensions=\"" << N << " 3\" Type=\"HyperSlab\">\n"
-        << "      <DataItem Dimensions=\"3 3\" Format=\"XML\">" << t << " 0 0 1 1 1 1 " << N << " 3</DataItem>\n"
-        << "      <DataItem Dimensions=\"" << T << " " << N << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">"
-        << h5_name << ":/particles/" << sp << "/position/value</DataItem>\n"
-        << "     </DataItem>\n    </Geometry>\n"
+        << io::xdmf_time_slice(h5_name, std::string("/particles/") + sp + "/position/value", t, T, {N, 3}, "     ")
+        << "    </Geometry>\n"
         << "    <Attribute Name=\"diameter\" AttributeType=\"Scalar\" Center=\"Node\">\n"
         << "     <DataItem Dimensions=\"" << N << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h5_name
         << ":/particles/" << sp << "/diameter</DataItem>\n    </Attribute>\n   </Grid>\n";

@@ -10,7 +10,7 @@ namespace segflow::dem {
 
 namespace {
 
-constexpr const char* kFormat = "segflow dem checkpoint 1";
+constexpr const char* kFormat = "segflow dem checkpoint 2";  // 2: the lid travel and bumpy-wall springs
 
 std::vector<std::int64_t> widen(const std::vector<std::int32_t>& v) { return {v.begin(), v.end()}; }
 std::vector<std::int64_t> widen(const std::vector<std::uint8_t>& v) { return {v.begin(), v.end()}; }
@@ -49,6 +49,7 @@ struct CheckpointAccess {
     f("lid_vz", s.lid_vz_);
     f("lid_pvz", s.lid_pvz_);
     f("lid_fz", s.lid_fz_);
+    f("lid_x", s.lid_x_);
     f("vol_l", s.vol_l_);
     f("vol_s", s.vol_s_);
     f("mbar_l", s.mbar_l_);
@@ -115,6 +116,10 @@ struct CheckpointAccess {
     w.write("/neighbors/j", widen(s.nl_.j), "1");
     w.write("/neighbors/m_eff", s.nl_.m_eff, "kg");
     w.write("/neighbors/xi", s.nl_.xi, "m");
+    if (!s.glued_.empty()) {  // the glued spheres themselves follow from the scene; their springs do not
+      w.write("/glued/slot_j", widen(s.glued_.slot_j), "1");
+      w.write("/glued/slot_xi", s.glued_.slot_xi, "m");
+    }
     system_reals(s, [&](const char* n, double& v) { w.attribute("/system", n, v); });
     system_integers(s, [&](const char* n, std::int64_t& v) { w.attribute("/system", n, v); });
     w.attribute("/system", "shearing", static_cast<std::int64_t>(s.shearing_));
@@ -180,6 +185,14 @@ struct CheckpointAccess {
         s.nl_.m_eff.size() != s.nl_.j.size() || s.nl_.xi.size() != 3 * s.nl_.j.size() ||
         static_cast<std::size_t>(s.nl_.start.back()) != s.nl_.j.size())
       throw std::runtime_error(name + ": inconsistent particle or neighbour arrays");
+    if (!s.glued_.empty()) {
+      auto j = narrow<std::int32_t>(r.integers("/glued/slot_j"));
+      auto xi = r.doubles("/glued/slot_xi");
+      if (j.size() != s.glued_.slot_j.size() || xi.size() != s.glued_.slot_xi.size())
+        throw std::runtime_error(name + ": inconsistent bumpy-wall springs");
+      s.glued_.slot_j = std::move(j);
+      s.glued_.slot_xi = std::move(xi);
+    }
     system_reals(s, [&](const char* k, double& v) { v = r.attribute_double("/system", k); });
     system_integers(s, [&](const char* k, std::int64_t& v) { v = r.attribute_int("/system", k); });
     s.shearing_ = r.attribute_int("/system", "shearing") != 0;

@@ -72,17 +72,21 @@ inline ContactLaw contact_law(double t_c, double e, double mu, double dt) {
 // (the rotation of the tangential spring into a new tangent plane).
 // The rescale factor is 1/sqrt(1 - q) with q = (v.n)^2/|v|^2 the squared sine of the tilt; the
 // tangent plane turns by ~1e-4 rad per step, so q ~ 1e-8 and the series 1 + q/2 + 3q^2/8 is
-// exact to round-off (next term 5q^3/16 < 1e-18 for q < 1e-6), saving a square root.
+// exact to round-off (next term 5q^3/16 < 1e-18 for q < 1e-6).
+// Written with selects, not early returns, so the batched pair loop (system.cpp) vectorizes
+// across contacts; the guards keep every lane finite: v = 0 gives q = 0 and returns 0, and v
+// along n (p = 0) returns 0 (no tangential direction left).
 SEGFLOW_HD Vec3 rotate_into_plane(Vec3 v, Vec3 n) {
+  const double tiny = 1e-300;
   const double len2 = norm2(v);
-  if (len2 == 0.0) return v;
   const double vn = dot(v, n);
   const Vec3 p = v - vn * n;
-  const double q = vn * vn / len2;
-  if (q < 1e-6) return (1.0 + q * (0.5 + 0.375 * q)) * p;
+  const double q = vn * vn / (len2 > tiny ? len2 : tiny);
   const double p2 = norm2(p);
-  if (p2 == 0.0) return Vec3{0.0, 0.0, 0.0};  // v along n: no tangential direction left
-  return std::sqrt(len2 / p2) * p;
+  const double root = std::sqrt(len2 / (p2 > tiny ? p2 : tiny));
+  const double exact = p2 > tiny ? root : 0.0;
+  const double series = 1.0 + q * (0.5 + 0.375 * q);
+  return (q < 1e-6 ? series : exact) * p;
 }
 
 struct ContactResult {
@@ -132,12 +136,16 @@ SEGFLOW_HD ContactResult contact_force(const ContactLaw& L, Vec3 r, double d, do
   Vec3 f_t = -L.a_t * s - L.b_t * v_t;
   const double ft2 = norm2(f_t);
   const double cap = L.mu * std::fabs(f_n_unit);
-  if (ft2 > cap * cap) {
-    // Gross sliding: cap the force, and set the spring to what the capped force implies.
-    const double scale = cap / std::sqrt(ft2);
-    f_t = scale * f_t;
-    s = -L.inv_a_t * (f_t + L.b_t * v_t);
-  }
+  // Gross sliding: cap the force, and set the spring to what the capped force implies (selects,
+  // as in rotate_into_plane; a sticking contact keeps f_t and s exactly).
+  const bool sliding = ft2 > cap * cap;
+  const double capped = cap / std::sqrt(ft2 > 0.0 ? ft2 : 1.0);
+  const double scale = sliding ? capped : 1.0;
+  f_t = scale * f_t;
+  const Vec3 s_slide = -L.inv_a_t * (f_t + L.b_t * v_t);
+  s.x = sliding ? s_slide.x : s.x;  // per component: a struct select would block vectorization
+  s.y = sliding ? s_slide.y : s.y;
+  s.z = sliding ? s_slide.z : s.z;
   if (update_history) xi = s;
 
   ContactResult out;

@@ -100,40 +100,60 @@ struct ParticleForce {
   double lid_fz;  // z force of this particle on the lid [N]
 };
 
+// The listed body effects on one particle (no torque): z force and x force.
+SEGFLOW_HD Vec3 body_forces(const BodyForces& B, bool large, double mass, double z, double pv_x) {
+  double fx = 0.0, fz = 0.0;
+  if (B.gravity) fz += gravity_force_z(mass, B.g);
+  if (B.shear_stabilizer) fx += shear_stabilizer_force_x(B.K_s, B.shear_rate, pv_x, z);
+  if (B.restoring_spring) fz += large ? B.F_l : B.F_s;
+  return Vec3{fx, 0.0, fz};
+}
+
+// A particle can touch the floor or the lid (the wall pass skips the rest of the bed).
+SEGFLOW_HD bool near_walls(const BodyForces& B, double r, double z) { return z < r || z + r > B.lid_z; }
+
+// Both walls' contacts on one particle, added to f and t; the wall springs are the particle's
+// own (updated when asked, cleared when a contact is open). Returns the z force on the lid.
+SEGFLOW_HD double wall_forces(const ContactLaw& L, const BodyForces& B, double mass, double r, double z, Vec3 v,
+                              Vec3 w, Vec3 pv, Vec3 pw, double& xib_x, double& xib_y, double& xit_x, double& xit_y,
+                              bool update_history, Vec3& f, Vec3& t) {
+  double lid_fz = 0.0;
+  ContactResult c;
+  if (z < r) {
+    Vec3 xi{xib_x, xib_y, 0.0};
+    if (wall_contact(L, z, 0.0, r, v, w, pv, pw, mass, xi, update_history, c)) {
+      f = f + c.force;
+      t = t + c.torque_a;
+    }
+    xib_x = xi.x;
+    xib_y = xi.y;
+  } else {
+    xib_x = xib_y = 0.0;
+  }
+  if (z + r > B.lid_z) {
+    Vec3 xi{xit_x, xit_y, 0.0};
+    if (wall_contact(L, z, B.lid_z, r, v - B.lid_v, w, pv - B.lid_pv, pw, mass, xi, update_history, c)) {
+      f = f + c.force;
+      t = t + c.torque_a;
+      lid_fz -= c.force.z;
+    }
+    xit_x = xi.x;
+    xit_y = xi.y;
+  } else {
+    xit_x = xit_y = 0.0;
+  }
+  return lid_fz;
+}
+
+// Body effects and walls together (the CUDA engine's per-particle pass; the CPU runs the two
+// parts as separate loops so the body part vectorizes).
 SEGFLOW_HD ParticleForce body_and_wall_forces(const ContactLaw& L, const BodyForces& B, bool large, double mass,
                                               double r, double z, Vec3 v, Vec3 w, Vec3 pv, Vec3 pw, double& xib_x,
                                               double& xib_y, double& xit_x, double& xit_y, bool update_history) {
-  double fx = 0.0, fy = 0.0, fz = 0.0, tx = 0.0, ty = 0.0, tz = 0.0, lid_fz = 0.0;
-  if (B.gravity) fz += gravity_force_z(mass, B.g);
-  if (B.shear_stabilizer) fx += shear_stabilizer_force_x(B.K_s, B.shear_rate, pv.x, z);
-  if (B.restoring_spring) fz += large ? B.F_l : B.F_s;
-  if (B.walls) {
-    ContactResult c;
-    if (z < r) {
-      Vec3 xi{xib_x, xib_y, 0.0};
-      if (wall_contact(L, z, 0.0, r, v, w, pv, pw, mass, xi, update_history, c)) {
-        fx += c.force.x; fy += c.force.y; fz += c.force.z;
-        tx += c.torque_a.x; ty += c.torque_a.y; tz += c.torque_a.z;
-      }
-      xib_x = xi.x;
-      xib_y = xi.y;
-    } else {
-      xib_x = xib_y = 0.0;
-    }
-    if (z + r > B.lid_z) {
-      Vec3 xi{xit_x, xit_y, 0.0};
-      if (wall_contact(L, z, B.lid_z, r, v - B.lid_v, w, pv - B.lid_pv, pw, mass, xi, update_history, c)) {
-        fx += c.force.x; fy += c.force.y; fz += c.force.z;
-        tx += c.torque_a.x; ty += c.torque_a.y; tz += c.torque_a.z;
-        lid_fz -= c.force.z;
-      }
-      xit_x = xi.x;
-      xit_y = xi.y;
-    } else {
-      xit_x = xit_y = 0.0;
-    }
-  }
-  return ParticleForce{Vec3{fx, fy, fz}, Vec3{tx, ty, tz}, lid_fz};
+  Vec3 f = body_forces(B, large, mass, z, pv.x), t{0.0, 0.0, 0.0};
+  double lid_fz = 0.0;
+  if (B.walls) lid_fz = wall_forces(L, B, mass, r, z, v, w, pv, pw, xib_x, xib_y, xit_x, xit_y, update_history, f, t);
+  return ParticleForce{f, t, lid_fz};
 }
 
 }  // namespace segflow::dem

@@ -1,5 +1,7 @@
 #include "dem/neighbor.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -142,23 +144,40 @@ void build_neighbor_list(Particles& p, const Box& box, NeighborList& nl) {
     }
   };
 
+  // One walk over the cells: each thread lists its own block of particles into a buffer of its
+  // own, then the buffers are laid end to end (a counting pass first would walk the cells twice).
   nl.start.assign(n + 1, 0);
-#pragma omp parallel for schedule(static) if (n >= 1024)
-  for (std::size_t a = 0; a < n; ++a) {
-    std::int32_t count = 0;
-    for_partners(a, [&](std::size_t) { ++count; });
-    nl.start[a + 1] = count;
+  const int T = n >= 1024 ? std::max(1, omp_get_max_threads()) : 1;
+  std::vector<std::vector<std::int32_t>> partners(static_cast<std::size_t>(T));
+  std::vector<std::size_t> block_begin(static_cast<std::size_t>(T) + 1, n);
+#pragma omp parallel num_threads(T)
+  {
+    const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    const std::size_t q = n / nt, rem = n % nt;
+    const std::size_t k0 = t * q + std::min(t, rem), k1 = k0 + q + (t < rem ? 1 : 0);
+    block_begin[t] = k0;
+    std::vector<std::int32_t>& J = partners[t];
+    J.reserve(8 * (k1 - k0));
+    for (std::size_t a = k0; a < k1; ++a) {
+      const std::size_t before = J.size();
+      for_partners(a, [&](std::size_t b) { J.push_back(static_cast<std::int32_t>(b)); });
+      nl.start[a + 1] = static_cast<std::int32_t>(J.size() - before);
+    }
   }
   for (std::size_t a = 1; a <= n; ++a) nl.start[a] += nl.start[a - 1];
   const auto total = static_cast<std::size_t>(nl.start[n]);
   nl.j.resize(total);
   nl.m_eff.resize(total);
   nl.xi.assign(3 * total, 0.0);
+  for (std::size_t t = 0; t < partners.size(); ++t)
+    if (!partners[t].empty())
+      std::copy(partners[t].begin(), partners[t].end(),
+                nl.j.begin() + nl.start[block_begin[t]]);
 #pragma omp parallel for schedule(static) if (n >= 1024)
   for (std::size_t a = 0; a < n; ++a) {
-    auto e = static_cast<std::size_t>(nl.start[a]);
-    for_partners(a, [&](std::size_t b) {
-      nl.j[e] = static_cast<std::int32_t>(b);
+    for (auto e = static_cast<std::size_t>(nl.start[a]); e < static_cast<std::size_t>(nl.start[a + 1]); ++e) {
+      const auto b = static_cast<std::size_t>(nl.j[e]);
       nl.m_eff[e] = p.mass[a] * p.mass[b] / (p.mass[a] + p.mass[b]);
       const bool forward = p.id[a] < p.id[b];
       const auto lo = static_cast<std::size_t>(forward ? p.id[a] : p.id[b]);
@@ -169,8 +188,7 @@ void build_neighbor_list(Particles& p, const Box& box, NeighborList& nl) {
           for (std::size_t c = 0; c < 3; ++c) nl.xi[3 * e + c] = sign * hist.xi[3 * static_cast<std::size_t>(q) + c];
           break;
         }
-      ++e;
-    });
+    }
   }
   ++nl.builds;
 }

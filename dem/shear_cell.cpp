@@ -27,9 +27,19 @@ System make_system(const ShearCellSpec& spec, BedInfo* info_out) {
   // that layer at g = 9.81 keeps the lid massive.
   ph.lid_mass = ph.P_wall * area / (ph.gravity > 0.0 ? ph.gravity : 9.81);
   if (!(ph.lid_mass > 0.0)) ph.lid_mass = spec.bed.density * area * spec.bed.d_l;
+  // Bumpy walls: the loose bed is lifted by one glued diameter and the lid starts a glued radius
+  // above it, so no particle starts inside a glued sphere.
+  const double lift = spec.effects.walls && spec.bumpy_walls ? spec.bumpy_diameter : 0.0;
+  for (double& z : p.z) z += lift;
+  double r_max = 0.0;
+  for (double r : p.radius) r_max = std::max(r_max, r);
+  const std::size_t n = p.size();
   System s(std::move(p), Box{spec.bed.length, spec.bed.width}, spec.effects, ph, spec.numerics);
   if (spec.effects.walls) {
-    s.set_lid(info.insert_height, 0.0);
+    if (spec.bumpy_walls)
+      s.set_glued_walls(random_glued_walls(spec.bed.length, spec.bed.width, spec.bumpy_diameter, spec.bumpy_coverage,
+                                           spec.bed.seed ^ 0x9E3779B97F4A7C15ULL, n, r_max));
+    s.set_lid(info.insert_height + 1.5 * lift, 0.0);
     s.refresh();
   }
   return s;

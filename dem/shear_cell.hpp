@@ -28,6 +28,9 @@ struct ShearCellSpec {
   Numerics numerics;
   Effects effects;
   double overburden_depth = 0.08;          // H_w [m]
+  bool bumpy_walls = false;                // glued spheres on floor and lid (glued_wall.hpp)
+  double bumpy_diameter = 0.004;           // their diameter [m]
+  double bumpy_coverage = 0.45;            // area fraction each wall's spheres cover [-]
   double overburden_solid_fraction = 0.6;  // phi [-]
   double settle_time = 0.5;                // preparation, spring on, no shear [s]
   double shear_time = 5.0;                 // [s]

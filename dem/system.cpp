@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <stdexcept>
 
 #include "dem/integrator.hpp"
@@ -16,6 +17,7 @@ using Clock = std::chrono::steady_clock;
 // Below this many particles a step is a few microseconds: thread start-up and barriers would
 // cost more than they save (and much more on a machine shared with other jobs).
 constexpr std::size_t kParallelMin = 1024;
+constexpr int kMaxThreads = 256;  // per-thread partial sums live on the stack: teams are capped at this
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 }  // namespace
 
@@ -106,53 +108,156 @@ void System::refresh() {
   compute_forces(false);
 }
 
+namespace {
+
+// Runs body(t, k0, k1) on thread t's contiguous block of [0, n), as schedule(static) would,
+// and returns the team size. Per-thread partial sums indexed by t, combined in thread order
+// afterwards, make a fixed thread count reproduce itself (OpenMP's reduction order is not
+// specified).
+template <class Body>
+int parallel_blocks(std::size_t n, Body&& body) {
+  int team = 1;
+#pragma omp parallel if (n >= kParallelMin) num_threads(std::min(omp_get_max_threads(), kMaxThreads))
+  {
+    const auto T = static_cast<std::size_t>(omp_get_num_threads());
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    const std::size_t q = n / T, rem = n % T;
+    const std::size_t k0 = t * q + std::min(t, rem), k1 = k0 + q + (t < rem ? 1 : 0);
+    if (t == 0) team = static_cast<int>(T);
+    body(t, k0, k1);
+  }
+  return team;
+}
+
+// Vector code for the per-particle loops: the same AVX2+FMA clone as the contact batch.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__AVX2__) && \
+    !defined(__SANITIZE_ADDRESS__)
+#define SEGFLOW_LOOP_CLONES __attribute__((target_clones("default", "arch=x86-64-v3")))
+#else
+#define SEGFLOW_LOOP_CLONES
+#endif
+
+struct KickDriftArrays {
+  double *x, *y, *z, *vx, *vy, *vz, *wx, *wy, *wz, *pvx, *pvy, *pvz, *pwx, *pwy, *pwz;
+  const double *fx, *fy, *fz, *tx, *ty, *tz, *inv_mass, *inv_inertia, *volume, *x0, *y0, *z0;
+  const std::uint8_t* species;
+};
+struct KickDriftStep {
+  double half_dt, dt, L, W, shift;  // shift: gammadot (t - t_build) of the last build's shear
+  double limit2;                    // squared non-affine displacement that invalidates the list
+};
+struct DriftTotals {
+  double zv_large = 0.0, zv_small = 0.0;
+  bool moved_too_far = false;
+};
+
+// kick by dt/2, predict the full-step velocities, drift and wrap, for particles [k0, k1).
+// Branch-free (selects), so the main loop vectorizes; ivdep: the arrays are distinct.
+SEGFLOW_LOOP_CLONES DriftTotals kick_drift_block(const KickDriftArrays& A, const KickDriftStep S, std::size_t k0,
+                                                 std::size_t k1) {
+  const KickDriftArrays P = A;
+  const double h = S.half_dt, dt = S.dt, L = S.L, W = S.W, hL = 0.5 * S.L, hW = 0.5 * S.W, shift = S.shift;
+  double zl = 0.0, zs = 0.0;
+  int far = 0;  // an integer flag: a floating max would not vectorize without -ffinite-math-only
+#pragma GCC ivdep
+  for (std::size_t k = k0; k < k1; ++k) {
+    const double im = P.inv_mass[k], ii = P.inv_inertia[k];
+    double vx = P.vx[k], vy = P.vy[k], vz = P.vz[k], wx = P.wx[k], wy = P.wy[k], wz = P.wz[k];
+    kick(vx, P.fx[k], im, h); kick(vy, P.fy[k], im, h); kick(vz, P.fz[k], im, h);
+    kick(wx, P.tx[k], ii, h); kick(wy, P.ty[k], ii, h); kick(wz, P.tz[k], ii, h);
+    P.vx[k] = vx; P.vy[k] = vy; P.vz[k] = vz; P.wx[k] = wx; P.wy[k] = wy; P.wz[k] = wz;
+    double pvx = vx, pvy = vy, pvz = vz, pwx = wx, pwy = wy, pwz = wz;
+    kick(pvx, P.fx[k], im, h); kick(pvy, P.fy[k], im, h); kick(pvz, P.fz[k], im, h);
+    kick(pwx, P.tx[k], ii, h); kick(pwy, P.ty[k], ii, h); kick(pwz, P.tz[k], ii, h);
+    P.pvx[k] = pvx; P.pvy[k] = pvy; P.pvz[k] = pvz; P.pwx[k] = pwx; P.pwy[k] = pwy; P.pwz[k] = pwz;
+    double xk = P.x[k], yk = P.y[k], zk = P.z[k];
+    drift(xk, vx, dt);
+    drift(yk, vy, dt);
+    drift(zk, vz, dt);
+    xk = wrap(xk, L);
+    yk = wrap(yk, W);
+    P.x[k] = xk; P.y[k] = yk; P.z[k] = zk;
+    // Non-affine displacement since the build: the imposed shear's own displacement
+    // gammadot z0 (t - t_build) along x is taken out (see the rebuild criterion in kick_drift).
+    const double dx = min_image(xk - P.x0[k] - shift * P.z0[k], L, hL), dy = min_image(yk - P.y0[k], W, hW);
+    const double dz = zk - P.z0[k];
+    far |= dx * dx + dy * dy + dz * dz > S.limit2 ? 1 : 0;
+  }
+  // The species' volume-weighted heights in a loop of their own: a floating-point sum may not
+  // be reordered into vector lanes, which would keep the loop above scalar.
+  for (std::size_t k = k0; k < k1; ++k) {
+    const double zv = P.z[k] * P.volume[k];
+    if (P.species[k] == kLarge) zl += zv;
+    else zs += zv;
+  }
+  return DriftTotals{zl, zs, far != 0};
+}
+
+struct KickArrays {
+  double *vx, *vy, *vz, *wx, *wy, *wz;
+  const double *fx, *fy, *fz, *tx, *ty, *tz, *inv_mass, *inv_inertia;
+};
+SEGFLOW_LOOP_CLONES void final_kick_block(const KickArrays& A, double h, std::size_t k0, std::size_t k1) {
+  const KickArrays P = A;
+#pragma GCC ivdep
+  for (std::size_t k = k0; k < k1; ++k) {
+    const double im = P.inv_mass[k], ii = P.inv_inertia[k];
+    kick(P.vx[k], P.fx[k], im, h); kick(P.vy[k], P.fy[k], im, h); kick(P.vz[k], P.fz[k], im, h);
+    kick(P.wx[k], P.tx[k], ii, h); kick(P.wy[k], P.ty[k], ii, h); kick(P.wz[k], P.tz[k], ii, h);
+  }
+}
+
+struct BodyArrays {
+  double *fx, *fy, *fz, *tx, *ty, *tz;
+  const double *mass, *z, *pvx;
+  const std::uint8_t* species;
+};
+// The body effects on particles [k0, k1): sets the force and clears the torque (the walls and
+// the pairs add to them).
+SEGFLOW_LOOP_CLONES void body_forces_block(const BodyArrays& A, const BodyForces& B_in, std::size_t k0,
+                                           std::size_t k1) {
+  const BodyArrays P = A;
+  const BodyForces B = B_in;
+#pragma GCC ivdep
+  for (std::size_t k = k0; k < k1; ++k) {
+    const Vec3 f = body_forces(B, P.species[k] == kLarge, P.mass[k], P.z[k], P.pvx[k]);
+    P.fx[k] = f.x; P.fy[k] = f.y; P.fz[k] = f.z;
+    P.tx[k] = 0.0; P.ty[k] = 0.0; P.tz[k] = 0.0;
+  }
+}
+
+}  // namespace
+
 void System::kick_drift() {
   const std::size_t n = p_.size();
-  const double h = law_.half_dt, dt = law_.dt, L = box_.length, W = box_.width;
-  double* x = p_.x.data(); double* y = p_.y.data(); double* z = p_.z.data();
-  double* vx = p_.vx.data(); double* vy = p_.vy.data(); double* vz = p_.vz.data();
-  double* wx = p_.wx.data(); double* wy = p_.wy.data(); double* wz = p_.wz.data();
-  const double* fx = p_.fx.data(); const double* fy = p_.fy.data(); const double* fz = p_.fz.data();
-  const double* tx = p_.tx.data(); const double* ty = p_.ty.data(); const double* tz = p_.tz.data();
-  const double* im = p_.inv_mass.data(); const double* ii = p_.inv_inertia.data();
-  const double* vol = p_.volume.data(); const std::uint8_t* sp = p_.species.data();
-  const double* x0 = p_.x0.data(); const double* y0 = p_.y0.data(); const double* z0 = p_.z0.data();
-  double* pvx = p_.pvx.data(); double* pvy = p_.pvy.data(); double* pvz = p_.pvz.data();
-  double* pwx = p_.pwx.data(); double* pwy = p_.pwy.data(); double* pwz = p_.pwz.data();
-  const double hL = 0.5 * L, hW = 0.5 * W;
+  Particles& p = p_;
+  const KickDriftArrays A{p.x.data(),   p.y.data(),   p.z.data(),   p.vx.data(),  p.vy.data(),  p.vz.data(),
+                          p.wx.data(),  p.wy.data(),  p.wz.data(),  p.pvx.data(), p.pvy.data(), p.pvz.data(),
+                          p.pwx.data(), p.pwy.data(), p.pwz.data(), p.fx.data(),  p.fy.data(),  p.fz.data(),
+                          p.tx.data(),  p.ty.data(),  p.tz.data(),  p.inv_mass.data(), p.inv_inertia.data(),
+                          p.volume.data(), p.x0.data(), p.y0.data(), p.z0.data(), p.species.data()};
+  const double h = law_.half_dt, dt = law_.dt;
   const double t_since = time_ + dt - build_time_;
-  const double shift = build_shear_ * t_since;
-  double zl = 0.0, zs = 0.0, dmax2 = 0.0;
-#pragma omp parallel for schedule(static) reduction(+ : zl, zs) reduction(max : dmax2) if (n >= kParallelMin)
-  for (std::size_t k = 0; k < n; ++k) {
-    kick(vx[k], fx[k], im[k], h);
-    kick(vy[k], fy[k], im[k], h);
-    kick(vz[k], fz[k], im[k], h);
-    kick(wx[k], tx[k], ii[k], h);
-    kick(wy[k], ty[k], ii[k], h);
-    kick(wz[k], tz[k], ii[k], h);
-    pvx[k] = vx[k]; pvy[k] = vy[k]; pvz[k] = vz[k];
-    pwx[k] = wx[k]; pwy[k] = wy[k]; pwz[k] = wz[k];
-    kick(pvx[k], fx[k], im[k], h);
-    kick(pvy[k], fy[k], im[k], h);
-    kick(pvz[k], fz[k], im[k], h);
-    kick(pwx[k], tx[k], ii[k], h);
-    kick(pwy[k], ty[k], ii[k], h);
-    kick(pwz[k], tz[k], ii[k], h);
-    double xk = x[k], yk = y[k];
-    drift(xk, vx[k], dt);
-    drift(yk, vy[k], dt);
-    drift(z[k], vz[k], dt);
-    x[k] = wrap(xk, L);
-    y[k] = wrap(yk, W);
-    const double zv = z[k] * vol[k];
-    if (sp[k] == kLarge) zl += zv;
-    else zs += zv;
-    // Non-affine displacement since the build: the imposed shear's own displacement
-    // gammadot z0 (t - t_build) along x is taken out (see the rebuild criterion below).
-    const double dx = min_image(x[k] - x0[k] - shift * z0[k], L, hL), dy = min_image(y[k] - y0[k], W, hW);
-    const double dz = z[k] - z0[k];
-    dmax2 = std::max(dmax2, dx * dx + dy * dy + dz * dz);
+  // Verlet criterion with the affine shear taken out. A pair's separation changes by at most
+  // 2 a + s (cut + 2 a), a: the largest non-affine displacement, s = |gammadot| (t - t_build):
+  // the shear moves two particles apart by s |z_a - z_b|, and a pair that can come into contact
+  // has |z_a - z_b| < cut + 2 a. The list stays valid while that is below the skin, that is
+  // while a < a_max = (skin - s cut) / (2 + 2 s). Without shear this is the usual max
+  // displacement > skin/2. In a stabilised shear it rebuilds several times less often than the
+  // plain criterion (top particles move 0.5 m/s).
+  const double s = std::fabs(build_shear_) * t_since;
+  const double a_max = (nl_.skin - s * cut_max_) / (2.0 + 2.0 * s);
+  const KickDriftStep S{h, dt, box_.length, box_.width, build_shear_ * t_since, a_max > 0.0 ? a_max * a_max : -1.0};
+  DriftTotals part[kMaxThreads];
+  const int team = parallel_blocks(n, [&](std::size_t t, std::size_t k0, std::size_t k1) {
+    part[t] = kick_drift_block(A, S, k0, k1);
+  });
+  double zl = 0.0, zs = 0.0;
+  bool moved_too_far = false;
+  for (int t = 0; t < team; ++t) {
+    zl += part[t].zv_large;
+    zs += part[t].zv_small;
+    moved_too_far = moved_too_far || part[t].moved_too_far;
   }
   Z_l_ = vol_l_ > 0.0 ? zl / vol_l_ : 0.0;
   Z_s_ = vol_s_ > 0.0 ? zs / vol_s_ : 0.0;
@@ -161,34 +266,20 @@ void System::kick_drift() {
     lid_vz_ += h * a;
     lid_pvz_ = lid_vz_ + h * a;
     lid_z_ += dt * lid_vz_;
+    // The lid's x travel at U = gammadot H (where its glued spheres are).
+    lid_x_ += dt * current_shear_rate() * lid_z_;
+    lid_x_ -= box_.length * std::floor(lid_x_ / box_.length);
   }
-  // Verlet criterion with the affine shear taken out. A pair's separation changes by at most
-  // 2 a + gammadot t |z_a - z_b| (a: the largest non-affine displacement), and a pair that can
-  // come into contact has |z_a - z_b| < cut + 2 a; the list stays valid while that is below
-  // the skin. Without shear this is the usual max displacement > skin/2. In a stabilised shear
-  // it rebuilds several times less often than the plain criterion (top particles move 0.5 m/s).
-  const double a = std::sqrt(dmax2);
-  rebuild_due_ = fx_.contacts && (current_shear_rate() != build_shear_ ||
-                                  2.0 * a + build_shear_ * t_since * (cut_max_ + 2.0 * a) > nl_.skin);
+  rebuild_due_ = fx_.contacts && (current_shear_rate() != build_shear_ || a_max <= 0.0 || moved_too_far);
 }
 
 void System::final_kick() {
-  const std::size_t n = p_.size();
+  Particles& p = p_;
+  const KickArrays A{p.vx.data(), p.vy.data(), p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(),
+                     p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(), p.tz.data(),
+                     p.inv_mass.data(), p.inv_inertia.data()};
   const double h = law_.half_dt;
-  double* vx = p_.vx.data(); double* vy = p_.vy.data(); double* vz = p_.vz.data();
-  double* wx = p_.wx.data(); double* wy = p_.wy.data(); double* wz = p_.wz.data();
-  const double* fx = p_.fx.data(); const double* fy = p_.fy.data(); const double* fz = p_.fz.data();
-  const double* tx = p_.tx.data(); const double* ty = p_.ty.data(); const double* tz = p_.tz.data();
-  const double* im = p_.inv_mass.data(); const double* ii = p_.inv_inertia.data();
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-  for (std::size_t k = 0; k < n; ++k) {
-    kick(vx[k], fx[k], im[k], h);
-    kick(vy[k], fy[k], im[k], h);
-    kick(vz[k], fz[k], im[k], h);
-    kick(wx[k], tx[k], ii[k], h);
-    kick(wy[k], ty[k], ii[k], h);
-    kick(wz[k], tz[k], ii[k], h);
-  }
+  parallel_blocks(p.size(), [&](std::size_t, std::size_t k0, std::size_t k1) { final_kick_block(A, h, k0, k1); });
   if (fx_.walls) lid_vz_ += h * (lid_fz_ - phys_.P_wall * lid_area()) / phys_.lid_mass;
 }
 
@@ -208,26 +299,134 @@ void System::body_and_walls(bool update_history) {
   const BodyForces B =
       make_body_forces(grav, stab, spring, walls, phys_.gravity, phys_.K_s, gd, spring_, lid_z_, lid_vz_, lid_pvz_);
   const ContactLaw L = law_;
-  double lid_f = 0.0;
   Particles& P = p_;
-#pragma omp parallel for schedule(static) reduction(+ : lid_f) if (n >= kParallelMin)
-  for (std::size_t k = 0; k < n; ++k) {
-    const ParticleForce pf = body_and_wall_forces(
-        L, B, P.species[k] == kLarge, P.mass[k], P.radius[k], P.z[k], Vec3{P.vx[k], P.vy[k], P.vz[k]},
-        Vec3{P.wx[k], P.wy[k], P.wz[k]}, Vec3{P.pvx[k], P.pvy[k], P.pvz[k]}, Vec3{P.pwx[k], P.pwy[k], P.pwz[k]},
-        P.xib_x[k], P.xib_y[k], P.xit_x[k], P.xit_y[k], update_history);
-    P.fx[k] = pf.f.x; P.fy[k] = pf.f.y; P.fz[k] = pf.f.z;
-    P.tx[k] = pf.t.x; P.ty[k] = pf.t.y; P.tz[k] = pf.t.z;
-    lid_f += pf.lid_fz;
-  }
+  const BodyArrays A{P.fx.data(), P.fy.data(), P.fz.data(), P.tx.data(), P.ty.data(), P.tz.data(),
+                     P.mass.data(), P.z.data(), P.pvx.data(), P.species.data()};
+  double lid_part[kMaxThreads];
+  std::exception_ptr error[kMaxThreads];  // an exception must not leave an OpenMP region
+  const bool bumpy = walls && !glued_.empty();
+  const LidFrame lid{lid_z_, lid_x_, B.lid_v, B.lid_pv};
+  const int team = parallel_blocks(n, [&](std::size_t t, std::size_t k0, std::size_t k1) {
+    body_forces_block(A, B, k0, k1);
+    double lid_f = 0.0;
+    error[t] = nullptr;
+    if (walls) {
+      try {
+        for (std::size_t k = k0; k < k1; ++k) {
+          const bool glued_reach = bumpy && near_glued(glued_, P.radius[k], P.z[k], lid_z_);
+          if (!glued_reach && !near_walls(B, P.radius[k], P.z[k])) {
+            P.xib_x[k] = P.xib_y[k] = P.xit_x[k] = P.xit_y[k] = 0.0;  // no wall contact: no wall spring
+            if (bumpy && update_history) forget_glued(glued_, P.id[k]);
+            continue;
+          }
+          Vec3 f{P.fx[k], P.fy[k], P.fz[k]}, tq{0.0, 0.0, 0.0};
+          const SphereMotion m{Vec3{P.vx[k], P.vy[k], P.vz[k]}, Vec3{P.wx[k], P.wy[k], P.wz[k]},
+                               Vec3{P.pvx[k], P.pvy[k], P.pvz[k]}, Vec3{P.pwx[k], P.pwy[k], P.pwz[k]}};
+          lid_f += wall_forces(L, B, P.mass[k], P.radius[k], P.z[k], m.v, m.w, m.pv, m.pw, P.xib_x[k], P.xib_y[k],
+                               P.xit_x[k], P.xit_y[k], update_history, f, tq);
+          if (glued_reach)
+            lid_f += glued_forces(glued_, L, P.id[k], Vec3{P.x[k], P.y[k], P.z[k]}, P.radius[k], P.mass[k], m, lid,
+                                  update_history, f, tq);
+          P.fx[k] = f.x; P.fy[k] = f.y; P.fz[k] = f.z;
+          P.tx[k] = tq.x; P.ty[k] = tq.y; P.tz[k] = tq.z;
+        }
+      } catch (...) {
+        error[t] = std::current_exception();
+      }
+    }
+    lid_part[t] = lid_f;
+  });
+  for (int t = 0; t < team; ++t)
+    if (error[t]) std::rethrow_exception(error[t]);
+  double lid_f = 0.0;
+  for (int t = 0; t < team; ++t) lid_f += lid_part[t];
   lid_fz_ = lid_f;
 }
 
+namespace {
+
+// The pair loop runs in three passes over batches of touching contacts:
+//   1. gather (scalar): walk a's list entries, skip the open ones, and copy each touching
+//      pair's separation, relative velocities and spring into the batch's arrays;
+//   2. evaluate (SIMD across contacts): contact_force on the whole batch at once;
+//   3. scatter (scalar, list order): add the forces and torques to a and b, store the springs.
+// Interleaving gather and scatter with the arithmetic, as a plain loop does, leaves the
+// contact law in scalar code; the batch lets the compiler use every lane of the vector unit
+// (measured in the README's DEM benchmark). One thread still adds in list order, so it
+// reproduces itself bit for bit.
+struct PairBatch {
+  static constexpr int kCapacity = 128;  // ~20 KB: the batch stays in L1 between the passes
+  int size = 0;
+  std::int32_t entry[kCapacity], a[kCapacity], b[kCapacity];
+  double rx[kCapacity], ry[kCapacity], rz[kCapacity], d2[kCapacity];
+  double meff[kCapacity];
+  double sx[kCapacity], sy[kCapacity], sz[kCapacity];
+  double Fx[kCapacity], Fy[kCapacity], Fz[kCapacity];
+  double Tax[kCapacity], Tay[kCapacity], Taz[kCapacity], Tbx[kCapacity], Tby[kCapacity], Tbz[kCapacity];
+};
+
+// One batch per thread, for the life of the thread (OpenMP keeps its threads).
+thread_local PairBatch tls_batch;
+
+// The particle arrays pass 2 reads through the batch's indices (vector gathers).
+struct MotionArrays {
+  const double *vx, *vy, *vz, *wx, *wy, *wz, *pvx, *pvy, *pvz, *pwx, *pwy, *pwz, *radius;
+};
+
+// Pass 2, for both settings of update_history (two loops without a branch inside).
+template <bool update_history>
+SEGFLOW_HD void evaluate_batch(PairBatch& B, const MotionArrays& M_in, const ContactLaw& law_in) {
+  const MotionArrays M = M_in;
+  const ContactLaw law = law_in;  // constants in registers: a load through the reference under a mask does not vectorize
+  const int n = B.size;
+  // ivdep, not omp simd: GCC 12 turns omp simd's private structs into per-lane arrays and then
+  // gives up on this loop; with ivdep it vectorizes (-fopt-info-vec).
+#pragma GCC ivdep
+  for (int c = 0; c < n; ++c) {
+    const std::int32_t a = B.a[c], b = B.b[c];
+    const double ra = M.radius[a], rb = M.radius[b];
+    const SphereMotion ma{Vec3{M.vx[a], M.vy[a], M.vz[a]}, Vec3{M.wx[a], M.wy[a], M.wz[a]},
+                          Vec3{M.pvx[a], M.pvy[a], M.pvz[a]}, Vec3{M.pwx[a], M.pwy[a], M.pwz[a]}};
+    const SphereMotion mb{Vec3{M.vx[b], M.vy[b], M.vz[b]}, Vec3{M.wx[b], M.wy[b], M.wz[b]},
+                          Vec3{M.pvx[b], M.pvy[b], M.pvz[b]}, Vec3{M.pwx[b], M.pwy[b], M.pwz[b]}};
+    Vec3 s{B.sx[c], B.sy[c], B.sz[c]};
+    const ContactResult r = sphere_contact(law, Vec3{B.rx[c], B.ry[c], B.rz[c]}, std::sqrt(B.d2[c]), ra, rb, ma,
+                                           mb, B.meff[c], s, update_history);
+    B.sx[c] = s.x; B.sy[c] = s.y; B.sz[c] = s.z;
+    B.Fx[c] = r.force.x; B.Fy[c] = r.force.y; B.Fz[c] = r.force.z;
+    B.Tax[c] = r.torque_a.x; B.Tay[c] = r.torque_a.y; B.Taz[c] = r.torque_a.z;
+    B.Tbx[c] = r.torque_b.x; B.Tby[c] = r.torque_b.y; B.Tbz[c] = r.torque_b.z;
+  }
+}
+
+// On x86-64 GCC also builds an AVX2+FMA version of the batch and picks it at load time on a
+// CPU that has it, so the default (portable) build uses 4-wide vectors where it can.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__AVX2__) && \
+    !defined(__SANITIZE_ADDRESS__)
+#define SEGFLOW_BATCH_CLONES __attribute__((target_clones("default", "arch=x86-64-v3")))
+#else
+#define SEGFLOW_BATCH_CLONES
+#endif
+SEGFLOW_BATCH_CLONES void evaluate_batch_with_history(PairBatch& B, const MotionArrays& M, const ContactLaw& law) {
+  evaluate_batch<true>(B, M, law);
+}
+SEGFLOW_BATCH_CLONES void evaluate_batch_frozen_history(PairBatch& B, const MotionArrays& M, const ContactLaw& law) {
+  evaluate_batch<false>(B, M, law);
+}
+
+}  // namespace
+
+// Threads: thread t takes a contiguous block [k0, k1) of the particles a and writes their
+// forces in place. A partner b > a of its block lies in the block or above it, within about
+// two cell layers (the list is sorted by cell, z slowest): forces on b >= k1 go to the
+// thread's spill buffer, which is added after the loop, in thread order. So no thread writes
+// another's block while the loop runs, the reduction touches only the few hundred particles
+// at the block edges, and a fixed thread count reproduces itself.
 void System::pair_contacts(bool update_history) {
   const std::size_t n = p_.size();
   ++counters_.contacts;
-  const int T = n >= kParallelMin ? threads_ : 1;
-  if (T > 1 && buffers_.size() != 6 * n * static_cast<std::size_t>(T)) buffers_.assign(6 * n * static_cast<std::size_t>(T), 0.0);
+  const int T = n >= kParallelMin ? std::min(threads_, kMaxThreads) : 1;
+  if (spills_.size() < static_cast<std::size_t>(T)) spills_.resize(static_cast<std::size_t>(T));
   const double L = box_.length, W = box_.width, hL = 0.5 * L, hW = 0.5 * W;
   const ContactLaw law = law_;
   const double* x = p_.x.data(); const double* y = p_.y.data(); const double* z = p_.z.data();
@@ -242,24 +441,52 @@ void System::pair_contacts(bool update_history) {
   double* xi = nl_.xi.data();
   double* Fx = p_.fx.data(); double* Fy = p_.fy.data(); double* Fz = p_.fz.data();
   double* Tx = p_.tx.data(); double* Ty = p_.ty.data(); double* Tz = p_.tz.data();
-  double* buf = buffers_.data();
+  const MotionArrays M{vx, vy, vz, wx, wy, wz, pvx, pvy, pvz, pwx, pwy, pwz, rad};
+  std::size_t spill_begin[kMaxThreads], spill_size[kMaxThreads];
   std::int64_t touching = 0;
 #pragma omp parallel num_threads(T) reduction(+ : touching)
   {
+    const auto nt = static_cast<std::size_t>(omp_get_num_threads());
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
-    double *bx = Fx, *by = Fy, *bz = Fz, *btx = Tx, *bty = Ty, *btz = Tz;
-    if (T > 1) {
-      bx = buf + (6 * t + 0) * n; by = buf + (6 * t + 1) * n; bz = buf + (6 * t + 2) * n;
-      btx = buf + (6 * t + 3) * n; bty = buf + (6 * t + 4) * n; btz = buf + (6 * t + 5) * n;
-      std::fill(bx, bx + 6 * n, 0.0);
-    }
-#pragma omp for schedule(static)
-    for (std::size_t a = 0; a < n; ++a) {
-      // Particle a's state in registers (the stores to partners could alias it otherwise).
+    const std::size_t q = n / nt, rem = n % nt;
+    const std::size_t k0 = t * q + std::min(t, rem), k1 = k0 + q + (t < rem ? 1 : 0);
+    // The spill covers [k1, highest partner of the block].
+    std::int32_t top = -1;
+    for (std::int32_t e = start[k0]; e < start[k1]; ++e) top = std::max(top, nj[e]);
+    const std::size_t m = top >= static_cast<std::int32_t>(k1) ? static_cast<std::size_t>(top) + 1 - k1 : 0;
+    std::vector<double>& spill = spills_[t];
+    if (spill.size() < 6 * m) spill.resize(6 * m);
+    std::fill(spill.begin(), spill.begin() + static_cast<std::ptrdiff_t>(6 * m), 0.0);
+    spill_begin[t] = k1;
+    spill_size[t] = m;
+    double* sp = spill.data();
+    PairBatch& B = tls_batch;
+    int kept = 0;  // slots in use (a local, not B.size: the batch's int stores could alias it)
+    auto flush = [&] {
+      B.size = kept;
+      if (update_history) evaluate_batch_with_history(B, M, law);
+      else evaluate_batch_frozen_history(B, M, law);
+      for (int c = 0; c < B.size; ++c) {
+        const auto a = static_cast<std::size_t>(B.a[c]), b = static_cast<std::size_t>(B.b[c]);
+        Fx[a] += B.Fx[c]; Fy[a] += B.Fy[c]; Fz[a] += B.Fz[c];
+        Tx[a] += B.Tax[c]; Ty[a] += B.Tay[c]; Tz[a] += B.Taz[c];
+        if (b < k1) {
+          Fx[b] -= B.Fx[c]; Fy[b] -= B.Fy[c]; Fz[b] -= B.Fz[c];
+          Tx[b] += B.Tbx[c]; Ty[b] += B.Tby[c]; Tz[b] += B.Tbz[c];
+        } else {
+          double* o = sp + 6 * (b - k1);
+          o[0] -= B.Fx[c]; o[1] -= B.Fy[c]; o[2] -= B.Fz[c];
+          o[3] += B.Tbx[c]; o[4] += B.Tby[c]; o[5] += B.Tbz[c];
+        }
+        double* s = xi + 3 * static_cast<std::size_t>(B.entry[c]);
+        s[0] = B.sx[c]; s[1] = B.sy[c]; s[2] = B.sz[c];
+      }
+      touching += B.size;
+      kept = 0;
+    };
+    for (std::size_t a = k0; a < k1; ++a) {
+      // Particle a's state in registers (the batch stores could alias it otherwise).
       const double xa = x[a], ya = y[a], za = z[a], ra = rad[a];
-      const SphereMotion ma{Vec3{vx[a], vy[a], vz[a]}, Vec3{wx[a], wy[a], wz[a]}, Vec3{pvx[a], pvy[a], pvz[a]},
-                            Vec3{pwx[a], pwy[a], pwz[a]}};
-      double fxa = 0.0, fya = 0.0, fza = 0.0, txa = 0.0, tya = 0.0, tza = 0.0;
       const std::int32_t e1 = start[a + 1];
       for (std::int32_t e = start[a]; e < e1; ++e) {
         const auto b = static_cast<std::size_t>(nj[e]);
@@ -268,39 +495,28 @@ void System::pair_contacts(bool update_history) {
         const double dz = za - z[b];
         const double rs = ra + rad[b];
         const double d2 = dx * dx + dy * dy + dz * dz;
+        // Every entry is written to the next slot, and the slot is kept only when the pair
+        // touches: no branch on touching, which is a coin flip in a dense bed.
         double* s = xi + 3 * static_cast<std::size_t>(e);
-        if (d2 >= rs * rs) {
-          if (update_history) s[0] = s[1] = s[2] = 0.0;  // the contact is open: forget its spring
-          continue;
-        }
-        ++touching;
-        Vec3 h{s[0], s[1], s[2]};
-        const SphereMotion mb{Vec3{vx[b], vy[b], vz[b]}, Vec3{wx[b], wy[b], wz[b]}, Vec3{pvx[b], pvy[b], pvz[b]},
-                              Vec3{pwx[b], pwy[b], pwz[b]}};
-        const ContactResult c =
-            sphere_contact(law, Vec3{dx, dy, dz}, std::sqrt(d2), ra, rad[b], ma, mb, meff[e], h, update_history);
-        s[0] = h.x; s[1] = h.y; s[2] = h.z;
-        fxa += c.force.x; fya += c.force.y; fza += c.force.z;
-        txa += c.torque_a.x; tya += c.torque_a.y; tza += c.torque_a.z;
-        bx[b] -= c.force.x; by[b] -= c.force.y; bz[b] -= c.force.z;
-        btx[b] += c.torque_b.x; bty[b] += c.torque_b.y; btz[b] += c.torque_b.z;
+        const int c = kept;
+        B.entry[c] = e; B.a[c] = static_cast<std::int32_t>(a); B.b[c] = static_cast<std::int32_t>(b);
+        B.rx[c] = dx; B.ry[c] = dy; B.rz[c] = dz; B.d2[c] = d2;
+        B.meff[c] = meff[e];
+        B.sx[c] = s[0]; B.sy[c] = s[1]; B.sz[c] = s[2];
+        // An open contact forgets its spring; a touching one gets its new spring in pass 3.
+        if (update_history) s[0] = s[1] = s[2] = 0.0;
+        kept += d2 < rs * rs ? 1 : 0;
+        if (kept == PairBatch::kCapacity) flush();
       }
-      bx[a] += fxa; by[a] += fya; bz[a] += fza;
-      btx[a] += txa; bty[a] += tya; btz[a] += tza;
     }
-    if (T > 1) {
-#pragma omp barrier
-#pragma omp for schedule(static)
-      for (std::size_t k = 0; k < n; ++k) {
-        double s0 = 0, s1 = 0, s2 = 0, s3 = 0, s4 = 0, s5 = 0;
-        for (std::size_t q = 0; q < static_cast<std::size_t>(T); ++q) {
-          const double* B = buf + 6 * q * n;
-          s0 += B[k]; s1 += B[n + k]; s2 += B[2 * n + k];
-          s3 += B[3 * n + k]; s4 += B[4 * n + k]; s5 += B[5 * n + k];
-        }
-        Fx[k] += s0; Fy[k] += s1; Fz[k] += s2;
-        Tx[k] += s3; Ty[k] += s4; Tz[k] += s5;
-      }
+    flush();
+  }
+  for (int t = 0; t < T; ++t) {
+    const double* o = spills_[static_cast<std::size_t>(t)].data();
+    for (std::size_t i = 0; i < spill_size[t]; ++i, o += 6) {
+      const std::size_t k = spill_begin[t] + i;
+      Fx[k] += o[0]; Fy[k] += o[1]; Fz[k] += o[2];
+      Tx[k] += o[3]; Ty[k] += o[4]; Tz[k] += o[5];
     }
   }
   counters_.touching = touching;
@@ -317,7 +533,17 @@ void System::compute_forces(bool update_history) {
   }
 }
 
+void System::set_glued_walls(GluedWalls g) {
+  if (!fx_.walls) throw std::invalid_argument("bumpy walls need the \"walls\" effect");
+  if (accel_.p) throw std::logic_error("set_glued_walls: detach the accelerator first");
+  if (g.slot_j.size() != p_.size() * GluedWalls::kSlots || g.L != box_.length || g.W != box_.width)
+    throw std::invalid_argument("glued walls made for another bed or box");
+  glued_ = std::move(g);
+}
+
 void System::attach(std::unique_ptr<Accelerator> a) {
+  if (!glued_.empty())
+    throw std::invalid_argument("the GPU backend has no bumpy walls yet: use dem.walls.type = \"flat\" or the CPU");
   sync_all();
   accel_.p = std::move(a);
   accel_.stale = accel_.list_stale = false;

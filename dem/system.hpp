@@ -9,9 +9,11 @@
 //   3. F(t+dt): body effects and walls per particle (this pass also clears the accumulators),
 //      then the pair contacts over the half list
 //   4. kick v, omega by dt/2 with F(t+dt); the lid likewise with its net force
-// With OpenMP every loop is split statically over particles; pair forces on partners go to
-// per-thread buffers reduced in index order, so a fixed thread count reproduces itself and one
-// thread is bit-for-bit reproducible.
+// With OpenMP every loop is split into one contiguous block of particles per thread; pair forces
+// on partners beyond a thread's block go to its spill buffer, added in thread order, and sums
+// over particles are combined in thread order, so a fixed thread count reproduces itself and
+// one thread is bit-for-bit reproducible. The contact law runs on batches of touching pairs,
+// vectorized across pairs (system.cpp).
 #pragma once
 
 #include <array>
@@ -22,6 +24,7 @@
 #include "dem/accelerator.hpp"
 #include "dem/contact.hpp"
 #include "dem/effects.hpp"
+#include "dem/glued_wall.hpp"
 #include "dem/neighbor.hpp"
 #include "dem/particles.hpp"
 
@@ -98,14 +101,24 @@ class System {
   const Counters& counters() const { return counters_; }
   const Timers& timers() const { return timers_; }
   int threads() const { return threads_; }
-  void set_threads(int t) { threads_ = t > 0 ? t : 1; }  // for the pair loop's buffers; loops use the OpenMP setting
-  std::size_t buffer_bytes() const { return buffers_.capacity() * sizeof(double); }
+  void set_threads(int t) { threads_ = t > 0 ? t : 1; }  // the pair loop's team; other loops use the OpenMP setting
+  std::size_t buffer_bytes() const {
+    std::size_t b = 0;
+    for (const auto& s : spills_) b += s.capacity() * sizeof(double);
+    return b;
+  }
 
   // Lid state.
   double lid_z() const { sync(); return lid_z_; }
   double lid_vz() const { sync(); return lid_vz_; }
   void set_lid(double z, double vz) { sync(); lid_z_ = z; lid_vz_ = vz; }
   double lid_force() const { sync(); return lid_fz_; }  // z force of the particles on the lid [N]
+  double lid_travel() const { sync(); return lid_x_; }  // the lid's x travel, wrapped into [0, L) [m]
+
+  // Bumpy walls (glued_wall.hpp): spheres glued to the floor and the lid; needs the walls
+  // effect. Call refresh() after. Not available on an accelerator (attach() refuses).
+  void set_glued_walls(GluedWalls g);
+  const GluedWalls& glued_walls() const { return glued_; }
   double lid_area() const { return box_.length * box_.width; }
 
   // Species bookkeeping and the spring at the current positions.
@@ -163,10 +176,11 @@ class System {
   Counters counters_;
   Timers timers_;
   int threads_ = 1;
-  std::vector<double> buffers_;  // per-thread pair-force buffers (threads > 1)
+  std::vector<std::vector<double>> spills_;  // per-thread pair forces on the next blocks' particles
   bool shearing_ = false;
   double time_ = 0.0;
-  double lid_z_ = 0.0, lid_vz_ = 0.0, lid_pvz_ = 0.0, lid_fz_ = 0.0;
+  double lid_z_ = 0.0, lid_vz_ = 0.0, lid_pvz_ = 0.0, lid_fz_ = 0.0, lid_x_ = 0.0;
+  GluedWalls glued_;
   std::size_t n_l_ = 0, n_s_ = 0;
   double vol_l_ = 0.0, vol_s_ = 0.0, mbar_l_ = 0.0, mbar_s_ = 0.0;
   double Z_l_ = 0.0, Z_s_ = 0.0;
