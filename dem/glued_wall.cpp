@@ -32,11 +32,6 @@ double GluedWalls::coverage(std::size_t wall) const {
   return static_cast<double>(n) * 3.14159265358979323846 * radius * radius / (L * W);
 }
 
-std::size_t GluedWalls::bytes() const {
-  return (x.capacity() + y.capacity() + slot_xi.capacity()) * sizeof(double) +
-         (cell_start.capacity() + slot_j.capacity()) * sizeof(std::int32_t);
-}
-
 GluedWalls glued_walls_at(double L, double W, double radius, const std::vector<double>& floor_xy,
                           const std::vector<double>& lid_xy, std::size_t particles, double r_max) {
   if (!(radius > 0.0)) throw std::invalid_argument("glued spheres need a positive radius");
@@ -136,6 +131,7 @@ double glued_forces(GluedWalls& G, const ContactLaw& L, std::int32_t id, Vec3 x,
     if (std::fabs(x.z - z_w) >= reach) continue;
     const double off = top ? lid.x : 0.0;  // the lid's spheres travel with it
     const Vec3 vw = top ? lid.v : Vec3{0.0, 0.0, 0.0}, pvw = top ? lid.pv : Vec3{0.0, 0.0, 0.0};
+    const ContactVelocity half{m.v - vw, r * m.w}, full{m.pv - pvw, r * m.pw};
     const double xl = wrap_any(x.x - off, G.L);
     const int ix = std::min(G.nx - 1, static_cast<int>(xl / G.cx)), iy = std::min(G.ny - 1, static_cast<int>(x.y / G.cy));
     const int sx = G.nx >= 3 ? 1 : 0, sy = G.ny >= 3 ? 1 : 0;
@@ -156,7 +152,6 @@ double glued_forces(GluedWalls& G, const ContactLaw& L, std::int32_t id, Vec3 x,
               xi = Vec3{old_xi[3 * s], old_xi[3 * s + 1], old_xi[3 * s + 2]};
               break;
             }
-          const ContactVelocity half{m.v - vw, r * m.w}, full{m.pv - pvw, r * m.pw};
           const ContactResult res =
               contact_force(L, rv, std::sqrt(d2), r, G.radius, half, full, half.v_ab, mass, xi, update_history);
           f = f + res.force;

@@ -41,7 +41,6 @@ struct GluedWalls {
   bool empty() const { return x.empty(); }
   std::size_t count() const { return x.size(); }
   double coverage(std::size_t wall) const;  // area fraction of wall 0 (floor) or 1 (lid)
-  std::size_t bytes() const;
 };
 
 // Glued spheres at the given positions (floor_xy, lid_xy: x0, y0, x1, y1, ...), sorted into the

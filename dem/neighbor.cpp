@@ -154,8 +154,7 @@ void build_neighbor_list(Particles& p, const Box& box, NeighborList& nl) {
   {
     const auto nt = static_cast<std::size_t>(omp_get_num_threads());
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
-    const std::size_t q = n / nt, rem = n % nt;
-    const std::size_t k0 = t * q + std::min(t, rem), k1 = k0 + q + (t < rem ? 1 : 0);
+    const auto [k0, k1] = thread_block(n, t, nt);
     block_begin[t] = k0;
     std::vector<std::int32_t>& J = partners[t];
     J.reserve(8 * (k1 - k0));

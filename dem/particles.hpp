@@ -5,10 +5,20 @@
 //   [1 - spread, 1 + spread] x nominal,  c_i = sum_{k in i} V_k / sum_all V_k.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 namespace segflow::dem {
+
+// Thread t's contiguous block [k0, k1) of n items split over T threads, as schedule(static)
+// does: the split every threaded DEM loop uses, so blocks agree between loops.
+inline std::pair<std::size_t, std::size_t> thread_block(std::size_t n, std::size_t t, std::size_t T) {
+  const std::size_t q = n / T, rem = n % T;
+  const std::size_t k0 = t * q + std::min(t, rem);
+  return {k0, k0 + q + (t < rem ? 1 : 0)};
+}
 
 enum Species : std::uint8_t { kLarge = 0, kSmall = 1 };
 

@@ -121,20 +121,22 @@ int parallel_blocks(std::size_t n, Body&& body) {
   {
     const auto T = static_cast<std::size_t>(omp_get_num_threads());
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
-    const std::size_t q = n / T, rem = n % T;
-    const std::size_t k0 = t * q + std::min(t, rem), k1 = k0 + q + (t < rem ? 1 : 0);
+    const auto [k0, k1] = thread_block(n, t, T);
     if (t == 0) team = static_cast<int>(T);
     body(t, k0, k1);
   }
   return team;
 }
 
-// Vector code for the per-particle loops: the same AVX2+FMA clone as the contact batch.
+// The vectorized loops (per particle here, per contact in the pair batch below): on x86-64 GCC
+// also builds an AVX2+FMA version and picks it at load time on a CPU that has it, so the
+// default (portable) build uses 4-wide vectors where it can. (Not under ASan: its
+// instrumentation and ifunc resolvers do not mix.)
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__AVX2__) && \
     !defined(__SANITIZE_ADDRESS__)
-#define SEGFLOW_LOOP_CLONES __attribute__((target_clones("default", "arch=x86-64-v3")))
+#define SEGFLOW_VECTOR_CLONES __attribute__((target_clones("default", "arch=x86-64-v3")))
 #else
-#define SEGFLOW_LOOP_CLONES
+#define SEGFLOW_VECTOR_CLONES
 #endif
 
 struct KickDriftArrays {
@@ -153,7 +155,7 @@ struct DriftTotals {
 
 // kick by dt/2, predict the full-step velocities, drift and wrap, for particles [k0, k1).
 // Branch-free (selects), so the main loop vectorizes; ivdep: the arrays are distinct.
-SEGFLOW_LOOP_CLONES DriftTotals kick_drift_block(const KickDriftArrays& A, const KickDriftStep S, std::size_t k0,
+SEGFLOW_VECTOR_CLONES DriftTotals kick_drift_block(const KickDriftArrays& A, const KickDriftStep S, std::size_t k0,
                                                  std::size_t k1) {
   const KickDriftArrays P = A;
   const double h = S.half_dt, dt = S.dt, L = S.L, W = S.W, hL = 0.5 * S.L, hW = 0.5 * S.W, shift = S.shift;
@@ -197,7 +199,7 @@ struct KickArrays {
   double *vx, *vy, *vz, *wx, *wy, *wz;
   const double *fx, *fy, *fz, *tx, *ty, *tz, *inv_mass, *inv_inertia;
 };
-SEGFLOW_LOOP_CLONES void final_kick_block(const KickArrays& A, double h, std::size_t k0, std::size_t k1) {
+SEGFLOW_VECTOR_CLONES void final_kick_block(const KickArrays& A, double h, std::size_t k0, std::size_t k1) {
   const KickArrays P = A;
 #pragma GCC ivdep
   for (std::size_t k = k0; k < k1; ++k) {
@@ -214,7 +216,7 @@ struct BodyArrays {
 };
 // The body effects on particles [k0, k1): sets the force and clears the torque (the walls and
 // the pairs add to them).
-SEGFLOW_LOOP_CLONES void body_forces_block(const BodyArrays& A, const BodyForces& B_in, std::size_t k0,
+SEGFLOW_VECTOR_CLONES void body_forces_block(const BodyArrays& A, const BodyForces& B_in, std::size_t k0,
                                            std::size_t k1) {
   const BodyArrays P = A;
   const BodyForces B = B_in;
@@ -399,18 +401,10 @@ SEGFLOW_HD void evaluate_batch(PairBatch& B, const MotionArrays& M_in, const Con
   }
 }
 
-// On x86-64 GCC also builds an AVX2+FMA version of the batch and picks it at load time on a
-// CPU that has it, so the default (portable) build uses 4-wide vectors where it can.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__AVX2__) && \
-    !defined(__SANITIZE_ADDRESS__)
-#define SEGFLOW_BATCH_CLONES __attribute__((target_clones("default", "arch=x86-64-v3")))
-#else
-#define SEGFLOW_BATCH_CLONES
-#endif
-SEGFLOW_BATCH_CLONES void evaluate_batch_with_history(PairBatch& B, const MotionArrays& M, const ContactLaw& law) {
+SEGFLOW_VECTOR_CLONES void evaluate_batch_with_history(PairBatch& B, const MotionArrays& M, const ContactLaw& law) {
   evaluate_batch<true>(B, M, law);
 }
-SEGFLOW_BATCH_CLONES void evaluate_batch_frozen_history(PairBatch& B, const MotionArrays& M, const ContactLaw& law) {
+SEGFLOW_VECTOR_CLONES void evaluate_batch_frozen_history(PairBatch& B, const MotionArrays& M, const ContactLaw& law) {
   evaluate_batch<false>(B, M, law);
 }
 
@@ -448,11 +442,12 @@ void System::pair_contacts(bool update_history) {
   {
     const auto nt = static_cast<std::size_t>(omp_get_num_threads());
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
-    const std::size_t q = n / nt, rem = n % nt;
-    const std::size_t k0 = t * q + std::min(t, rem), k1 = k0 + q + (t < rem ? 1 : 0);
-    // The spill covers [k1, highest partner of the block].
+    const auto block = thread_block(n, t, nt);
+    const std::size_t k0 = block.first, k1 = block.second;  // named: the flush lambda captures k1
+    // The spill covers [k1, highest partner of the block] (nothing for the last block).
     std::int32_t top = -1;
-    for (std::int32_t e = start[k0]; e < start[k1]; ++e) top = std::max(top, nj[e]);
+    if (k1 < n)
+      for (std::int32_t e = start[k0]; e < start[k1]; ++e) top = std::max(top, nj[e]);
     const std::size_t m = top >= static_cast<std::int32_t>(k1) ? static_cast<std::size_t>(top) + 1 - k1 : 0;
     std::vector<double>& spill = spills_[t];
     if (spill.size() < 6 * m) spill.resize(6 * m);

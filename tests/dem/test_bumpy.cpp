@@ -1,8 +1,8 @@
 // Bumpy walls (glued_wall.hpp): a glued sphere is an infinitely massive, non-rotating partner of
 // the contact law, so an impact on it lasts t_c and rebounds with e; a sphere in a pocket of
 // three glued spheres rests at the overlap its weight implies; the random layer covers what was
-// asked without overlaps; and a sheared bed between bumpy walls stays stable and is carried by
-// the lid's spheres.
+// asked without overlaps; a sheared bed between bumpy walls stays stable and confined; and a
+// checkpoint restores the glued contacts' springs.
 #include <omp.h>
 
 #include <catch2/catch.hpp>
@@ -159,7 +159,7 @@ ShearCellSpec bumpy_spec() {
 
 }  // namespace
 
-TEST_CASE("a sheared bed between bumpy walls: stable, confined, dragged by the lid's spheres", "[dem][bumpy]") {
+TEST_CASE("a sheared bed between bumpy walls: stable, confined, top layer at the lid's speed", "[dem][bumpy]") {
   ShearCell c(bumpy_spec());
   c.prepare();
   c.shear();
@@ -177,11 +177,13 @@ TEST_CASE("a sheared bed between bumpy walls: stable, confined, dragged by the l
     }
   }
   REQUIRE(n_top > 0.0);
-  // The top layer moves with the lid (its glued spheres interlock with it): at least 80% of U.
+  // The top layer keeps up with the lid: at least 80% of the imposed u at its height. (The
+  // stabilizer imposes that profile too, so this checks the lid's spheres do not hold the top
+  // layer back, not that they drag it.)
   INFO("top-layer u = " << u_top / n_top << " m/s, U = " << U << " m/s");
   CHECK(u_top / n_top > 0.8 * (H - 0.75 * d_l) / H * U);
   CHECK(s.lid_force() > 0.0);
-  // The lid's spheres hold contact springs: the glued contacts carry tangential history.
+  // The glued contacts carry tangential springs across steps.
   bool spring = false;
   for (double v : s.glued_walls().slot_xi) spring |= v != 0.0;
   CHECK(spring);

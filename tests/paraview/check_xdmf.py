@@ -1,6 +1,6 @@
-"""Opens segflow XDMF sidecars with ParaView's default reader (pvbatch) and checks that every
-time step loads the values the HDF5 file holds: particle positions of the last DEM snapshot,
-and every cell field of the last continuum time step.
+"""Opens segflow XDMF sidecars with ParaView's default reader (pvbatch) and checks that the last
+time step loads the values the HDF5 file holds: the particle positions and diameters of the
+last DEM snapshot, and every field of the last continuum time step.
 
     pvbatch tests/paraview/check_xdmf.py RUN_DIR/dem_run.xdmf FIELDS_DIR/fields_tanh.xdmf ...
 
@@ -90,11 +90,9 @@ def check(path):
             problems.append(f"field {name} not loaded")
             continue
         got = np.concatenate(got)
+        # Compared as sorted values: the reader may order a structured grid's cells its own way.
         if got.size != want.size or not np.array_equal(np.sort(got), np.sort(want)):
             problems.append(f"field {name} differs from the HDF5 data")
-        elif not np.array_equal(got, want):
-            # Same values, another order: a structured grid's cells in the reader's order.
-            pass
     what = f"{sum(b.GetNumberOfPoints() for b in blocks)} points, {sum(b.GetNumberOfCells() for b in blocks)} cells, " \
            f"fields {sorted(expected_attr)}"
     print(f"{'ok  ' if not problems else 'FAIL'} {path}: {type(src).__name__}, {len(times)} times, {what}")
