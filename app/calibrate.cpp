@@ -1,5 +1,6 @@
 #include "app/calibrate.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -70,24 +71,33 @@ std::vector<SweepPoint> sweep_points(const SceneOptions& opt, const fs::path& ou
   std::vector<double> gds = base.real_list("calibrate.shear_rates");
   if (Rs.empty()) Rs = {base.real("mixture.size_ratio")};
   if (gds.empty()) gds = {base.real("dem.flow.shear_rate")};
+  const std::int64_t replicas = base.integer("calibrate.replicas"), seed0 = base.integer("dem.seed");
+  if (seed0 + replicas - 1 > 2147483647)
+    throw base.error("calibrate.replicas", "seeds dem.seed ... dem.seed + replicas - 1 run past 2147483647");
   std::vector<SweepPoint> pts;
   for (double R : Rs)
     for (double gd : gds)
-      for (double c : cs) {
-        SceneOptions o = opt;
-        o.overrides.push_back("mixture.size_ratio=" + fmt(R));
-        o.overrides.push_back("dem.flow.shear_rate=" + fmt(gd));
-        o.overrides.push_back("dem.c_l=" + fmt(c));
-        const io::Scene s = load_scene(o);
-        SweepPoint p;
-        p.size_ratio = R;
-        p.shear_rate = gd;
-        p.c_l = c;
-        p.scene_text = s.resolved_toml();
-        p.hash = fnv1a(physics_text(p.scene_text));
-        p.dir = out_dir / "points" / ("R" + fmt(R) + "_gd" + fmt(gd) + "_c" + fmt(c) + "_" + p.hash.substr(0, 12));
-        pts.push_back(std::move(p));
-      }
+      for (double c : cs)
+        for (std::int64_t k = 0; k < replicas; ++k) {
+          SceneOptions o = opt;
+          o.overrides.push_back("mixture.size_ratio=" + fmt(R));
+          o.overrides.push_back("dem.flow.shear_rate=" + fmt(gd));
+          o.overrides.push_back("dem.c_l=" + fmt(c));
+          o.overrides.push_back("dem.seed=" + std::to_string(seed0 + k));
+          const io::Scene s = load_scene(o);
+          SweepPoint p;
+          p.size_ratio = R;
+          p.shear_rate = gd;
+          p.c_l = c;
+          p.replica = k;
+          p.seed = seed0 + k;
+          p.scene_text = s.resolved_toml();
+          p.hash = fnv1a(physics_text(p.scene_text));
+          p.dir = out_dir / "points" /
+                  ("R" + fmt(R) + "_gd" + fmt(gd) + "_c" + fmt(c) + "_seed" + std::to_string(p.seed) + "_" +
+                   p.hash.substr(0, 12));
+          pts.push_back(std::move(p));
+        }
   return pts;
 }
 
@@ -112,6 +122,8 @@ std::optional<PointResult> read_point(const SweepPoint& p) {
     out.solid_fraction = A("solid_fraction");
     out.wall_seconds = A("wall_seconds");
     out.quality_ok = r.attribute_int("/quality", "all_ok") == 1;
+    if (r.has_attribute("/results", "delta_mean_over_d_l")) out.delta_mean = A("delta_mean_over_d_l");
+    if (r.has_attribute("/results", "delta_tau_int_seconds")) out.delta_tau = A("delta_tau_int_seconds");
     if (r.exists("/profiles/z")) {
       out.z = r.doubles("/profiles/z");
       out.u = r.doubles("/profiles/u");
@@ -125,14 +137,65 @@ std::optional<PointResult> read_point(const SweepPoint& p) {
   }
 }
 
-std::vector<closures::ForcePoint> force_points(const std::vector<PointResult>& results) {
+std::vector<MeasuredPoint> measured_points(const std::vector<SweepPoint>& pts,
+                                           const std::vector<std::optional<PointResult>>& results) {
+  std::vector<MeasuredPoint> out;
+  for (std::size_t k = 0; k < pts.size(); ++k) {
+    const SweepPoint& p = pts[k];
+    auto it = std::find_if(out.begin(), out.end(), [&](const MeasuredPoint& m) {
+      return m.size_ratio == p.size_ratio && m.shear_rate == p.shear_rate && m.c_target == p.c_l;
+    });
+    if (it == out.end()) {
+      MeasuredPoint m;
+      m.size_ratio = p.size_ratio;
+      m.shear_rate = p.shear_rate;
+      m.c_target = p.c_l;
+      out.push_back(m);
+      it = out.end() - 1;
+    }
+    it->run_index.push_back(k);
+  }
+  for (MeasuredPoint& m : out) {
+    std::vector<double> Fl, sl, Fs, ss;
+    double c = 0.0, blk = 0.0, I = 0.0, phi = 0.0;
+    for (std::size_t k : m.run_index) {
+      ++m.runs;
+      const auto& r = results[k];
+      if (!r) continue;
+      if (std::isfinite(r->wall_seconds)) m.wall_seconds += r->wall_seconds;
+      if (!r->quality_ok) continue;
+      ++m.runs_used;
+      Fl.push_back(r->F_hat_l);
+      sl.push_back(r->se_l);
+      Fs.push_back(r->F_hat_s);
+      ss.push_back(r->se_s);
+      c += r->c_l;
+      blk += r->block_l;
+      I += r->inertial_number;
+      phi += r->solid_fraction;
+      m.sum_rule_residual = std::max(m.sum_rule_residual, r->sum_rule_residual);
+    }
+    if (m.runs_used == 0) continue;
+    const double n = static_cast<double>(m.runs_used);
+    m.c_l = c / n;
+    m.block_l = blk / n;
+    m.inertial_number = I / n;
+    m.solid_fraction = phi / n;
+    // a species absent from the bed (c_l = 0 or 1) has no force to average
+    const bool has_l = m.c_l > 0.0 && std::all_of(Fl.begin(), Fl.end(), [](double v) { return std::isfinite(v); });
+    const bool has_s = m.c_l < 1.0 && std::all_of(Fs.begin(), Fs.end(), [](double v) { return std::isfinite(v); });
+    if (has_l) m.large = calibrate::combine_replicas(Fl, sl);
+    if (has_s) m.small = calibrate::combine_replicas(Fs, ss);
+  }
+  return out;
+}
+
+std::vector<closures::ForcePoint> force_points(const std::vector<MeasuredPoint>& points) {
   std::vector<closures::ForcePoint> pts;
-  auto sigma = [](double se, double block) { return std::isfinite(se) && se > 0.0 ? se : block; };
-  for (const PointResult& r : results) {
-    if (!r.quality_ok) continue;
-    const double sl = sigma(r.se_l, r.block_l), ss = sigma(r.se_s, r.block_s);
-    if (r.c_l > 0.0 && std::isfinite(r.F_hat_l) && sl > 0.0) pts.push_back({closures::Species::large, r.c_l, r.F_hat_l, sl});
-    if (r.c_l < 1.0 && std::isfinite(r.F_hat_s) && ss > 0.0) pts.push_back({closures::Species::small, r.c_l, r.F_hat_s, ss});
+  for (const MeasuredPoint& m : points) {
+    if (!m.usable()) continue;
+    if (m.large.n > 0 && m.large.sigma > 0.0) pts.push_back({closures::Species::large, m.c_l, m.large.mean, m.large.sigma});
+    if (m.small.n > 0 && m.small.sigma > 0.0) pts.push_back({closures::Species::small, m.c_l, m.small.mean, m.small.sigma});
   }
   return pts;
 }

@@ -1,5 +1,5 @@
-// Calibration sweeps (issue 4, physics.md section 3): one DEM shear-cell run per point of the
-// sweep (concentration x size ratio x shear rate), each its own result folder named by the hash
+// Calibration sweeps (physics.md section 3): one DEM shear-cell run per point of the sweep
+// (concentration x size ratio x shear rate x replica), each its own result folder named by the hash
 // of the point's resolved scene, so a rerun skips exactly the points already done for the same
 // scene content and a changed parameter reruns only the points it changes. Points run as separate
 // `segflow dem` processes (a pool of --jobs), so a killed sweep loses only the points in flight.
@@ -11,12 +11,16 @@
 #include <vector>
 
 #include "app/commands.hpp"
+#include "calibrate/replicas.hpp"
 #include "closures/fit.hpp"
 
 namespace segflow::app {
 
+// One DEM run of a sweep: a mixture (R, gammadot, c_l) in one random bed (replica k, seed
+// dem.seed + k).
 struct SweepPoint {
   double size_ratio = 2.0, c_l = 0.5, shear_rate = 10.0;
+  std::int64_t replica = 0, seed = 1;
   std::string scene_text;  // the point's resolved scene (what its DEM run reads)
   std::string hash;        // of the physics in scene_text (not of [calibrate] or [output])
   std::filesystem::path dir;
@@ -25,13 +29,32 @@ struct SweepPoint {
 // Throws io::SceneError for a bad sweep specification (naming the key).
 std::vector<SweepPoint> sweep_points(const SceneOptions& opt, const std::filesystem::path& out_dir);
 
-// What a finished point's dem_run.h5 says.
+// What a finished run's dem_run.h5 says.
 struct PointResult {
   double c_l = 0.0, F_hat_l = NAN, F_hat_s = NAN, se_l = NAN, se_s = NAN, block_l = NAN, block_s = NAN;
   double sum_rule_residual = NAN, inertial_number = NAN, solid_fraction = NAN, wall_seconds = NAN;
+  double delta_mean = NAN, delta_tau = NAN;  // <Delta> / d_l and Delta's tau_int [s] (absent in old files: NaN)
   bool quality_ok = false;
   std::vector<double> z, u, phi, c_profile, pressure;
 };
+
+// A mixture of the sweep measured by its replicas (calibrate/replicas.hpp). Runs that fail their
+// quality checks are left out; the point is usable when at least one run passes.
+struct MeasuredPoint {
+  double size_ratio = 2.0, shear_rate = 10.0, c_target = 0.5;
+  double c_l = 0.0;                      // mean realised concentration of the runs used
+  calibrate::ReplicaStats large, small;  // F_hat_l, F_hat_s over the runs used
+  double block_l = NAN;                  // mean block std of F_hat_l over those runs
+  std::size_t runs = 0, runs_used = 0;   // replicas of the sweep, and those that passed
+  double wall_seconds = 0.0;             // all its runs
+  double inertial_number = NAN, solid_fraction = NAN, sum_rule_residual = 0.0;
+  std::vector<std::size_t> run_index;    // into the sweep's runs, in replica order
+  bool usable() const { return runs_used > 0; }
+};
+
+// Groups the runs (results[k] of pts[k]; nullopt: no result) by mixture, in sweep order.
+std::vector<MeasuredPoint> measured_points(const std::vector<SweepPoint>& pts,
+                                           const std::vector<std::optional<PointResult>>& results);
 
 std::filesystem::path point_result_file(const SweepPoint& p);
 std::optional<PointResult> read_point(const SweepPoint& p);  // nullopt: not done (or unreadable)
@@ -40,8 +63,7 @@ std::optional<PointResult> read_point(const SweepPoint& p);  // nullopt: not don
 // line per start and per finish (with an ETA). Throws if any point failed (finished ones stay).
 void run_sweep_points(const std::vector<SweepPoint>& pts, std::int64_t jobs, std::int64_t threads);
 
-// The force points of finished runs that pass their quality checks; sigma is the tau_int
-// standard error (the block std when tau_int could not be estimated).
-std::vector<closures::ForcePoint> force_points(const std::vector<PointResult>& results);
+// The force points of the usable mixtures; sigma is the replica-backed error of each.
+std::vector<closures::ForcePoint> force_points(const std::vector<MeasuredPoint>& points);
 
 }  // namespace segflow::app

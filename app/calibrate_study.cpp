@@ -1,5 +1,6 @@
 #include "app/calibrate_study.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -8,6 +9,7 @@
 #include <vector>
 
 #include "app/calibrate.hpp"
+#include "calibrate/replicas.hpp"
 #include "dem/measure.hpp"
 #include "io/atomic_file.hpp"
 #include "io/h5.hpp"
@@ -36,10 +38,17 @@ struct Variant {
 
 struct Row {
   Variant v;
-  std::size_t point = 0;  // index into the study's points
+  std::vector<std::size_t> runs;  // indices into the study's runs, one per replica
   double F = NAN, se = NAN, block = NAN, bias = NAN, bias_err = NAN, wall = NAN, I = NAN;
-  bool quality_ok = false;
-  bool failed = false;  // the DEM run did not finish (see its log.txt)
+  double se_autocorr = NAN, se_replica = NAN, scatter = NAN;  // calibrate/replicas.hpp
+  double delta_mean = NAN, delta_tau = NAN;                    // <Delta>/d_l, Delta's tau_int [s]
+  double particles = NAN;
+  std::size_t used = 0;   // replicas that passed their quality checks (all finished ones are in the row)
+  bool quality_ok = false;  // every replica passed
+  bool failed = false;  // a DEM run did not finish (see its log.txt)
+  // CPU seconds one would spend for sigma(F_hat_l) = 0.05 with runs of this setting: a run's wall
+  // time times (its own error / 0.05)^2, its own error = max(replica std, autocorrelation error)
+  double cost_for_005 = NAN;
 };
 
 std::vector<Variant> cost_variants(const io::Scene& s) {
@@ -71,33 +80,62 @@ std::vector<Variant> cost_variants(const io::Scene& s) {
 }
 
 std::vector<Variant> independence_variants(const io::Scene& s) {
-  const double Ks = s.real("dem.shear_stabilizer.gain"), Kr = s.real("dem.restoring_spring.stiffness");
+  const double Ks = s.real("dem.shear_stabilizer.gain");
+  // the spring as the scene sizes it: kappa (K_r relative to the bed's weight) or a fixed K_r
+  const std::string spring_key =
+      s.has("dem.restoring_spring.stiffness") ? "dem.restoring_spring.stiffness" : "dem.restoring_spring.kappa";
+  const double Kr = s.real(spring_key);
   const double D = s.real("dem.box.depth"), gd = s.real("dem.flow.shear_rate");
   std::vector<Variant> v;
   v.push_back({"scene", "as the scene", 1.0, {}, true});
   for (double f : {0.25, 4.0}) v.push_back({"K_s", "K_s x " + g6(f), Ks * f, {"dem.shear_stabilizer.gain=" + g6(Ks * f)}, false});
   for (double f : {0.25, 4.0})
-    v.push_back({"K_r", "K_r x " + g6(f), Kr * f, {"dem.restoring_spring.stiffness=" + g6(Kr * f)}, false});
+    v.push_back({"K_r", "K_r x " + g6(f), Kr * f, {spring_key + "=" + g6(Kr * f)}, false});
   for (double f : {0.7, 1.3}) v.push_back({"depth", "bed depth x " + g6(f), D * f, {"dem.box.depth=" + g6(D * f)}, false});
   for (double f : {0.5, 2.0}) v.push_back({"shear_rate", "gammadot x " + g6(f), gd * f, {"dem.flow.shear_rate=" + g6(gd * f)}, false});
-  // replicas (another random bed, nothing else changed): the run-to-run scatter every other row
-  // must be read against, which a single run's autocorrelation error does not capture
-  const auto seed = s.integer("dem.seed");
-  for (std::int64_t k = 1; k <= 2; ++k)
-    v.push_back({"seed", "seed " + std::to_string(seed + k), static_cast<double>(seed + k),
-                 {"dem.seed=" + std::to_string(seed + k)}, false});
   return v;
 }
 
-SweepPoint point_for(const SceneOptions& base, const std::vector<std::string>& sets, const fs::path& dir) {
+// Boxes at the scene's mixture: the scene's own, a larger area, deeper beds (wall layers a smaller
+// share of the bed), measured by their replicas against their cost.
+std::vector<Variant> box_variants(const io::Scene& s) {
+  const double L = s.real("dem.box.length"), W = s.real("dem.box.width"), D = s.real("dem.box.depth");
+  std::vector<Variant> v;
+  v.push_back({"box", "the scene's box " + g6(L) + " x " + g6(W) + " x " + g6(D) + " d_l", 1.0, {}, false});
+  v.push_back({"box", "area x 2.25: " + g6(1.5 * L) + " x " + g6(1.5 * W) + " x " + g6(D) + " d_l", 2.25,
+               {"dem.box.length=" + g6(1.5 * L), "dem.box.width=" + g6(1.5 * W)}, false});
+  for (double depth : {12.0, 16.0, 20.0})
+    if (depth > D)
+      v.push_back({"box", "depth " + g6(depth) + " d_l: " + g6(L) + " x " + g6(W) + " x " + g6(depth) + " d_l",
+                   depth / D, {"dem.box.depth=" + g6(depth)}, depth == 20.0});
+  return v;
+}
+
+// The spring's stiffness over a 4x range (and beyond): F_hat must not move, <Delta> must stay small.
+std::vector<Variant> spring_variants(const io::Scene& s) {
+  const std::string key =
+      s.has("dem.restoring_spring.stiffness") ? "dem.restoring_spring.stiffness" : "dem.restoring_spring.kappa";
+  const double k0 = s.real(key);
+  const std::string name = key == "dem.restoring_spring.kappa" ? "kappa" : "K_r";
+  std::vector<Variant> v;
+  for (double f : {0.25, 0.5, 1.0, 2.0})
+    v.push_back({name, name + " = " + g6(k0 * f), k0 * f, f == 1.0 ? std::vector<std::string>{}
+                                                                    : std::vector<std::string>{key + "=" + g6(k0 * f)},
+                 f == 1.0});
+  return v;
+}
+
+// The runs of one setting: its replicas (calibrate.replicas seeds) at c_l = 0.5.
+std::vector<SweepPoint> points_for(const SceneOptions& base, const std::vector<std::string>& sets, const fs::path& dir) {
   SceneOptions o = base;
   o.overrides.insert(o.overrides.end(), sets.begin(), sets.end());
   o.overrides.push_back("calibrate.concentrations=[0.5]");
   std::vector<SweepPoint> pts = sweep_points(o, dir);
-  if (pts.size() != 1)
-    throw std::invalid_argument("--study runs one mixture: the scene's calibrate.size_ratios and calibrate.shear_rates "
-                                "must hold at most one value each (or be absent)");
-  return pts.front();
+  for (const SweepPoint& p : pts)
+    if (p.size_ratio != pts.front().size_ratio || p.shear_rate != pts.front().shear_rate)
+      throw std::invalid_argument("--study runs one mixture: the scene's calibrate.size_ratios and calibrate.shear_rates "
+                                  "must hold at most one value each (or be absent)");
+  return pts;
 }
 
 // The long run's F_hat_l series, cut to the first `window` seconds of its averaging window.
@@ -114,29 +152,43 @@ dem::SeriesStats window_stats(const fs::path& h5, double start, double window, d
 void write_tables(const fs::path& dir, const std::string& kind, const std::vector<Row>& rows,
                   const std::vector<SweepPoint>& pts, const io::Scene& scene) {
   std::ostringstream csv;
-  csv << "dimension,setting,value,reference,F_hat_l,se,block_std,bias,bias_error,wall_seconds,inertial_number,quality_ok,"
-         "failed,point\n";
+  csv << "dimension,setting,value,reference,F_hat_l,sigma,sigma_autocorr,sigma_replica,replica_std,replicas,"
+         "replicas_used,bias,bias_error,wall_seconds_per_run,cost_for_sigma_0.05,particles,delta_mean_over_d_l,"
+         "delta_tau_int,inertial_number,quality_ok,failed,runs\n";
   std::vector<std::string> dim, set, point;
-  std::vector<double> val, F, se, blk, bias, be, wall, I;
-  std::vector<std::int64_t> ref, ok, failed;
+  std::vector<double> val, F, se, sa, sr, sc, blk, bias, be, wall, cost, np, dm, dt, I;
+  std::vector<std::int64_t> ref, ok, failed, nrep, nused;
   for (const Row& r : rows) {
+    std::string names;
+    for (std::size_t k : r.runs) names += (names.empty() ? "" : " ") + pts[k].dir.filename().string();
     csv << r.v.dimension << ",\"" << r.v.setting << "\"," << g6(r.v.value) << "," << r.v.reference << "," << g6(r.F) << ","
-        << g6(r.se) << "," << g6(r.block) << "," << g6(r.bias) << "," << g6(r.bias_err) << "," << g6(r.wall) << ","
-        << g6(r.I) << "," << r.quality_ok << "," << r.failed << "," << pts[r.point].dir.filename().string() << "\n";
+        << g6(r.se) << "," << g6(r.se_autocorr) << "," << g6(r.se_replica) << "," << g6(r.scatter) << "," << r.runs.size()
+        << "," << r.used << "," << g6(r.bias) << "," << g6(r.bias_err) << "," << g6(r.wall) << "," << g6(r.cost_for_005)
+        << "," << g6(r.particles) << "," << g6(r.delta_mean) << "," << g6(r.delta_tau) << "," << g6(r.I) << ","
+        << r.quality_ok << "," << r.failed << "," << names << "\n";
     dim.push_back(r.v.dimension);
     set.push_back(r.v.setting);
-    point.push_back(pts[r.point].dir.filename().string());
+    point.push_back(names);
     val.push_back(r.v.value);
     F.push_back(r.F);
     se.push_back(r.se);
+    sa.push_back(r.se_autocorr);
+    sr.push_back(r.se_replica);
+    sc.push_back(r.scatter);
     blk.push_back(r.block);
     bias.push_back(r.bias);
     be.push_back(r.bias_err);
     wall.push_back(r.wall);
+    cost.push_back(r.cost_for_005);
+    np.push_back(r.particles);
+    dm.push_back(r.delta_mean);
+    dt.push_back(r.delta_tau);
     I.push_back(r.I);
     ref.push_back(r.v.reference);
     ok.push_back(r.quality_ok);
     failed.push_back(r.failed);
+    nrep.push_back(static_cast<std::int64_t>(r.runs.size()));
+    nused.push_back(static_cast<std::int64_t>(r.used));
   }
   io::write_text_atomic(dir / ("study_" + kind + ".csv"), csv.str());
   io::H5Writer w(dir / ("study_" + kind + ".h5"));
@@ -148,44 +200,59 @@ void write_tables(const fs::path& dir, const std::string& kind, const std::vecto
   w.write("/study/reference", ref, "1");
   w.write("/study/F_hat_l", F, "1");
   w.write("/study/sigma_l", se, "1");
+  w.write("/study/sigma_autocorr_l", sa, "1");
+  w.write("/study/sigma_replica_l", sr, "1");
+  w.write("/study/replica_std_l", sc, "1");
+  w.write("/study/replicas", nrep, "1");
+  w.write("/study/replicas_used", nused, "1");
   w.write("/study/block_std_l", blk, "1");
   w.write("/study/bias", bias, "1");
   w.write("/study/bias_error", be, "1");
   w.write("/study/wall_seconds", wall, "s");
+  w.write("/study/cost_for_sigma_0.05", cost, "s");
+  w.write("/study/particles", np, "1");
+  w.write("/study/delta_mean_over_d_l", dm, "1");
+  w.write("/study/delta_tau_int", dt, "s");
   w.write("/study/inertial_number", I, "1");
   w.write("/study/quality_ok", ok, "1");
   w.write("/study/failed", failed, "1");
   w.attribute("/study", "kind", kind);
+  w.attribute("/study", "wall_seconds_meaning", std::string("mean wall time of one replica run"));
   w.commit();
 }
 
 }  // namespace
 
 int run_study(const std::string& kind, const SceneOptions& opt, std::int64_t jobs) {
-  if (kind != "cost" && kind != "independence")
-    throw std::invalid_argument("--study " + kind + ": allowed are cost, independence");
+  if (kind != "cost" && kind != "independence" && kind != "box" && kind != "spring")
+    throw std::invalid_argument("--study " + kind + ": allowed are cost, independence, box, spring");
   if (opt.scene_path.empty()) throw std::invalid_argument("segflow calibrate --study needs a scene file");
   const io::Scene scene = load_scene(opt);
   const fs::path dir = output_dir(opt, scene) / ("study_" + kind);
-  const std::vector<Variant> variants = kind == "cost" ? cost_variants(scene) : independence_variants(scene);
+  const std::vector<Variant> variants = kind == "cost"           ? cost_variants(scene)
+                                        : kind == "independence" ? independence_variants(scene)
+                                        : kind == "box"          ? box_variants(scene)
+                                                                 : spring_variants(scene);
 
-  // distinct runs (variants that change nothing share the scene's own point)
+  // distinct runs (variants that change nothing share the scene's own runs)
   std::vector<SweepPoint> pts;
   std::vector<Row> rows;
   for (const Variant& v : variants) {
-    const SweepPoint p = point_for(opt, v.sets, dir);
-    std::size_t at = pts.size();
-    for (std::size_t k = 0; k < pts.size(); ++k)
-      if (pts[k].hash == p.hash) at = k;
-    if (at == pts.size()) pts.push_back(p);
     Row r;
     r.v = v;
-    r.point = at;
+    for (const SweepPoint& p : points_for(opt, v.sets, dir)) {
+      std::size_t at = pts.size();
+      for (std::size_t k = 0; k < pts.size(); ++k)
+        if (pts[k].hash == p.hash) at = k;
+      if (at == pts.size()) pts.push_back(p);
+      r.runs.push_back(at);
+    }
     rows.push_back(r);
   }
   const std::int64_t j = jobs > 0 ? jobs : scene.integer("calibrate.jobs");
-  std::printf("segflow calibrate --study %s: %s at c_l = 0.5, %zu settings in %zu DEM runs, %lld at once\n", kind.c_str(),
-              opt.scene_path.c_str(), rows.size(), pts.size(), static_cast<long long>(j));
+  std::printf("segflow calibrate --study %s: %s at c_l = 0.5, %zu settings x %lld replica(s) in %zu DEM runs, %lld at once\n",
+              kind.c_str(), opt.scene_path.c_str(), rows.size(), static_cast<long long>(scene.integer("calibrate.replicas")),
+              pts.size(), static_cast<long long>(j));
   try {
     run_sweep_points(pts, j, scene.integer("calibrate.threads_per_point"));
   } catch (const std::runtime_error& e) {
@@ -196,34 +263,68 @@ int run_study(const std::string& kind, const SceneOptions& opt, std::int64_t job
   const double start = scene.real("dem.run.average_start"), settle = scene.real("dem.run.settle_time");
   const double dt = scene.real("dem.run.sample_interval"), block = scene.real("dem.run.block_time");
   for (Row& r : rows) {
-    const auto res = read_point(pts[r.point]);
-    if (!res) {
-      r.failed = true;
-      continue;
-    }
-    r.quality_ok = res->quality_ok;
-    r.I = res->inertial_number;
-    if (std::isnan(r.v.window)) {
-      r.F = res->F_hat_l;
-      r.se = res->se_l;
-      r.block = res->block_l;
-      r.wall = res->wall_seconds;
-    } else {
-      const double long_shear = start + 2.0 * (scene.real("dem.run.shear_time") - start);
-      dem::SeriesStats st;
-      try {
-        st = window_stats(point_result_file(pts[r.point]), start, r.v.window, dt, block);
-      } catch (const std::runtime_error& e) {
-        std::printf("  WARNING: %s: row marked failed\n", e.what());
+    std::vector<double> F, se, blk, wall, I, dm, dtau, np;
+    r.quality_ok = true;
+    for (std::size_t k : r.runs) {
+      const auto res = read_point(pts[k]);
+      if (!res) {
         r.failed = true;
         continue;
       }
-      r.F = st.mean;
-      r.se = st.se;
-      r.block = st.blocks >= 2 ? st.block_std : NAN;
-      // the run's own rate times the simulated time this window needs
-      r.wall = res->wall_seconds * (settle + start + r.v.window) / (settle + long_shear);
+      // a run that fails its checks stays in its row, which is flagged (the calibration leaves such runs out)
+      r.quality_ok = r.quality_ok && res->quality_ok;
+      if (res->quality_ok) ++r.used;
+      I.push_back(res->inertial_number);
+      dm.push_back(res->delta_mean);
+      dtau.push_back(res->delta_tau);
+      if (std::isnan(r.v.window)) {
+        F.push_back(res->F_hat_l);
+        se.push_back(res->se_l);
+        blk.push_back(res->block_l);
+        wall.push_back(res->wall_seconds);
+      } else {
+        const double long_shear = start + 2.0 * (scene.real("dem.run.shear_time") - start);
+        try {
+          const dem::SeriesStats st = window_stats(point_result_file(pts[k]), start, r.v.window, dt, block);
+          F.push_back(st.mean);
+          se.push_back(st.se);
+          blk.push_back(st.blocks >= 2 ? st.block_std : NAN);
+        } catch (const std::runtime_error& e) {
+          std::printf("  WARNING: %s: run left out\n", e.what());
+          continue;
+        }
+        // the run's own rate times the simulated time this window needs
+        wall.push_back(res->wall_seconds * (settle + start + r.v.window) / (settle + long_shear));
+      }
+      try {
+        const io::H5Reader h(point_result_file(pts[k]));
+        np.push_back(static_cast<double>(h.attribute_int("/results", "n_large") + h.attribute_int("/results", "n_small")));
+      } catch (const io::H5Error&) {
+      }
     }
+    if (F.empty()) {
+      r.failed = true;
+      continue;
+    }
+    auto mean = [](const std::vector<double>& x) {
+      double m = 0.0;
+      for (double v : x) m += v;
+      return x.empty() ? NAN : m / static_cast<double>(x.size());
+    };
+    const calibrate::ReplicaStats st = calibrate::combine_replicas(F, se);
+    r.F = st.mean;
+    r.se = st.sigma;
+    r.se_autocorr = st.se_autocorr;
+    r.se_replica = st.replica_backed() ? st.se_replica : NAN;
+    r.scatter = st.replica_backed() ? st.scatter : NAN;
+    r.block = mean(blk);
+    r.wall = mean(wall);
+    r.I = mean(I);
+    r.delta_mean = mean(dm);
+    r.delta_tau = mean(dtau);
+    r.particles = mean(np);
+    const double own = std::max(st.replica_backed() ? st.scatter : 0.0, st.se_autocorr * std::sqrt(double(st.n)));
+    r.cost_for_005 = r.wall * (own / 0.05) * (own / 0.05);
   }
   for (Row& r : rows) {
     const Row* ref = nullptr;
@@ -236,11 +337,13 @@ int run_study(const std::string& kind, const SceneOptions& opt, std::int64_t job
     if (&r == ref) r.bias = r.bias_err = 0.0;
   }
 
-  std::printf("\n  %-20s %-24s %10s %8s %9s %9s %8s %7s\n", "dimension", "setting", "F_hat_l", "+- se", "bias", "+-", "wall s", "I");
+  std::printf("\n  %-20s %-34s %8s %7s %8s %8s %6s %8s %7s %8s %9s %7s\n", "dimension", "setting", "F_hat_l", "+- sig",
+              "autocorr", "replicas", "used", "bias", "+-", "wall s", "s @ 0.05", "Delta");
   for (const Row& r : rows)
-    std::printf("  %-20s %-24s %10.4f %8.4f %9.4f %9.4f %8.0f %7.4f%s%s\n", r.v.dimension.c_str(), r.v.setting.c_str(), r.F,
-                r.se, r.bias, r.bias_err, r.wall, r.I, r.v.reference ? "  (reference)" : "",
-                r.failed ? "  RUN FAILED (see its log.txt)" : r.quality_ok ? "" : "  FAILS quality checks");
+    std::printf("  %-20s %-34s %8.4f %7.4f %8.4f %8.4f %3zu/%-2zu %8.4f %7.4f %8.0f %9.0f %7.4f%s%s\n", r.v.dimension.c_str(),
+                r.v.setting.c_str(), r.F, r.se, r.se_autocorr, r.se_replica, r.used, r.runs.size(), r.bias, r.bias_err, r.wall,
+                r.cost_for_005, r.delta_mean, r.v.reference ? "  (reference)" : "",
+                r.failed ? "  RUN FAILED (see its log.txt)" : r.quality_ok ? "" : "  some replicas FAIL quality checks");
   write_tables(dir, kind, rows, pts, scene);
   std::printf("\nresults: %s\n         %s\n", (dir / ("study_" + kind + ".h5")).string().c_str(),
               (dir / ("study_" + kind + ".csv")).string().c_str());

@@ -1,14 +1,19 @@
-// `segflow calibrate SCENE --study cost|independence` (issue 4): one DEM point (the scene's
-// mixture at c_l = 0.5) run under variants of its settings, one setting changed at a time.
+// `segflow calibrate SCENE --study KIND`: one DEM mixture (the scene's, at c_l = 0.5) run under
+// variants of its settings, one setting changed at a time, each setting in calibrate.replicas
+// independent beds (calibrate/replicas.hpp), so every row's error covers the run-to-run scatter.
 //
-//   cost          box size, averaging duration, dt = t_c/n_c and t_c itself: F_hat_l, its
-//                 standard error, the bias against the most expensive setting of the same
-//                 dimension, and the wall time per point -- what accuracy each setting buys
-//   independence  the paper's claims: K_s and K_r x4 either way, bed depth +-30 %, gammadot
+//   cost          box size, averaging duration, dt = t_c/n_c and t_c itself: F_hat_l, its error,
+//                 the bias against the most expensive setting of the same dimension, and the wall
+//                 time per run -- what accuracy each setting buys
+//   independence  the paper's claims: K_s and the spring x4 either way, bed depth +-30 %, gammadot
 //                 halved and doubled -- F_hat_l should not move beyond its error
+//   box           the scene's box, 2.25x its area, beds 12, 16 and 20 d_l deep: the replica scatter
+//                 of F_hat_l against a run's cost, and the CPU time a sigma of 0.05 would take
+//   spring        the spring's stiffness (kappa or K_r) x1/4, x1/2, x1, x2: F_hat_l, <Delta> / d_l
+//                 and Delta's relaxation (its integrated autocorrelation time)
 //
-// Variants are ordinary calibration points (content-hashed folders, resumable, run --jobs at a
-// time); the averaging-duration rows are shorter windows of the longest run's own series, so they
+// Variants are ordinary calibration runs (content-hashed folders, resumable, run --jobs at a
+// time); the averaging-duration rows are shorter windows of the longest runs' own series, so they
 // cost no extra run and their wall time is that run's rate times the simulated time needed.
 #pragma once
 

@@ -61,8 +61,9 @@ pid_t start_point(const SweepPoint& p, std::int64_t threads) {
 void run_points(const std::vector<SweepPoint>& pts, std::int64_t jobs, std::int64_t threads) {
   std::vector<std::size_t> todo;
   for (std::size_t k = 0; k < pts.size(); ++k) {
-    if (read_point(pts[k])) std::printf("  point %zu/%zu  R = %g  gammadot = %g  c_l = %g: done before (same scene), skipped\n",
-                                        k + 1, pts.size(), pts[k].size_ratio, pts[k].shear_rate, pts[k].c_l);
+    if (read_point(pts[k]))
+      std::printf("  run %zu/%zu  R = %g  gammadot = %g  c_l = %g  seed %lld: done before (same scene), skipped\n", k + 1,
+                  pts.size(), pts[k].size_ratio, pts[k].shear_rate, pts[k].c_l, static_cast<long long>(pts[k].seed));
     else todo.push_back(k);
   }
   std::fflush(stdout);
@@ -74,8 +75,9 @@ void run_points(const std::vector<SweepPoint>& pts, std::int64_t jobs, std::int6
     while (next < todo.size() && static_cast<std::int64_t>(running.size()) < jobs) {
       const std::size_t k = todo[next++];
       running[start_point(pts[k], threads)] = k;
-      std::printf("  point %zu/%zu  R = %g  gammadot = %g  c_l = %g: running (log: %s)\n", k + 1, pts.size(),
-                  pts[k].size_ratio, pts[k].shear_rate, pts[k].c_l, (pts[k].dir / "log.txt").string().c_str());
+      std::printf("  run %zu/%zu  R = %g  gammadot = %g  c_l = %g  seed %lld: running (log: %s)\n", k + 1, pts.size(),
+                  pts[k].size_ratio, pts[k].shear_rate, pts[k].c_l, static_cast<long long>(pts[k].seed),
+                  (pts[k].dir / "log.txt").string().c_str());
       std::fflush(stdout);
     }
     int status = 0;
@@ -91,48 +93,100 @@ void run_points(const std::vector<SweepPoint>& pts, std::int64_t jobs, std::int6
                        static_cast<double>(std::min<std::int64_t>(jobs, static_cast<std::int64_t>(todo.size())));
     const auto r = read_point(pts[k]);
     if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && r) {
-      std::printf("  point %zu/%zu  c_l = %.3f: F_hat_l = %.4f +- %.4f, F_hat_s = %.4f +- %.4f%s  [%zu/%zu new points, %.0f s, ETA %.0f s]\n",
-                  k + 1, pts.size(), r->c_l, r->F_hat_l, r->se_l, r->F_hat_s, r->se_s,
+      std::printf("  run %zu/%zu  c_l = %.3f  seed %lld: F_hat_l = %.4f +- %.4f, F_hat_s = %.4f +- %.4f (this run's own "
+                  "error)%s  [%zu/%zu new runs, %.0f s, ETA %.0f s]\n",
+                  k + 1, pts.size(), r->c_l, static_cast<long long>(pts[k].seed), r->F_hat_l, r->se_l, r->F_hat_s, r->se_s,
                   r->quality_ok ? "" : "  (FAILS quality checks)", finished, todo.size(), wall, eta);
     } else {
       failed.push_back(pts[k].dir.string());
-      std::printf("  point %zu/%zu: FAILED (see %s)\n", k + 1, pts.size(), (pts[k].dir / "log.txt").string().c_str());
+      std::printf("  run %zu/%zu: FAILED (see %s)\n", k + 1, pts.size(), (pts[k].dir / "log.txt").string().c_str());
     }
     std::fflush(stdout);
   }
   if (!failed.empty())
-    throw std::runtime_error(std::to_string(failed.size()) + " point(s) failed; fix and rerun (finished points are kept)");
+    throw std::runtime_error(std::to_string(failed.size()) + " run(s) failed; fix and rerun (finished runs are kept)");
 }
 
 void write_calibration(const fs::path& dir, const io::Scene& scene, const std::vector<SweepPoint>& pts,
-                       const std::vector<PointResult>& res, const std::map<double, std::vector<FitResult>>& fits) {
+                       const std::vector<std::optional<PointResult>>& runs, const std::vector<MeasuredPoint>& measured,
+                       const std::map<double, std::vector<FitResult>>& fits) {
   io::H5Writer w(dir / "calibration.h5");
   io::write_provenance(w, scene.resolved_toml(), command_line());
-  std::vector<double> c, R, gd, Fl, sl, Fs, ss, bl, bs, sum, I, phi, wall;
-  std::vector<std::int64_t> ok;
-  for (std::size_t k = 0; k < pts.size(); ++k) {
-    const PointResult& r = res[k];
-    c.push_back(r.c_l);
-    R.push_back(pts[k].size_ratio);
-    gd.push_back(pts[k].shear_rate);
-    Fl.push_back(r.c_l > 0.0 ? r.F_hat_l : NAN);
-    sl.push_back(r.c_l > 0.0 ? r.se_l : NAN);
-    Fs.push_back(r.c_l < 1.0 ? r.F_hat_s : NAN);
-    ss.push_back(r.c_l < 1.0 ? r.se_s : NAN);
-    bl.push_back(r.block_l);
-    bs.push_back(r.block_s);
-    sum.push_back(r.sum_rule_residual);
-    I.push_back(r.inertial_number);
-    phi.push_back(r.solid_fraction);
-    wall.push_back(r.wall_seconds);
-    ok.push_back(r.quality_ok);
-    const std::string g = "/points/profiles/" + std::to_string(k);
-    if (!r.z.empty()) {
-      w.write(g + "/z", r.z, "m");
-      w.write(g + "/u", r.u, "m/s");
-      w.write(g + "/solid_fraction", r.phi, "1");
-      w.write(g + "/c_l", r.c_profile, "1");
-      w.write(g + "/pressure", r.pressure, "Pa");
+  // /runs: every DEM run as it came out (one bed each)
+  {
+    std::vector<double> c, R, gd, Fl, sl, Fs, ss, wall, dmean, dtau;
+    std::vector<std::int64_t> seed, ok, mixture;
+    for (std::size_t k = 0; k < pts.size(); ++k) {
+      const PointResult r = runs[k].value_or(PointResult{});
+      c.push_back(r.c_l);
+      R.push_back(pts[k].size_ratio);
+      gd.push_back(pts[k].shear_rate);
+      Fl.push_back(r.F_hat_l);
+      sl.push_back(r.se_l);
+      Fs.push_back(r.F_hat_s);
+      ss.push_back(r.se_s);
+      wall.push_back(r.wall_seconds);
+      dmean.push_back(r.delta_mean);
+      dtau.push_back(r.delta_tau);
+      seed.push_back(pts[k].seed);
+      ok.push_back(r.quality_ok);
+      std::int64_t at = -1;
+      for (std::size_t m = 0; m < measured.size(); ++m)
+        for (std::size_t q : measured[m].run_index)
+          if (q == k) at = static_cast<std::int64_t>(m);
+      mixture.push_back(at);
+    }
+    w.write("/runs/c_l", c, "1");
+    w.write("/runs/size_ratio", R, "1");
+    w.write("/runs/shear_rate", gd, "1/s");
+    w.write("/runs/seed", seed, "1");
+    w.write("/runs/point", mixture, "1");
+    w.write("/runs/F_hat_l", Fl, "1");
+    w.write("/runs/sigma_autocorr_l", sl, "1");
+    w.write("/runs/F_hat_s", Fs, "1");
+    w.write("/runs/sigma_autocorr_s", ss, "1");
+    w.write("/runs/delta_mean_over_d_l", dmean, "1");
+    w.write("/runs/delta_tau_int", dtau, "s");
+    w.write("/runs/wall_seconds", wall, "s");
+    w.write("/runs/quality_ok", ok, "1");
+  }
+  // /points: each mixture from its replicas (calibrate/replicas.hpp); sigma_* is what the fits use
+  std::vector<double> c, R, gd, Fl, sl, sal, srl, Fs, ss, sas, srs, bl, sum, I, phi, wall;
+  std::vector<std::int64_t> ok, nrun, nused;
+  auto nan_if = [](bool has, double v) { return has ? v : NAN; };
+  for (std::size_t m = 0; m < measured.size(); ++m) {
+    const MeasuredPoint& p = measured[m];
+    const bool hl = p.large.n > 0, hs = p.small.n > 0;
+    c.push_back(p.usable() ? p.c_l : p.c_target);
+    R.push_back(p.size_ratio);
+    gd.push_back(p.shear_rate);
+    Fl.push_back(nan_if(hl, p.large.mean));
+    sl.push_back(nan_if(hl, p.large.sigma));
+    sal.push_back(nan_if(hl, p.large.se_autocorr));
+    srl.push_back(nan_if(hl && p.large.replica_backed(), p.large.se_replica));
+    Fs.push_back(nan_if(hs, p.small.mean));
+    ss.push_back(nan_if(hs, p.small.sigma));
+    sas.push_back(nan_if(hs, p.small.se_autocorr));
+    srs.push_back(nan_if(hs && p.small.replica_backed(), p.small.se_replica));
+    bl.push_back(p.block_l);
+    sum.push_back(p.sum_rule_residual);
+    I.push_back(p.inertial_number);
+    phi.push_back(p.solid_fraction);
+    wall.push_back(p.wall_seconds);
+    ok.push_back(p.usable());
+    nrun.push_back(static_cast<std::int64_t>(p.runs));
+    nused.push_back(static_cast<std::int64_t>(p.runs_used));
+    // the profiles of the mixture's first run that passed its checks
+    for (std::size_t k : p.run_index) {
+      const auto& r = runs[k];
+      if (!r || !r->quality_ok || r->z.empty()) continue;
+      const std::string g = "/points/profiles/" + std::to_string(m);
+      w.write(g + "/z", r->z, "m");
+      w.write(g + "/u", r->u, "m/s");
+      w.write(g + "/solid_fraction", r->phi, "1");
+      w.write(g + "/c_l", r->c_profile, "1");
+      w.write(g + "/pressure", r->pressure, "Pa");
+      break;
     }
   }
   w.write("/points/c_l", c, "1");
@@ -140,15 +194,23 @@ void write_calibration(const fs::path& dir, const io::Scene& scene, const std::v
   w.write("/points/shear_rate", gd, "1/s");
   w.write("/points/F_hat_l", Fl, "1");
   w.write("/points/sigma_l", sl, "1");
+  w.write("/points/sigma_autocorr_l", sal, "1");
+  w.write("/points/sigma_replica_l", srl, "1");
   w.write("/points/F_hat_s", Fs, "1");
   w.write("/points/sigma_s", ss, "1");
+  w.write("/points/sigma_autocorr_s", sas, "1");
+  w.write("/points/sigma_replica_s", srs, "1");
   w.write("/points/block_std_l", bl, "1");
-  w.write("/points/block_std_s", bs, "1");
   w.write("/points/sum_rule_residual", sum, "1");
   w.write("/points/inertial_number", I, "1");
   w.write("/points/solid_fraction", phi, "1");
   w.write("/points/wall_seconds", wall, "s");
   w.write("/points/quality_ok", ok, "1");
+  w.write("/points/replicas", nrun, "1");
+  w.write("/points/replicas_used", nused, "1");
+  w.attribute("/points", "sigma_definition",
+              std::string("max(sigma_autocorr, sigma_replica): sigma_autocorr = sqrt(sum se_k^2)/n of the runs' "
+                          "autocorrelation errors, sigma_replica = t_{n-1}(0.8413) std/sqrt(n) of the run means"));
   for (const auto& [Rv, list] : fits) {
     char gname[64];
     std::snprintf(gname, sizeof gname, "/fits/R%g", Rv);
@@ -160,6 +222,8 @@ void write_calibration(const fs::path& dir, const io::Scene& scene, const std::v
         w.attribute(g, f.names[j] + "_error", f.errors[j]);
       }
       w.attribute(g, "reduced_chi2", f.reduced_chi2);
+      w.attribute(g, "chi2_p_value", f.p_value);
+      w.attribute(g, "error_scale", f.error_scale);
       w.attribute(g, "points", static_cast<std::int64_t>(f.points.size()));
       w.write(g + "/residuals", f.residuals, "1");
       // The full covariance: c_crit's error needs the F_l0-F_s0 correlation, not just the errors.
@@ -169,16 +233,25 @@ void write_calibration(const fs::path& dir, const io::Scene& scene, const std::v
   w.commit();
 }
 
+// A fit the points contradict (chi^2 far above its degrees of freedom) is announced, with what was
+// done about it: its parameter errors already carry the factor sqrt(chi2/dof) (closures/fit.hpp).
+void warn_fit(const FitResult& f) {
+  if (f.p_value >= 0.01) return;
+  std::printf("      WARNING: %s fit, chi2/dof = %.3g on %d dof (p = %.2g): the model does not describe these points "
+              "within their errors, or the errors are too small; its parameter errors are scaled by %.2f to "
+              "include the excess scatter\n", f.closure.name(), f.reduced_chi2, f.dof, f.p_value, f.error_scale);
+}
+
 struct CalibrateOptions {
   SceneOptions scene;
   std::int64_t jobs = 0;  // 0: the scene's calibrate.jobs
   bool fit_only = false;
   std::string emit_slurm;
-  std::string study;  // "cost" or "independence": calibrate_study.hpp
+  std::string study;  // cost, independence, box or spring: calibrate_study.hpp
 };
 
 int calibrate(const CalibrateOptions& o) {
-  if (o.scene.scene_path.empty()) throw std::invalid_argument("segflow calibrate needs a scene file (e.g. cases/calibrate_R2_quick.toml)");
+  if (o.scene.scene_path.empty()) throw std::invalid_argument("segflow calibrate needs a scene file (e.g. cases/calibrate_R2.toml)");
   if (!o.study.empty()) return run_study(o.study, o.scene, o.jobs);
   const io::Scene scene = load_scene(o.scene);
   const fs::path dir = output_dir(o.scene, scene);
@@ -235,33 +308,47 @@ int calibrate(const CalibrateOptions& o) {
     }
   }
 
-  std::vector<PointResult> res;
-  std::map<double, std::vector<PointResult>> by_R;
+  std::vector<std::optional<PointResult>> runs;
   std::size_t missing = 0, failed_quality = 0;
   for (const SweepPoint& p : pts) {
-    const auto r = read_point(p);
-    if (!r) {
-      ++missing;
-      res.push_back(PointResult{});
-      continue;
-    }
-    if (!r->quality_ok) ++failed_quality;
-    res.push_back(*r);
-    by_R[p.size_ratio].push_back(*r);
+    runs.push_back(read_point(p));
+    if (!runs.back()) ++missing;
+    else if (!runs.back()->quality_ok) ++failed_quality;
   }
   if (missing > 0)
     throw std::runtime_error(std::to_string(missing) + " of " + std::to_string(pts.size()) +
-                             " points have no result yet; run without --fit-only (or wait for the SLURM tasks)");
+                             " runs have no result yet; run without --fit-only (or wait for the SLURM tasks)");
   if (failed_quality > 0)
-    std::printf("\n  WARNING: %zu point(s) fail their quality checks and are left out of the fits (flags in calibration.h5)\n",
-                failed_quality);
+    std::printf("\n  WARNING: %zu run(s) fail their quality checks and are left out of their points (flags in "
+                "calibration.h5 /runs)\n", failed_quality);
+  const std::vector<MeasuredPoint> measured = measured_points(pts, runs);
+  std::map<double, std::vector<MeasuredPoint>> by_R;
+  std::printf("\n  points (mean of the replicas that passed; sigma = max(autocorrelation, replica scatter)):\n");
+  for (const MeasuredPoint& m : measured) {
+    by_R[m.size_ratio].push_back(m);
+    if (!m.usable()) {
+      std::printf("    R = %g  c_l = %g: no run passed its quality checks (of %zu)\n", m.size_ratio, m.c_target, m.runs);
+      continue;
+    }
+    auto show = [](const calibrate::ReplicaStats& st) {
+      char b[160];
+      if (st.n == 0) std::snprintf(b, sizeof b, "%-36s", "-");
+      else if (st.replica_backed())
+        std::snprintf(b, sizeof b, "%.4f +- %.4f (autocorr %.4f, replicas %.4f)", st.mean, st.sigma, st.se_autocorr,
+                      st.se_replica);
+      else std::snprintf(b, sizeof b, "%.4f +- %.4f (one run's own estimate)", st.mean, st.sigma);
+      return std::string(b);
+    };
+    std::printf("    R = %g  c_l = %.3f  [%zu/%zu runs]  F_hat_l = %s  F_hat_s = %s\n", m.size_ratio, m.c_l, m.runs_used,
+                m.runs, show(m.large).c_str(), show(m.small).c_str());
+  }
 
   std::map<double, std::vector<FitResult>> fits;
   fs::create_directories(dir);
   bool wrote_closure = false;
   for (const auto& [R, list] : by_R) {
     const auto fp = force_points(list);
-    std::printf("\n  R = %g: %zu force points from %zu runs\n", R, fp.size(), list.size());
+    std::printf("\n  R = %g: %zu force points from %zu mixtures\n", R, fp.size(), list.size());
     std::vector<FitResult> for_file;
     auto attempt = [&](Model m, FitSpecies sp) -> const FitResult* {
       try {
@@ -278,9 +365,10 @@ int calibrate(const CalibrateOptions& o) {
         const closures::IntruderLimits lim{f->values[0], f->values[1]};
         const auto cc = closures::tanh_critical(lim);
         const auto ce = closures::tanh_critical_sigma(lim, f->covariance[0], f->covariance[1], f->covariance[3]);
-        std::printf("    tanh (%-5s): F_l0 = %.4f +- %.4f  F_s0 = %.4f +- %.4f  c_l,crit = %.3f +- %.3f  c_s,crit = %.3f +- %.3f  chi2/dof = %.3g\n",
+        std::printf("    tanh (%-5s): F_l0 = %.4f +- %.4f  F_s0 = %.4f +- %.4f  c_l,crit = %.3f +- %.3f  c_s,crit = %.3f +- %.3f  chi2/dof = %.3g (p = %.2g)\n",
                     closures::fit_species_name(sp), f->values[0], f->errors[0], f->values[1], f->errors[1], cc.c_l, ce.c_l,
-                    cc.c_s, ce.c_s, f->reduced_chi2);
+                    cc.c_s, ce.c_s, f->reduced_chi2, f->p_value);
+        warn_fit(*f);
         if (sp == FitSpecies::large) for_file.push_back(*f);
       }
     }
@@ -292,9 +380,26 @@ int calibrate(const CalibrateOptions& o) {
       if (const FitResult* f = attempt(m, FitSpecies::large)) {
         std::printf("    %-9s (large): ", f->closure.name());
         for (std::size_t j = 0; j < f->values.size(); ++j) std::printf("%s = %.4f +- %.4f  ", f->names[j].c_str(), f->values[j], f->errors[j]);
-        std::printf("chi2/dof = %.3g\n", f->reduced_chi2);
+        std::printf("chi2/dof = %.3g (p = %.2g)\n", f->reduced_chi2, f->p_value);
+        warn_fit(*f);
         for_file.push_back(*f);
       }
+    // The intruder limits measured directly: F_hat_l at the most dilute large species and F_hat_s at
+    // the most dilute small species (a handful of intruders; the plateau makes them F_l0, F_s0 when
+    // c_i < c_i,crit).
+    {
+      const MeasuredPoint* lo = nullptr;
+      const MeasuredPoint* hi = nullptr;
+      for (const MeasuredPoint& m : list) {
+        if (!m.usable()) continue;
+        if (m.large.n > 0 && (!lo || m.c_l < lo->c_l)) lo = &m;
+        if (m.small.n > 0 && (!hi || m.c_l > hi->c_l)) hi = &m;
+      }
+      if (lo && hi)
+        std::printf("    measured at the ends: F_hat_l(c_l = %.3f) = %.4f +- %.4f   F_hat_s(c_l = %.3f) = %.4f +- %.4f   "
+                    "(direct estimates of F_l0, F_s0 where c_i < c_i,crit)\n",
+                    lo->c_l, lo->large.mean, lo->large.sigma, hi->c_l, hi->small.mean, hi->small.sigma);
+    }
     if (R <= closures::builtin_model_max_R) {
       const auto b = closures::builtin_intruder_limits(R);
       const auto bc = closures::tanh_critical(b);
@@ -316,7 +421,7 @@ int calibrate(const CalibrateOptions& o) {
       }
     }
   }
-  write_calibration(dir, scene, pts, res, fits);
+  write_calibration(dir, scene, pts, runs, measured, fits);
   std::printf("\nresults: %s\n", (dir / "calibration.h5").string().c_str());
   if (wrote_closure) std::printf("         %s (R = %g)\n", (dir / "closure.toml").string().c_str(), by_R.begin()->first);
   else std::printf("  WARNING: no closure could be fitted, so no closure.toml was written\n");
@@ -340,9 +445,11 @@ void register_calibrate_commands(CLI::App& app, int& status) {
   cmd->add_flag("--fit-only", o.fit_only, "fit the finished points only (after a SLURM array, say)");
   cmd->add_option("--emit-slurm", o.emit_slurm, "write a SLURM job-array script (one task per point, then the fit)");
   cmd->add_option("--study", o.study,
-                  "instead of the sweep, one point (c_l = 0.5) under changed settings: cost (box, window, dt, t_c:\n"
-                  "accuracy vs wall time) or independence (K_s, K_r x4 either way, depth +-30 %, gammadot x0.5, x2)")
-      ->check(CLI::IsMember({"cost", "independence"}));
+                  "instead of the sweep, one mixture (c_l = 0.5) under changed settings, each with calibrate.replicas\n"
+                  "beds: cost (box, window, dt, t_c: accuracy vs wall time), independence (K_s, spring x4 either way,\n"
+                  "depth +-30 %, gammadot x0.5, x2), box (larger area, deeper beds: sigma from replicas vs cost) or\n"
+                  "spring (its stiffness x1/4 ... x2: F_hat, <Delta>, relaxation)")
+      ->check(CLI::IsMember({"cost", "independence", "box", "spring"}));
   cmd->callback([&status] { status = run_guarded([] { return calibrate(o); }); });
 }
 

@@ -52,7 +52,8 @@ dem::ShearCellSpec dem_spec(const io::Scene& sc) {
   s.physics.gravity = sc.real("dem.flow.gravity");
   s.physics.shear_rate = sc.real("dem.flow.shear_rate");
   s.physics.K_s = sc.real("dem.shear_stabilizer.gain");
-  s.physics.K_r = sc.real("dem.restoring_spring.stiffness");
+  if (sc.has("dem.restoring_spring.stiffness")) s.physics.K_r = sc.real("dem.restoring_spring.stiffness");
+  else s.spring_kappa = sc.real("dem.restoring_spring.kappa");
   s.numerics.steps_per_collision = static_cast<int>(sc.integer("dem.numerics.steps_per_collision"));
   s.numerics.skin = sc.real("dem.numerics.skin") * d_s;
   s.overburden_depth = sc.real("dem.walls.overburden_depth") * d_l;
@@ -78,6 +79,9 @@ dem::ShearCellSpec dem_spec(const io::Scene& sc) {
   if (s.bed.length < 2.0 * (1.0 + s.bed.spread) * d_l + 2.0 * s.numerics.skin ||
       s.bed.width < 2.0 * (1.0 + s.bed.spread) * d_l + 2.0 * s.numerics.skin)
     throw sc.error("dem.box.width", "the periodic box must be wider than two large diameters plus two skins");
+  if (s.effects.restoring_spring && std::isfinite(s.spring_kappa) && s.physics.gravity == 0.0)
+    throw sc.error("dem.restoring_spring.kappa", "sizes K_r by the bed's weight, which needs g > 0; without gravity "
+                                                 "give dem.restoring_spring.stiffness [N/m] instead");
   if (s.effects.walls && s.physics.gravity == 0.0)
     throw sc.error("dem.flow.gravity", "the lid load rho phi g H_w needs g > 0 when \"walls\" is listed");
   return s;
@@ -240,6 +244,12 @@ void write_results(const fs::path& h5, const fs::path& xdmf, const io::Scene& sc
   A("lid_height_mean", r.lid_mean);
   A("lid_height_std", r.lid_std);
   A("contacts_per_particle", r.contacts_per_particle);
+  // the spring as it ran: K_r in N/m and as kappa = K_r d_l / (M g), whichever the scene gave
+  A("restoring_stiffness", sys.physics().K_r);
+  if (sys.physics().gravity > 0.0)
+    A("restoring_kappa", sys.physics().K_r * cell.spec().bed.d_l / (sys.total_mass() * sys.physics().gravity));
+  A("delta_mean_over_d_l", r.stats_delta.mean / cell.spec().bed.d_l);
+  A("delta_tau_int_seconds", r.stats_delta.tau_int * cell.spec().sample_interval);  // the spring's relaxation
   A("neighbor_builds", static_cast<double>(sys.counters().neighbor_builds));
   A("wall_seconds", wall_seconds);
   A("ns_per_particle_step", 1e9 * wall_seconds /
@@ -318,8 +328,13 @@ int run_dem(const SceneOptions& opt, const DemOptions& dopt) {
               sys.numerics().skin);
   std::printf("  box        L = %.4g m  W = %.4g m  depth ~ %.4g m   P_wall = %.4g Pa (H_w = %.3g m, phi = %.3g)\n",
               b.length, b.width, b.depth, ph.P_wall, spec.overburden_depth, spec.overburden_solid_fraction);
-  std::printf("  flow       gammadot = %.4g 1/s  K_s = %.3g N s/m  K_r = %.4g N/m  g = %.4g m/s^2\n", ph.shear_rate,
-              ph.K_s, ph.K_r, ph.gravity);
+  std::printf("  flow       gammadot = %.4g 1/s  K_s = %.3g N s/m  g = %.4g m/s^2\n", ph.shear_rate, ph.K_s, ph.gravity);
+  if (spec.effects.restoring_spring && ph.gravity > 0.0)
+    std::printf("  spring     K_r = %.4g N/m = kappa M g / d_l with kappa = %.3g (%s; M = %.4g kg, the bed's mass)\n",
+                ph.K_r, ph.K_r * b.d_l / (sys.total_mass() * ph.gravity),
+                std::isfinite(spec.spring_kappa) ? "kappa as given" : "stiffness as given", sys.total_mass());
+  else if (spec.effects.restoring_spring)
+    std::printf("  spring     K_r = %.4g N/m\n", ph.K_r);
   std::string names;
   for (const auto& n : spec.effects.names()) names += (names.empty() ? "" : ", ") + n;
   std::printf("  effects    %s\n", names.c_str());

@@ -1,7 +1,7 @@
 // `segflow pipeline`: the main job. Each stage is this same executable run on a shipped scene,
 // as a user would run it by hand, so every stage leaves the files it always leaves and a failed
 // stage costs only what depends on it:
-//   1. calibrate  cases/calibrate_R2_quick.toml   (DEM sweep + fits; skipped with --no-dem)
+//   1. calibrate  cases/calibrate_R2.toml   (DEM sweep + fits; skipped with --no-dem)
 //   2. solve      cases/chute_1d.toml, every closure (the fitted ones when stage 1 succeeded)
 //   3. bench continuum on the shear layer and the chute (accuracy vs time)
 //   4. report     everything above -> OUT/report/index.html
@@ -39,9 +39,9 @@ fs::path cases_folder(const std::string& given) {
     if (!fs::is_directory(given)) throw std::invalid_argument("--cases " + given + ": no such folder");
     return given;
   }
-  if (fs::exists("cases/calibrate_R2_quick.toml")) return "cases";
+  if (fs::exists("cases/calibrate_R2.toml")) return "cases";
 #ifdef SEGFLOW_SOURCE_DIR
-  if (fs::exists(fs::path(SEGFLOW_SOURCE_DIR) / "cases" / "calibrate_R2_quick.toml"))
+  if (fs::exists(fs::path(SEGFLOW_SOURCE_DIR) / "cases" / "calibrate_R2.toml"))
     return fs::path(SEGFLOW_SOURCE_DIR) / "cases";
 #endif
   throw std::invalid_argument("cannot find the shipped scenes (cases/); pass --cases DIR");
@@ -76,7 +76,7 @@ int pipeline(const PipelineCli& o) {
   std::string closure_file;
   if (!o.no_dem) {
     const int rc = run_stage("1/4 DEM calibration at R = 2 (quick box; see README for what it is worth)",
-                             {"calibrate", (cases / "calibrate_R2_quick.toml").string(), "-o", (out / "calibrate").string(),
+                             {"calibrate", (cases / "calibrate_R2.toml").string(), "-o", (out / "calibrate").string(),
                               "--jobs", std::to_string(o.jobs)});
     if (rc == 0) closure_file = (out / "calibrate" / "closure.toml").string();
     else failed.push_back("calibrate (the continuum stage used the built-in closure)");

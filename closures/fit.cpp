@@ -1,5 +1,7 @@
 #include "closures/fit.hpp"
 
+#include "closures/statistics.hpp"
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -210,7 +212,10 @@ FitResult fit_closure(Model model, const std::vector<ForcePoint>& all_points, Fi
   qr.setThreshold(1e-10);
   if (qr.rank() < np)
     throw std::invalid_argument(what + "the data do not determine all parameters (singular fit)");
-  const Mat cov = JtJ.inverse();
+  const int dof = static_cast<int>(pts.size()) - np;
+  const double reduced = best.chi2 / dof;
+  const double scale = std::sqrt(std::max(1.0, reduced));
+  const Mat cov = JtJ.inverse() * (scale * scale);
 
   FitResult res;
   make_closure(model, best.p, res.closure);
@@ -224,8 +229,10 @@ FitResult fit_closure(Model model, const std::vector<ForcePoint>& all_points, Fi
   res.points = pts;
   res.residuals.assign(r.data(), r.data() + r.size());
   res.chi2 = best.chi2;
-  res.dof = static_cast<int>(pts.size()) - np;
-  res.reduced_chi2 = best.chi2 / res.dof;
+  res.dof = dof;
+  res.reduced_chi2 = reduced;
+  res.p_value = chi2_upper_tail(best.chi2, dof);
+  res.error_scale = scale;
   res.iterations = best.iterations;
   return res;
 }

@@ -3,8 +3,11 @@
 // Minimises chi^2 = sum_k [(F_hat_k - F_model(c_k; p)) / sigma_k]^2 over the closure parameters p
 // by Levenberg-Marquardt, for large-species points, small-species points, or both at once (the sum
 // rule makes one parameter set describe both species). The covariance is (J^T J)^-1 of the
-// sigma-weighted residuals: it takes the sigmas as absolute errors. Multiply by reduced_chi2 when
-// they are only relative.
+// sigma-weighted residuals, scaled by max(1, chi^2/dof) (the Birge ratio squared): when the
+// points scatter more than their sigmas say, either the model or the sigmas are wrong, and the
+// parameters are then no better known than the scatter allows. p_value = P(chi^2_dof >= chi^2)
+// says which: a small one (< 0.01) means the model does not describe the points within their
+// errors, and the command line says so.
 #pragma once
 
 #include <string>
@@ -44,6 +47,8 @@ struct FitResult {
   double chi2 = 0.0;
   int dof = 0;                      // points - parameters
   double reduced_chi2 = 0.0;        // chi2 / dof
+  double p_value = 1.0;             // P(chi^2_dof >= chi2): goodness of fit
+  double error_scale = 1.0;         // sqrt(max(1, reduced_chi2)), already in errors and covariance
   int iterations = 0;
 };
 

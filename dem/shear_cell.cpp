@@ -21,6 +21,11 @@ System make_system(const ShearCellSpec& spec, BedInfo* info_out) {
   const BedInfo info = generate_bed(spec.bed, p);
   if (info_out) *info_out = info;
   Physics ph = spec.physics;
+  if (std::isfinite(spec.spring_kappa)) {
+    double M = 0.0;
+    for (double m : p.mass) M += m;
+    ph.K_r = spec.spring_kappa * M * ph.gravity / spec.bed.d_l;
+  }
   ph.P_wall = spec.bed.density * spec.overburden_solid_fraction * ph.gravity * spec.overburden_depth;
   const double area = spec.bed.length * spec.bed.width;
   // The lid is the overburden layer: its weight is the load. Without gravity, the mass of

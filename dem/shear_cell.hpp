@@ -11,6 +11,7 @@
 //   balance, time-averaged (the "pressure" profile; the normal stress, not tr(sigma)/3).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -27,6 +28,10 @@ struct ShearCellSpec {
   Physics physics;  // P_wall and lid_mass are derived by make_system()
   Numerics numerics;
   Effects effects;
+  // K_r sized by the bed's weight: K_r = kappa M g / d_l (M: total particle mass), so the spring's
+  // stretch <Delta> / d_l = c_l (F_hat_l - 1) / kappa is the same in every box. NaN: physics.K_r
+  // as given.
+  double spring_kappa = NAN;               // [-]
   double overburden_depth = 0.08;          // H_w [m]
   bool bumpy_walls = false;                // glued spheres on floor and lid (glued_wall.hpp)
   double bumpy_diameter = 0.004;           // their diameter [m]

@@ -125,6 +125,7 @@ class System {
   std::size_t n_large() const { return n_l_; }
   std::size_t n_small() const { return n_s_; }
   double mean_mass(Species s) const { return s == kLarge ? mbar_l_ : mbar_s_; }
+  double total_mass() const { return mbar_l_ * static_cast<double>(n_l_) + mbar_s_ * static_cast<double>(n_s_); }  // M [kg]
   const SpringForces& spring() const { sync(); return spring_; }
   double species_height(Species s) const { sync(); return s == kLarge ? Z_l_ : Z_s_; }
 

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <toml++/toml.h>
 
@@ -113,6 +115,10 @@ struct Loader {
   Scene& scene;
   std::map<std::string, Value>& values;
   std::map<std::string, std::string>& origins;
+  // Keys set by base scenes this layer builds on: a key it sets replaces theirs, and so does its
+  // alternative (a base's kappa gives way to the scene's own stiffness). Null: no layering.
+  std::set<std::string>* inherited = nullptr;
+  std::set<std::string>* set_here = nullptr;  // records the keys this layer sets
 
   [[noreturn]] void fail(int line, const std::string& msg) const {
     throw SceneError(where(file, line) + ": " + msg);
@@ -204,9 +210,21 @@ struct Loader {
     for (const auto& [key, node] : table) {
       const std::string path = prefix.empty() ? std::string(key.str()) : prefix + "." + std::string(key.str());
       const int line = static_cast<int>(node.source().begin.line);
+      if (prefix.empty() && key.str() == "base") continue;  // read by load_base_layers()
       if (const KeySpec* spec = schema.find(path)) {
         values[path] = convert(*spec, node, line);
         origins[path] = where(file, line);
+        if (set_here) set_here->insert(path);
+        if (inherited) {
+          inherited->erase(path);
+          for (const KeySpec& k : schema.keys()) {
+            const bool paired = k.path == spec->alternative || k.alternative == path;
+            if (paired && inherited->erase(k.path)) {
+              values.erase(k.path);
+              origins.erase(k.path);
+            }
+          }
+        }
       } else if (schema.is_table(path)) {
         if (!node.is_table())
           fail(line, "'" + path + "' must be a table ([" + path + "]), not a value");
@@ -354,20 +372,67 @@ toml::table parse_override(const std::string& item, const std::string& label) {
 
 }  // namespace
 
+namespace {
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SceneError(path + ": cannot open the scene file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// `base = "other.toml"` at the top of a scene: that scene (path relative to this file) is read
+// first, and this file's keys go on top of it, so a sweep names the shear cell it builds on
+// instead of repeating it. Bases may have bases; a chain longer than 8 is taken for a cycle.
+void load_base_layers(const toml::table& doc, const std::string& file, const Schema& schema, Scene& scene,
+                      std::map<std::string, Value>& values, std::map<std::string, std::string>& origins,
+                      std::set<std::string>& inherited, int depth) {
+  const toml::node* b = doc.get("base");
+  if (!b) return;
+  const int line = static_cast<int>(b->source().begin.line);
+  if (!b->is_string())
+    throw SceneError(where(file, line) + ": key 'base' must be a string: the scene file this one builds on");
+  if (depth >= 8) throw SceneError(where(file, line) + ": key 'base': more than 8 scenes deep (a cycle of bases?)");
+  const std::filesystem::path dir = std::filesystem::path(file).parent_path();
+  const std::string path = (dir / b->as_string()->get()).string();
+  std::string text;
+  try {
+    text = read_text(path);
+  } catch (const SceneError&) {
+    throw SceneError(where(file, line) + ": key 'base' = \"" + b->as_string()->get() + "\": cannot open " + path);
+  }
+  const toml::table base = parse_toml(text, path);
+  load_base_layers(base, path, schema, scene, values, origins, inherited, depth + 1);
+  std::set<std::string> keys;
+  Loader{schema, path, scene, values, origins, &inherited, &keys}.walk(base, "");
+  inherited.insert(keys.begin(), keys.end());
+}
+
+}  // namespace
+
 Scene load_scene_text(const std::string& text, const std::string& file, const Schema& schema,
                       const std::vector<std::string>& overrides) {
   const toml::table doc = parse_toml(text, file);
   Scene scene;
   scene.schema_ = &schema;
   scene.file_ = file;
-  Loader{schema, file, scene, scene.values_, scene.origins_}.walk(doc, "");
+  std::set<std::string> inherited;
+  load_base_layers(doc, file, schema, scene, scene.values_, scene.origins_, inherited, 0);
+  Loader{schema, file, scene, scene.values_, scene.origins_, &inherited}.walk(doc, "");
   for (const std::string& item : overrides) {
     const std::string label = "--set " + item;
     const toml::table o = parse_override(item, label);
     Loader{schema, label, scene, scene.values_, scene.origins_}.walk(o, "");
   }
   for (const KeySpec& k : schema.keys()) {
+    if (k.alternative.empty() || !scene.values_.count(k.path) || !scene.values_.count(k.alternative)) continue;
+    throw SceneError(scene.origin_of(k.path) + ": key '" + k.path + "' and key '" + k.alternative + "' (" +
+                     scene.origin_of(k.alternative) + ") set the same quantity; give one of them");
+  }
+  for (const KeySpec& k : schema.keys()) {
     if (scene.values_.count(k.path)) continue;
+    if (!k.alternative.empty() && scene.values_.count(k.alternative)) continue;
     if (k.default_value) scene.values_[k.path] = *k.default_value;
     else if (!k.optional)
       throw SceneError(file + ": missing required key '" + k.path + "' (" + allowed_text(k) +
@@ -377,11 +442,7 @@ Scene load_scene_text(const std::string& text, const std::string& file, const Sc
 }
 
 Scene load_scene_file(const std::string& path, const Schema& schema, const std::vector<std::string>& overrides) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw SceneError(path + ": cannot open the scene file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return load_scene_text(ss.str(), path, schema, overrides);
+  return load_scene_text(read_text(path), path, schema, overrides);
 }
 
 }  // namespace segflow::io

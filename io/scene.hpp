@@ -38,6 +38,9 @@ struct KeySpec {
   std::optional<double> min, max;
   bool min_open = false, max_open = false;
   std::vector<std::string> choices;  // allowed strings (string and string_list keys)
+  // Two ways to set one quantity: this key's default applies only when `alternative` is absent,
+  // and a scene that gives both is refused (naming both keys).
+  std::string alternative;
   bool unique_items = true;          // lists: no repeated entries
   std::size_t min_items = 0;         // lists: at least this many entries
 };

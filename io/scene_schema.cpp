@@ -98,6 +98,12 @@ KeySpec optional(KeySpec k) {
   return k;
 }
 
+// The key's default holds unless `other` is given; giving both is refused.
+KeySpec alternative_to(KeySpec k, std::string other) {
+  k.alternative = std::move(other);
+  return k;
+}
+
 const std::vector<std::string> kModels = {"tanh", "linear", "quadratic", "size", "volume", "monodisperse"};
 
 }  // namespace
@@ -115,13 +121,15 @@ const Schema& scene_schema() {
       choice("closure.linear_match", "intruder limit the one-parameter linear closure reproduces", "large",
              {"large", "small"}),
       integer("closure.points", "concentrations in the closure table (c_l from 0 to 1)", 101, 2, 100001),
-      // ---- calibrate ---- (issue 4: DEM sweeps fitted to closures, physics.md 3)
+      // ---- calibrate ---- (DEM sweeps fitted to closures, physics.md 3)
       real_list("calibrate.concentrations", "", "large-species concentrations c_l of the sweep", {0.1, 0.3, 0.5, 0.7, 0.9},
                 0.0, 1.0, true, true),
       optional_list(real_list("calibrate.size_ratios", "", "size ratios R of the sweep (default: mixture.size_ratio)", {},
                               1.0, 4.0, false, false)),
       optional_list(real_list("calibrate.shear_rates", "1/s", "shear rates of the sweep (default: dem.flow.shear_rate)", {},
                               0.0, std::nullopt, true, false)),
+      integer("calibrate.replicas", "independent beds (seeds dem.seed, dem.seed + 1, ...) per point: their scatter "
+              "is the point's error", 3, 1, 1000),
       integer("calibrate.jobs", "points run at once on this machine", 1, 1, 256),
       integer("calibrate.threads_per_point", "OpenMP threads of each point's DEM run", 1, 1, 256),
       // ---- continuum ---- (issue 5: advection-diffusion-segregation, physics.md 4)
@@ -201,7 +209,12 @@ const Schema& scene_schema() {
       real("dem.walls.bumpy_coverage", "", "area fraction of each wall the glued spheres cover (random addition)", 0.45,
            0.0, 0.5, true),
       real("dem.shear_stabilizer.gain", "N s/m", "K_s of F_x = -K_s (u - gammadot z)", 2e-2, 0.0, std::nullopt),
-      real("dem.restoring_spring.stiffness", "N/m", "K_r of F_res,l = -K_r Delta / N_l", 200.0, 0.0, std::nullopt),
+      alternative_to(real("dem.restoring_spring.kappa", "", "spring sized by the bed: K_r = kappa M g / d_l (M: the "
+                          "bed's mass), so <Delta>/d_l = c_l (F_hat_l - 1) / kappa in any box",
+                          10.0, 0.0, std::nullopt, true),
+                     "dem.restoring_spring.stiffness"),
+      optional(real("dem.restoring_spring.stiffness", "N/m", "K_r of F_res,l = -K_r Delta / N_l, fixed (instead of "
+                    "dem.restoring_spring.kappa)", std::nullopt, 0.0, std::nullopt)),
       real("dem.run.settle_time", "s", "bed preparation: settling and compression, spring on, no shear", 0.5, 0.0,
            std::nullopt),
       real("dem.run.shear_time", "s", "shear duration", 5.0, 0.0, std::nullopt, true),

@@ -2,6 +2,8 @@
 
 #include <sys/utsname.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -119,12 +121,23 @@ void section_forces(std::ostringstream& o, const PageInputs& p) {
     if (pan.points.empty()) {
       o << "<p>No DEM points at this size ratio.</p>\n";
     } else {
-      o << "<table><tr><th>c_l</th><th>F̂_l</th><th>σ_l</th><th>block std_l</th><th>F̂_s</th><th>σ_s</th>"
-           "<th>wall time [s]</th><th>quality</th></tr>\n";
+      const bool replicas = std::any_of(pan.points.begin(), pan.points.end(), [](const MeasuredPoint& m) { return m.replicas > 0; });
+      if (replicas)
+        o << "<p>σ_l is the larger of the runs' own (autocorrelation) error and the replicas' scatter (Student-t "
+             "scaled to 68 % coverage); both are shown. A point of one run has only its own estimate.</p>\n";
+      o << "<table><tr><th>c_l</th><th>F̂_l</th><th>σ_l</th>"
+        << (replicas ? "<th>σ_l autocorr.</th><th>σ_l replicas</th><th>runs used</th>" : "")
+        << "<th>block std_l</th><th>F̂_s</th><th>σ_s</th><th>wall time [s]</th><th>quality</th></tr>\n";
       for (const MeasuredPoint& mp : pan.points) {
         const std::string i = "[" + std::to_string(mp.index) + "]";
         o << "<tr>" << src_cell(mp.c_l, mp.file, "/points/c_l" + i) << src_cell(mp.F_l, mp.file, "/points/F_hat_l" + i)
-          << src_cell(mp.sigma_l, mp.file, "/points/sigma_l" + i) << src_cell(mp.block_l, mp.file, "/points/block_std_l" + i)
+          << src_cell(mp.sigma_l, mp.file, "/points/sigma_l" + i);
+        if (replicas)
+          o << src_cell(mp.sigma_autocorr_l, mp.file, "/points/sigma_autocorr_l" + i)
+            << (std::isfinite(mp.sigma_replica_l) ? src_cell(mp.sigma_replica_l, mp.file, "/points/sigma_replica_l" + i)
+                                                  : cell("one run"))
+            << cell(std::to_string(mp.replicas_used) + " of " + std::to_string(mp.replicas));
+        o << src_cell(mp.block_l, mp.file, "/points/block_std_l" + i)
           << src_cell(mp.F_s, mp.file, "/points/F_hat_s" + i) << src_cell(mp.sigma_s, mp.file, "/points/sigma_s" + i)
           << src_cell(mp.wall_seconds, mp.file, "/points/wall_seconds" + i, "%.1f")
           << (mp.quality_ok ? cell("ok") : "<td class=\"warn\">failed a check (left out of the fits)</td>") << "</tr>\n";

@@ -59,6 +59,13 @@ Calibration read_calibration(const io::H5Reader& r, const std::string& file) {
   c.quality_ok = r.integers("/points/quality_ok");
   require_same_length(file, "/points", c.c_l.size(), c.size_ratio, c.F_l, c.sigma_l, c.F_s, c.sigma_s, c.block_l,
                       c.wall_seconds, c.quality_ok);
+  if (r.exists("/points/sigma_replica_l")) {
+    c.sigma_autocorr_l = r.doubles("/points/sigma_autocorr_l");
+    c.sigma_replica_l = r.doubles("/points/sigma_replica_l");
+    c.replicas = r.integers("/points/replicas");
+    c.replicas_used = r.integers("/points/replicas_used");
+    require_same_length(file, "/points", c.c_l.size(), c.sigma_autocorr_l, c.sigma_replica_l, c.replicas, c.replicas_used);
+  }
   if (!r.exists("/fits")) return c;
   for (const std::string& rg : r.children("/fits")) {
     if (rg.size() < 2 || rg[0] != 'R') continue;

@@ -23,6 +23,9 @@ struct Calibration {
   std::string file;
   std::vector<double> c_l, size_ratio, F_l, sigma_l, F_s, sigma_s, block_l, wall_seconds;
   std::vector<std::int64_t> quality_ok;
+  // the two errors behind sigma_l and the replicas used (empty in files from before replicas)
+  std::vector<double> sigma_autocorr_l, sigma_replica_l;
+  std::vector<std::int64_t> replicas, replicas_used;
   struct Fit {
     double R = 0.0;
     std::string group;  // e.g. /fits/R2/tanh_large

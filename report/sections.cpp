@@ -130,6 +130,12 @@ ClosurePanel make_panel(const Inputs& in, double R) {
         mp.block_l = cal.block_l[k];
         mp.wall_seconds = cal.wall_seconds[k];
         mp.quality_ok = cal.quality_ok[k] != 0;
+        if (!cal.sigma_replica_l.empty()) {
+          mp.sigma_autocorr_l = cal.sigma_autocorr_l[k];
+          mp.sigma_replica_l = cal.sigma_replica_l[k];
+          mp.replicas = cal.replicas[k];
+          mp.replicas_used = cal.replicas_used[k];
+        }
         p.points.push_back(mp);
       }
   return p;

@@ -27,6 +27,8 @@ struct MeasuredPoint {
   std::string file;      // calibration file
   std::size_t index = 0; // row in its /points datasets
   double c_l = 0, F_l = NAN, sigma_l = NAN, F_s = NAN, sigma_s = NAN, wall_seconds = 0, block_l = NAN;
+  double sigma_autocorr_l = NAN, sigma_replica_l = NAN;  // the errors behind sigma_l (NaN: not recorded)
+  std::int64_t replicas = 0, replicas_used = 0;          // 0: not recorded
   bool quality_ok = false;
 };
 

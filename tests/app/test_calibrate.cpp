@@ -11,6 +11,7 @@
 #include <set>
 
 #include "app/calibrate.hpp"
+#include "calibrate/replicas.hpp"
 #include "closures/closure.hpp"
 #include "io/closure_io.hpp"
 #include "io/h5.hpp"
@@ -192,9 +193,87 @@ TEST_CASE("mpirun -np 2 over a tiny sweep gives the serial run's result set", "[
   CHECK(log.find("MPI rank 0 of 2: 1 of the 2 points") != std::string::npos);
   CHECK(log.find("MPI rank 1 of 2: 1 of the 2 points") != std::string::npos);
   io::H5Reader a(d / "serial" / "calibration.h5"), b(d / "mpi" / "calibration.h5");
-  // every point is a one-thread DEM run, bit-for-bit reproducible wherever it ran
-  for (const char* ds : {"/points/c_l", "/points/F_hat_l", "/points/sigma_l", "/points/F_hat_s", "/points/sigma_s"})
-    CHECK(a.doubles(ds) == b.doubles(ds));
+  // every run is a one-thread DEM run, bit-for-bit reproducible wherever it ran (the tiny runs fail
+  // their quality checks, so the runs, not the points, carry the numbers)
+  for (const char* ds : {"/runs/c_l", "/runs/F_hat_l", "/runs/sigma_autocorr_l", "/runs/F_hat_s", "/runs/sigma_autocorr_s"}) {
+    INFO(ds);
+    const auto x = a.doubles(ds);
+    REQUIRE(x.size() == 2);
+    for (double v : x) CHECK(std::isfinite(v));
+    CHECK(x == b.doubles(ds));
+  }
   fs::remove_all(d);
 #endif
+}
+
+TEST_CASE("replicas: a point's sigma is the larger of its runs' scatter and their own errors, and the fit uses it",
+          "[calibrate][replicas]") {
+  // synthetic runs: two beds per point whose means differ by far more than each run's own error
+  const fs::path d = fresh_dir("cal_replicas");
+  const std::string conc = "calibrate.concentrations=[0.1, 0.2, 0.35, 0.5, 0.65, 0.8, 0.9]";
+  app::SceneOptions opt;
+  opt.scene_path = kTiny;
+  opt.overrides = {conc, "calibrate.replicas=2"};
+  const auto pts = app::sweep_points(opt, d);
+  REQUIRE(pts.size() == 14);
+  CHECK(pts[0].seed != pts[1].seed);
+  CHECK(pts[0].hash != pts[1].hash);
+  const closures::Closure truth = closures::Closure::tanh(1.3, 0.4);
+  for (const auto& p : pts) {
+    const double offset = p.replica == 0 ? 0.02 : -0.02;  // a bed offset; each run claims 0.001
+    fs::create_directories(p.dir);
+    io::H5Writer w(app::point_result_file(p));
+    w.group("/results");
+    w.attribute("/results", "c_l", p.c_l);
+    w.attribute("/results", "F_hat_l", truth.F_l(p.c_l) + offset);
+    w.attribute("/results", "F_hat_s", truth.F_s(p.c_l) - offset * p.c_l / (1.0 - p.c_l));
+    for (const char* k : {"F_hat_l_se", "F_hat_s_se", "F_hat_l_block_std", "F_hat_s_block_std"}) w.attribute("/results", k, 0.001);
+    for (const char* k : {"sum_rule_residual", "inertial_number", "solid_fraction", "wall_seconds"}) w.attribute("/results", k, 0.0);
+    w.group("/quality");
+    w.attribute("/quality", "all_ok", std::int64_t{1});
+    w.commit();
+  }
+  REQUIRE(run("calibrate " + kTiny + " --fit-only -o " + d.string() + " --set '" + conc + "' --set calibrate.replicas=2") == 0);
+  io::H5Reader r(d / "calibration.h5");
+  const auto sigma = r.doubles("/points/sigma_l"), sa = r.doubles("/points/sigma_autocorr_l");
+  const auto sr = r.doubles("/points/sigma_replica_l"), F = r.doubles("/points/F_hat_l");
+  REQUIRE(sigma.size() == 7);
+  CHECK(r.integers("/runs/seed").size() == 14);
+  const double expect = calibrate::replica_t_factor(2) * std::sqrt(2.0 * 0.02 * 0.02) / std::sqrt(2.0);
+  for (std::size_t k = 0; k < 7; ++k) {
+    CHECK(sa[k] == Approx(std::sqrt(2.0) * 0.001 / 2.0));
+    CHECK(sr[k] == Approx(expect));
+    CHECK(sigma[k] == Approx(expect));
+    CHECK(F[k] == Approx(truth.F_l(r.doubles("/points/c_l")[k])).margin(1e-12));  // the offsets cancel
+  }
+  // the fit weighs the points by the replica error: its F_l0 error is of that order, not the 0.001
+  // the runs claimed
+  const double el = r.attribute_double("/fits/R2/tanh_large", "F_l0_error");
+  CHECK(el > 0.005);
+  fs::remove_all(d);
+}
+
+TEST_CASE("an intruder point: one large sphere in a tiny bed runs end to end", "[calibrate][intruder]") {
+  const fs::path d = fresh_dir("cal_intruder");
+  REQUIRE(run("dem " + kTiny + " -o " + d.string() + " --set dem.c_l=0.03") == 0);
+  io::H5Reader r(d / "dem_run.h5");
+  CHECK(r.attribute_int("/results", "n_large") >= 1);
+  CHECK(r.attribute_int("/results", "n_large") <= 2);
+  const double Fl = r.attribute_double("/results", "F_hat_l"), Fs = r.attribute_double("/results", "F_hat_s");
+  const double c = r.attribute_double("/results", "c_l");
+  CHECK(std::isfinite(Fl));
+  CHECK(std::fabs(c * Fl + (1.0 - c) * Fs - 1.0) < 1e-9);
+  // the spring of that one sphere is the whole species' spring: K_r Delta / N_l with N_l = 1 or 2
+  CHECK(r.attribute_double("/results", "restoring_stiffness") > 0.0);
+  fs::remove_all(d);
+}
+
+TEST_CASE("kappa and stiffness at once: exit 2, nothing written", "[calibrate][scene]") {
+  const fs::path d = fresh_dir("cal_both_springs");
+  const std::string quick = std::string(SEGFLOW_SOURCE_DIR) + "/cases/shear_cell_quick.toml";
+  CHECK(run("dem " + quick + " -o " + (d / "out").string() + " --set dem.restoring_spring.stiffness=100") == 2);
+  CHECK(run("calibrate " + kTiny + " -o " + (d / "out").string() +
+            " --set dem.restoring_spring.stiffness=100 --set dem.restoring_spring.kappa=5") == 2);
+  CHECK_FALSE(fs::exists(d / "out"));
+  fs::remove_all(d);
 }

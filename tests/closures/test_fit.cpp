@@ -113,3 +113,36 @@ TEST_CASE("degenerate data give clear errors, not garbage fits", "[fit]") {
                                            {Species::large, 0.99999999, 1.0, 0.01}};
   CHECK_THROWS_AS(fit_closure(Model::tanh, uninformative, FitSpecies::large), std::invalid_argument);
 }
+
+TEST_CASE("errors understated 4x: chi2/dof ~ 16, p-value tiny, parameter errors scaled to cover the truth", "[fit]") {
+  // the points scatter with sd 0.02 but claim 0.005: the fit must say so, and its errors must
+  // still cover the true parameters as often as 1-sigma errors should
+  const Closure truth = Closure::tanh(1.28, 0.37);
+  const double truth_p[2] = {1.28, 0.37};
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  int within1 = 0, n = 0;
+  double mean_scale = 0.0;
+  for (int set = 0; set < 60; ++set) {
+    std::vector<ForcePoint> pts;
+    for (double c : kConc) pts.push_back({Species::large, c, truth.F_l(c) + 0.02 * n01(rng), 0.005});
+    const FitResult r = fit_closure(Model::tanh, pts, FitSpecies::large);
+    CHECK(r.p_value < 1e-6);
+    CHECK(r.error_scale == Approx(std::sqrt(r.reduced_chi2)));
+    mean_scale += r.error_scale / 60.0;
+    for (int j = 0; j < 2; ++j) {
+      within1 += std::fabs(r.values[j] - truth_p[j]) <= r.errors[j];
+      ++n;
+    }
+  }
+  INFO("mean error scale " << mean_scale << ", within 1 sigma " << within1 / double(n));
+  CHECK(mean_scale == Approx(4.0).margin(0.6));
+  CHECK(within1 / double(n) == Approx(0.683).margin(0.12));
+  // right sigmas: no scaling beyond 1, and a p-value that is no alarm
+  std::vector<ForcePoint> ok;
+  for (double c : kConc) ok.push_back({Species::large, c, truth.F_l(c) + 0.02 * n01(rng), 0.02});
+  const FitResult r = fit_closure(Model::tanh, ok, FitSpecies::large);
+  CHECK(r.error_scale >= 1.0);
+  CHECK(r.error_scale < 1.8);
+  CHECK(r.p_value > 1e-3);
+}

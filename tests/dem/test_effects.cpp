@@ -163,3 +163,48 @@ TEST_CASE("R = 3 and R = 4 frictional beds run 1e5 steps with bounded kinetic en
     CHECK(ke_late < 1e-3 * ke_max);
   }
 }
+
+TEST_CASE("spring sized by kappa: K_r = kappa M g / d_l follows the bed's weight", "[dem][effects]") {
+  // Two beds, one twice as deep: the resolved K_r must follow each bed's mass, summed here from
+  // the particles' diameters (rho pi d^3 / 6), not from the System's bookkeeping.
+  double K[2], M[2];
+  for (int k = 0; k < 2; ++k) {
+    ShearCellSpec spec = small_cell(2.0, 4.0, k == 0 ? 3.0 : 6.0);
+    spec.spring_kappa = 7.5;
+    const System s = make_system(spec);
+    M[k] = 0.0;
+    const Particles& p = s.particles();
+    const double pi = std::acos(-1.0);
+    for (std::size_t q = 0; q < p.size(); ++q) M[k] += spec.bed.density * pi * std::pow(2.0 * p.radius[q], 3) / 6.0;
+    K[k] = s.physics().K_r;
+    CHECK(K[k] == Approx(7.5 * M[k] * spec.physics.gravity / spec.bed.d_l).epsilon(1e-9));
+  }
+  CHECK(M[1] > 1.8 * M[0]);
+  CHECK(K[1] / K[0] == Approx(M[1] / M[0]).epsilon(1e-9));
+  // without kappa the given K_r stands
+  ShearCellSpec fixed = small_cell(2.0, 4.0, 3.0);
+  fixed.physics.K_r = 123.0;
+  CHECK(make_system(fixed).physics().K_r == 123.0);
+}
+
+TEST_CASE("the spring is set by kappa or by stiffness, never both", "[dem][effects][scene]") {
+  using namespace segflow::io;
+  const std::string base = "[mixture]\nsize_ratio = 2.0\n[dem.restoring_spring]\n";
+  const Scene by_default = load_scene_text("[mixture]\nsize_ratio = 2.0\n", "t.toml", scene_schema());
+  CHECK(by_default.real("dem.restoring_spring.kappa") == 10.0);
+  CHECK_FALSE(by_default.has("dem.restoring_spring.stiffness"));
+  const Scene fixed = load_scene_text(base + "stiffness = 150.0\n", "t.toml", scene_schema());
+  CHECK(fixed.real("dem.restoring_spring.stiffness") == 150.0);
+  CHECK_FALSE(fixed.has("dem.restoring_spring.kappa"));
+  // the resolved scene keeps only the one given, so a point's scene file loads again
+  CHECK_NOTHROW(load_scene_text(fixed.resolved_toml(), "resolved.toml", scene_schema()));
+  try {
+    load_scene_text(base + "stiffness = 150.0\nkappa = 4.0\n", "t.toml", scene_schema());
+    FAIL("both keys were accepted");
+  } catch (const SceneError& e) {
+    CHECK_THAT(e.what(), Catch::Contains("dem.restoring_spring.kappa") && Catch::Contains("dem.restoring_spring.stiffness") &&
+                             Catch::Contains("t.toml"));
+  }
+  CHECK_THROWS_AS(load_scene_text(base + "stiffness = 150.0\n", "t.toml", scene_schema(), {"dem.restoring_spring.kappa=3"}),
+                  SceneError);
+}

@@ -2,13 +2,19 @@
 // what is allowed; good scenes resolve with defaults and round-trip through their resolved text.
 #include <catch2/catch.hpp>
 
-#include "tests/support.hpp"
+#include <unistd.h>
+
 #include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "tests/support.hpp"
 
 #include "io/scene.hpp"
 #include "io/scene_schema.hpp"
 
 using namespace segflow::io;
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -101,4 +107,52 @@ TEST_CASE("every shipped scene in cases/ is valid", "[scene]") {
   }
   CHECK(n >= 9);
   CHECK_THROWS_WITH(load_scene_file("/nonexistent/scene.toml", scene_schema()), Catch::Contains("cannot open"));
+}
+
+TEST_CASE("a sweep that names its base scene resolves to the same DEM tables as the written-out one", "[scene]") {
+  using namespace segflow::io;
+  const std::string src = SEGFLOW_SOURCE_DIR;
+  const Scene layered = load_scene_file(src + "/cases/calibrate_R2_quick.toml", scene_schema());
+  const Scene full = load_scene_file(src + "/tests/data/calibrate_R2_quick_written_out.toml", scene_schema());
+  auto dem_tables = [](const Scene& s) {
+    std::istringstream in(s.resolved_toml());
+    std::string line, out;
+    bool keep = false;
+    while (std::getline(in, line)) {
+      if (!line.empty() && line[0] == '[') keep = line == "[mixture]" || line.rfind("[dem", 0) == 0;
+      if (keep) out += line + "\n";
+    }
+    return out;
+  };
+  CHECK(dem_tables(layered).size() > 1000);
+  CHECK(dem_tables(layered) == dem_tables(full));
+  // a key of the base names the base file as its origin, the sweep's own keys their file
+  CHECK_THAT(layered.origin_of("dem.box.length"), Catch::Contains("shear_cell_quick.toml"));
+  CHECK_THAT(layered.origin_of("calibrate.replicas"), Catch::Contains("calibrate_R2_quick.toml"));
+}
+
+TEST_CASE("base scenes: the child's keys win, its spring replaces the base's, bad bases are named", "[scene]") {
+  using namespace segflow::io;
+  const fs::path d = fs::temp_directory_path() / ("segflow_base_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  auto write = [&](const char* name, const std::string& text) {
+    std::ofstream(d / name) << text;
+    return (d / name).string();
+  };
+  write("cell.toml", "[mixture]\nsize_ratio = 2.0\n[dem.box]\nlength = 9.0\n[dem.restoring_spring]\nkappa = 4.0\n");
+  const Scene s = load_scene_file(write("sweep.toml", "base = \"cell.toml\"\n[dem.box]\nwidth = 7.0\n"
+                                                      "[dem.restoring_spring]\nstiffness = 50.0\n"),
+                                  scene_schema());
+  CHECK(s.real("dem.box.length") == 9.0);
+  CHECK(s.real("dem.box.width") == 7.0);
+  CHECK(s.real("dem.restoring_spring.stiffness") == 50.0);
+  CHECK_FALSE(s.has("dem.restoring_spring.kappa"));
+  CHECK_THROWS_WITH(load_scene_file(write("a.toml", "base = \"missing.toml\"\n"), scene_schema()),
+                    Catch::Contains("a.toml") && Catch::Contains("base") && Catch::Contains("missing.toml"));
+  CHECK_THROWS_WITH(load_scene_file(write("b.toml", "base = 3\n"), scene_schema()), Catch::Contains("must be a string"));
+  write("c1.toml", "base = \"c2.toml\"\n");
+  CHECK_THROWS_WITH(load_scene_file(write("c2.toml", "base = \"c1.toml\"\n"), scene_schema()), Catch::Contains("cycle"));
+  CHECK_THROWS_WITH(load_scene_file(write("e.toml", "base = \"cell.toml\"\n[dem.box]\nlenght = 3.0\n"), scene_schema()),
+                    Catch::Contains("e.toml") && Catch::Contains("unknown key 'dem.box.lenght'"));
+  fs::remove_all(d);
 }

@@ -1,0 +1,23 @@
+// Distribution functions that turn a fit's chi^2 and a handful of replicas into honest error bars.
+//
+//   chi2_upper_tail(x, k) = Q(k/2, x/2)             P(chi^2_k >= x), the fit's goodness-of-fit p-value
+//   student_t_cdf(t, v)   = 1 - I_{v/(v+t^2)}(v/2, 1/2) / 2   (t >= 0; symmetric for t < 0)
+//   student_t_quantile(p, v): the t with student_t_cdf(t, v) = p
+// Q(a, x) is the regularized upper incomplete gamma function and I_x(a, b) the regularized
+// incomplete beta function, evaluated by their power series and continued fractions (modified
+// Lentz), accurate to ~1e-13 relative (Abramowitz & Stegun 6.5.29, 6.5.31, 26.5.8).
+#pragma once
+
+namespace segflow::closures {
+
+double regularized_gamma_q(double a, double x);          // Q(a, x), a > 0, x >= 0
+double regularized_beta(double x, double a, double b);   // I_x(a, b), 0 <= x <= 1, a, b > 0
+double chi2_upper_tail(double chi2, int dof);
+double student_t_cdf(double t, int dof);
+double student_t_quantile(double p, int dof);            // 0 < p < 1
+
+// The probability that a Gaussian variable lies within one standard deviation of its mean,
+// erf(1/sqrt(2)) = 0.682689...: the coverage a "1 sigma" error bar promises.
+double one_sigma_coverage();
+
+}  // namespace segflow::closures
