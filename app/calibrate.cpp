@@ -155,6 +155,8 @@ std::vector<MeasuredPoint> measured_points(const std::vector<SweepPoint>& pts,
     }
     it->run_index.push_back(k);
   }
+  // a run's own error: the autocorrelation one, or its block std where that could not be estimated
+  auto own_error = [](double se, double block) { return std::isfinite(se) && se > 0.0 ? se : block; };
   for (MeasuredPoint& m : out) {
     std::vector<double> Fl, sl, Fs, ss;
     double c = 0.0, blk = 0.0, I = 0.0, phi = 0.0;
@@ -163,19 +165,29 @@ std::vector<MeasuredPoint> measured_points(const std::vector<SweepPoint>& pts,
       const auto& r = results[k];
       if (!r) continue;
       if (std::isfinite(r->wall_seconds)) m.wall_seconds += r->wall_seconds;
-      if (!r->quality_ok) continue;
+      const double el = own_error(r->se_l, r->block_l), es = own_error(r->se_s, r->block_s);
+      // a species present in the bed needs a finite force and a positive error to count
+      const bool l_ok = !(r->c_l > 0.0) || (std::isfinite(r->F_hat_l) && el > 0.0);
+      const bool s_ok = !(r->c_l < 1.0) || (std::isfinite(r->F_hat_s) && es > 0.0);
+      if (!r->quality_ok || !l_ok || !s_ok) continue;
       ++m.runs_used;
       Fl.push_back(r->F_hat_l);
-      sl.push_back(r->se_l);
+      sl.push_back(el);
       Fs.push_back(r->F_hat_s);
-      ss.push_back(r->se_s);
+      ss.push_back(es);
       c += r->c_l;
       blk += r->block_l;
       I += r->inertial_number;
       phi += r->solid_fraction;
       m.sum_rule_residual = std::max(m.sum_rule_residual, r->sum_rule_residual);
     }
-    if (m.runs_used == 0) continue;
+    // a point the sweep asked replicas of needs two that passed: one run's own error understates
+    // the run-to-run scatter (2-4x in the quick box), and would weigh the point far too much
+    if (m.runs_used == 0 || (m.runs >= 2 && m.runs_used < 2)) {
+      m.runs_used = 0;
+      m.sum_rule_residual = NAN;
+      continue;
+    }
     const double n = static_cast<double>(m.runs_used);
     m.c_l = c / n;
     m.block_l = blk / n;

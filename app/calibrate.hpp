@@ -39,13 +39,14 @@ struct PointResult {
 };
 
 // A mixture of the sweep measured by its replicas (calibrate/replicas.hpp). Runs that fail their
-// quality checks are left out; the point is usable when at least one run passes.
+// quality checks are left out; the point is usable when two runs pass (one, for a sweep of one
+// replica per point, whose error is then that run's own estimate).
 struct MeasuredPoint {
   double size_ratio = 2.0, shear_rate = 10.0, c_target = 0.5;
   double c_l = 0.0;                      // mean realised concentration of the runs used
   calibrate::ReplicaStats large, small;  // F_hat_l, F_hat_s over the runs used
   double block_l = NAN;                  // mean block std of F_hat_l over those runs
-  std::size_t runs = 0, runs_used = 0;   // replicas of the sweep, and those that passed
+  std::size_t runs = 0, runs_used = 0;   // replicas of the sweep, and those used (0: the point is unusable)
   double wall_seconds = 0.0;             // all its runs
   double inertial_number = NAN, solid_fraction = NAN, sum_rule_residual = 0.0;
   std::vector<std::size_t> run_index;    // into the sweep's runs, in replica order

@@ -264,7 +264,7 @@ int run_study(const std::string& kind, const SceneOptions& opt, std::int64_t job
   const double dt = scene.real("dem.run.sample_interval"), block = scene.real("dem.run.block_time");
   for (Row& r : rows) {
     std::vector<double> F, se, blk, wall, I, dm, dtau, np;
-    r.quality_ok = true;
+    r.quality_ok = !r.runs.empty();
     for (std::size_t k : r.runs) {
       const auto res = read_point(pts[k]);
       if (!res) {
@@ -304,6 +304,7 @@ int run_study(const std::string& kind, const SceneOptions& opt, std::int64_t job
     }
     if (F.empty()) {
       r.failed = true;
+      r.quality_ok = false;
       continue;
     }
     auto mean = [](const std::vector<double>& x) {

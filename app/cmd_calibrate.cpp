@@ -327,7 +327,9 @@ int calibrate(const CalibrateOptions& o) {
   for (const MeasuredPoint& m : measured) {
     by_R[m.size_ratio].push_back(m);
     if (!m.usable()) {
-      std::printf("    R = %g  c_l = %g: no run passed its quality checks (of %zu)\n", m.size_ratio, m.c_target, m.runs);
+      std::printf("    R = %g  c_l = %g: left out: %s (of %zu runs)\n", m.size_ratio, m.c_target,
+                  m.runs >= 2 ? "fewer than two replicas passed their quality checks" : "its run failed its quality checks",
+                  m.runs);
       continue;
     }
     auto show = [](const calibrate::ReplicaStats& st) {

@@ -49,6 +49,7 @@ dem::ShearCellSpec dem_spec(const io::Scene& sc) {
   s.physics.collision_time = sc.real("dem.material.collision_time");
   s.physics.restitution = sc.real("dem.material.restitution");
   s.physics.friction = sc.real("dem.material.friction");
+  s.physics.tangential_spring = sc.string("dem.material.tangential") == "spring";
   s.physics.gravity = sc.real("dem.flow.gravity");
   s.physics.shear_rate = sc.real("dem.flow.shear_rate");
   s.physics.K_s = sc.real("dem.shear_stabilizer.gain");
@@ -323,8 +324,9 @@ int run_dem(const SceneOptions& opt, const DemOptions& dopt) {
               cell.bed().c_l, b.c_l, sys.n_large(), sys.n_small(), sys.particles().size());
   std::printf("  material   d_l = %.4g m  d_s = %.4g m  spread +-%.0f%%  rho = %.0f kg/m^3\n", b.d_l,
               b.d_l / b.size_ratio, 100 * b.spread, b.density);
-  std::printf("  contacts   t_c = %.3g s  e = %.3g  mu = %.3g  k_t/k_n = 2/7  dt = t_c/%d = %.3g s  skin = %.3g m\n",
-              ph.collision_time, ph.restitution, ph.friction, sys.numerics().steps_per_collision, sys.dt(),
+  std::printf("  contacts   t_c = %.3g s  e = %.3g  mu = %.3g  %s  dt = t_c/%d = %.3g s  skin = %.3g m\n",
+              ph.collision_time, ph.restitution, ph.friction,
+              ph.tangential_spring ? "k_t/k_n = 2/7" : "viscous tangential (k_t = 0)", sys.numerics().steps_per_collision, sys.dt(),
               sys.numerics().skin);
   std::printf("  box        L = %.4g m  W = %.4g m  depth ~ %.4g m   P_wall = %.4g Pa (H_w = %.3g m, phi = %.3g)\n",
               b.length, b.width, b.depth, ph.P_wall, spec.overburden_depth, spec.overburden_solid_fraction);

@@ -11,6 +11,8 @@
 //   k_t   = 2/7 k_n, eta_t = eta_n / 2     (LAMMPS gran/hooke/history defaults)
 //   F_t   = -k_t xi - eta_t v_t,  |F_t| <= mu |F_n|;  when sliding
 //           xi = -(F_t,capped + eta_t v_t) / k_t
+//   or, with no tangential spring (the "viscous" model, LAMMPS gran/hooke without history):
+//   F_t   = -eta_t v_t,  |F_t| <= mu |F_n|   (k_t = 0: contacts slide, they never stick)
 //
 // Every term is proportional to m_eff, so the law is evaluated per unit effective mass with
 // the constants a_n = k_n/m_eff, b_n = eta_n/m_eff, a_t, b_t of ContactLaw (computed once,
@@ -53,15 +55,17 @@ struct ContactLaw {
   double half_dt = 0.0;
 };
 
-inline ContactLaw contact_law(double t_c, double e, double mu, double dt) {
+// tangential_spring = false: the viscous model (k_t = 0). The history xi then carries no force
+// (a_t = 0, and 1/a_t is taken as 0 so a sliding contact resets it to 0 instead of dividing by 0).
+inline ContactLaw contact_law(double t_c, double e, double mu, double dt, bool tangential_spring = true) {
   const double pi = 3.14159265358979323846;
   const double le = std::log(e);
   ContactLaw L;
   L.a_n = (pi * pi + le * le) / (t_c * t_c);
   L.b_n = -2.0 * le / t_c;
-  L.a_t = 2.0 / 7.0 * L.a_n;
+  L.a_t = tangential_spring ? 2.0 / 7.0 * L.a_n : 0.0;
   L.b_t = 0.5 * L.b_n;
-  L.inv_a_t = 1.0 / L.a_t;
+  L.inv_a_t = tangential_spring ? 1.0 / L.a_t : 0.0;
   L.mu = mu;
   L.dt = dt;
   L.half_dt = 0.5 * dt;

@@ -57,7 +57,7 @@ System::System(Particles p, Box box, Effects effects, Physics phys, Numerics num
                                 " is larger than t_c/10: the contact would not be resolved");
   if (fx_.walls && !(phys_.lid_mass > 0.0)) throw std::invalid_argument("walls need a positive lid mass");
   law_ = contact_law(phys_.collision_time, phys_.restitution, phys_.friction,
-                     phys_.collision_time / num_.steps_per_collision);
+                     phys_.collision_time / num_.steps_per_collision, phys_.tangential_spring);
   nl_.skin = num_.skin;
   threads_ = std::max(1, omp_get_max_threads());
   double mass_l = 0.0, mass_s = 0.0;

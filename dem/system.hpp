@@ -43,6 +43,7 @@ struct Physics {
   double collision_time = 1.5e-4;  // t_c                                      [s]
   double restitution = 0.2;        // e                                        [-]
   double friction = 0.5;           // mu (particle-particle and particle-wall) [-]
+  bool tangential_spring = true;   // Cundall-Strack spring with history; false: viscous only
   double gravity = 9.81;           // g, along -z                              [m/s^2]
   double shear_rate = 10.0;        // gammadot while shearing                  [1/s]
   double K_s = 2e-2;               // shear stabilizer gain                    [N s/m]

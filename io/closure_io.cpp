@@ -66,8 +66,13 @@ std::vector<ForcePoint> read_points_h5(const std::string& path) {
   const auto Fs = r.doubles("/points/F_hat_s"), ss = r.doubles("/points/sigma_s");
   if (Fl.size() != c.size() || sl.size() != c.size() || Fs.size() != c.size() || ss.size() != c.size())
     throw SceneError(path + ": the datasets under /points differ in length");
+  // a calibration marks the points with no run that passed its checks; they are not data
+  std::vector<std::int64_t> ok;
+  if (r.exists("/points/quality_ok")) ok = r.integers("/points/quality_ok");
+  if (!ok.empty() && ok.size() != c.size()) throw SceneError(path + ": the datasets under /points differ in length");
   std::vector<ForcePoint> pts;
   for (std::size_t k = 0; k < c.size(); ++k) {
+    if (!ok.empty() && ok[k] == 0) continue;
     // A species absent from a run (c_i = 0) has no force: stored as NaN and skipped.
     if (c[k] > 0.0 && std::isfinite(Fl[k])) pts.push_back({Species::large, c[k], Fl[k], sl[k]});
     if (c[k] < 1.0 && std::isfinite(Fs[k])) pts.push_back({Species::small, c[k], Fs[k], ss[k]});

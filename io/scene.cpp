@@ -210,7 +210,10 @@ struct Loader {
     for (const auto& [key, node] : table) {
       const std::string path = prefix.empty() ? std::string(key.str()) : prefix + "." + std::string(key.str());
       const int line = static_cast<int>(node.source().begin.line);
-      if (prefix.empty() && key.str() == "base") continue;  // read by load_base_layers()
+      if (prefix.empty() && key.str() == "base") {
+        if (!inherited) fail(line, "'base' names the scene a file builds on; it cannot be set with --set");
+        continue;  // read by load_base_layers()
+      }
       if (const KeySpec* spec = schema.find(path)) {
         values[path] = convert(*spec, node, line);
         origins[path] = where(file, line);

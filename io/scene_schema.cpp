@@ -194,6 +194,9 @@ const Schema& scene_schema() {
       real("dem.material.restitution", "", "normal restitution e of every contact", 0.2, 0.0, 1.0, true, false),
       real("dem.material.friction", "", "Coulomb friction mu (particle-particle and particle-wall)", 0.5, 0.0,
            std::nullopt),
+      choice("dem.material.tangential", "tangential contact force: Cundall-Strack spring with history (k_t = 2/7 k_n) "
+             "and dashpot, or the dashpot alone (viscous; contacts slide, never stick); both Coulomb-capped",
+             "spring", {"spring", "viscous"}),
       real("dem.box.length", "d_l", "periodic streamwise length L, in large diameters", 12.0, 0.0, std::nullopt, true),
       real("dem.box.width", "d_l", "periodic spanwise width W, in large diameters", 6.0, 0.0, std::nullopt, true),
       real("dem.box.depth", "d_l", "bed depth at solid fraction 0.6 (sets the particle numbers)", 12.0, 0.0,

@@ -232,8 +232,15 @@ void section_cost(std::ostringstream& o, const PageInputs& p) {
       << "error falls as 1/√(window length) only once the window is long compared with the force's correlation "
       << "time; the block std (the paper's measure) is the spread of 1 s block means.</p>\n";
   }
-  for (const Study& st : p.inputs->studies)
+  for (const Study& st : p.inputs->studies) {
     if (st.kind == "cost") study_table(o, st, "DEM cost study: what each setting buys (bias against the dimension's most expensive setting)");
+    if (st.kind == "box")
+      study_table(o, st, "Box study: F̂_l at c_l = 0.5 in larger and deeper boxes, each from independent replicas (bias "
+                         "against the deepest bed)");
+    if (st.kind == "spring")
+      study_table(o, st, "Spring study: F̂_l at c_l = 0.5 with the restoring spring's stiffness changed (bias against the "
+                         "scene's)");
+  }
   for (const CostTable& t : d.continuum_cost) {
     const BenchTable* b = nullptr;
     for (const BenchTable& x : p.inputs->benches)

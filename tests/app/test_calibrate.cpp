@@ -264,6 +264,7 @@ TEST_CASE("an intruder point: one large sphere in a tiny bed runs end to end", "
   CHECK(std::isfinite(Fl));
   CHECK(std::fabs(c * Fl + (1.0 - c) * Fs - 1.0) < 1e-9);
   // the spring of that one sphere is the whole species' spring: K_r Delta / N_l with N_l = 1 or 2
+  CHECK(r.attribute_double("/results", "restoring_kappa") == Approx(10.0).epsilon(1e-9));  // the default, resolved
   CHECK(r.attribute_double("/results", "restoring_stiffness") > 0.0);
   fs::remove_all(d);
 }
@@ -271,7 +272,14 @@ TEST_CASE("an intruder point: one large sphere in a tiny bed runs end to end", "
 TEST_CASE("kappa and stiffness at once: exit 2, nothing written", "[calibrate][scene]") {
   const fs::path d = fresh_dir("cal_both_springs");
   const std::string quick = std::string(SEGFLOW_SOURCE_DIR) + "/cases/shear_cell_quick.toml";
-  CHECK(run("dem " + quick + " -o " + (d / "out").string() + " --set dem.restoring_spring.stiffness=100") == 2);
+  const std::string log = (d / "log.txt").string();
+  const int st = std::system((std::string(SEGFLOW_BIN) + " dem " + quick + " -o " + (d / "out").string() +
+                              " --set dem.restoring_spring.stiffness=100 > " + log + " 2>&1").c_str());
+  CHECK(WEXITSTATUS(st) == 2);
+  std::ifstream in(log);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  CHECK_THAT(text, Catch::Contains("shear_cell_quick.toml") && Catch::Contains("dem.restoring_spring.kappa") &&
+                       Catch::Contains("dem.restoring_spring.stiffness"));
   CHECK(run("calibrate " + kTiny + " -o " + (d / "out").string() +
             " --set dem.restoring_spring.stiffness=100 --set dem.restoring_spring.kappa=5") == 2);
   CHECK_FALSE(fs::exists(d / "out"));

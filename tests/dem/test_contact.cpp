@@ -219,3 +219,30 @@ TEST_CASE("Newton's third law and the tangential spring of a pair, both ways rou
   const Vec3 expect = -(ra + rb - d) * cross(n, f_t);
   CHECK(norm(total - expect) < 1e-9 * norm(expect));
 }
+
+TEST_CASE("viscous tangential model: F_t = -eta_t v_t below the Coulomb cap, the history carries no force", "[dem][contact]") {
+  const double t_c = 1.5e-4, e = 0.2, dt = t_c / 20;
+  const ContactLaw V = contact_law(t_c, e, 0.5, dt, false), S = contact_law(t_c, e, 0.5, dt, true);
+  CHECK(V.a_t == 0.0);
+  CHECK(V.a_n == S.a_n);
+  CHECK(V.b_t == S.b_t);
+  // a sphere pressed on a flat wall, sliding slowly along x: the dashpot alone resists
+  const double r = 0.002, m = 3.35e-5, delta = 2e-6;
+  const Vec3 rv{0.0, 0.0, r - delta};
+  const Vec3 v{1e-4, 0.0, 0.0};
+  const ContactVelocity cv{v, Vec3{0.0, 0.0, 0.0}};
+  for (const Vec3 xi0 : {Vec3{0.0, 0.0, 0.0}, Vec3{3e-6, -1e-6, 0.0}}) {
+    Vec3 xi = xi0;
+    const ContactResult c = contact_force(V, rv, r - delta, r, 0.0, cv, cv, Vec3{0.0, 0.0, 0.0}, m, xi, true);
+    const double eta_t = m * V.b_t;
+    CHECK(c.force.x == Approx(-eta_t * v.x).epsilon(1e-12));  // the spring, whatever its state, adds nothing
+    CHECK(c.force.y == Approx(0.0).margin(1e-18));
+    CHECK(std::fabs(c.force.x) < 0.5 * c.f_n);                  // below the cap: not sliding
+  }
+  // fast enough to slide: capped at mu F_n, and the history is reset (finite, zero)
+  Vec3 xi{1e-6, 0.0, 0.0};
+  const ContactVelocity fast{Vec3{5.0, 0.0, 0.0}, Vec3{0.0, 0.0, 0.0}};
+  const ContactResult c = contact_force(V, rv, r - delta, r, 0.0, fast, fast, Vec3{0.0, 0.0, 0.0}, m, xi, true);
+  CHECK(std::fabs(c.force.x) == Approx(0.5 * c.f_n).epsilon(1e-12));
+  CHECK(norm(xi) == 0.0);
+}

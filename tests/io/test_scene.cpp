@@ -127,8 +127,12 @@ TEST_CASE("a sweep that names its base scene resolves to the same DEM tables as 
   CHECK(dem_tables(layered).size() > 1000);
   CHECK(dem_tables(layered) == dem_tables(full));
   // a key of the base names the base file as its origin, the sweep's own keys their file
-  CHECK_THAT(layered.origin_of("dem.box.length"), Catch::Contains("shear_cell_quick.toml"));
-  CHECK_THAT(layered.origin_of("calibrate.replicas"), Catch::Contains("calibrate_R2_quick.toml"));
+  CHECK_THAT(layered.origin_of("dem.box.length"), Catch::Contains("shear_cell_quick.toml:"));
+  CHECK_THAT(layered.origin_of("calibrate.concentrations"), Catch::Contains("calibrate_R2_quick.toml:"));
+  CHECK(layered.real_list("calibrate.concentrations").front() == 0.03);  // the sweep's own value, not the default
+  // base is a file's key, not an override
+  CHECK_THROWS_WITH(load_scene_file(src + "/cases/shear_cell_quick.toml", scene_schema(), {"base=\"x.toml\""}),
+                    Catch::Contains("--set"));
 }
 
 TEST_CASE("base scenes: the child's keys win, its spring replaces the base's, bad bases are named", "[scene]") {
