@@ -1,14 +1,9 @@
 # app: the segflow executable (command-line front end over every stage).
-add_library(segflow_app STATIC common.cpp closure_setup.cpp cmd_closure.cpp cmd_scene.cpp cmd_solve.cpp cmd_bench_continuum.cpp continuum_setup.cpp calibrate.cpp calibrate_study.cpp cmd_calibrate.cpp progress.cpp cmd_dem.cpp cmd_bench.cpp cmd_report.cpp cmd_pipeline.cpp mpi_session.cpp)
+add_library(segflow_app STATIC common.cpp closure_setup.cpp cmd_closure.cpp cmd_scene.cpp cmd_solve.cpp cmd_bench_continuum.cpp continuum_setup.cpp cmd_calibrate.cpp progress.cpp cmd_dem.cpp cmd_bench.cpp cmd_report.cpp cmd_pipeline.cpp)
 target_include_directories(segflow_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(segflow_app PUBLIC segflow_io segflow_closures segflow_calibrate segflow_continuum CLI11::CLI11 segflow_dem segflow_dem_checkpoint segflow_dem_gpu segflow_report)
 # `segflow pipeline` falls back to the source tree's cases/ when run from elsewhere.
 target_compile_definitions(segflow_app PRIVATE SEGFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-# MPI sweeps (`mpirun -np N segflow calibrate`) when Open MPI (or another MPI) is found.
-if(MPI_CXX_FOUND)
-  target_link_libraries(segflow_app PRIVATE MPI::MPI_CXX)
-  target_compile_definitions(segflow_app PRIVATE SEGFLOW_HAVE_MPI=1)
-endif()
 segflow_target_defaults(segflow_app)
 
 add_executable(segflow main.cpp)

@@ -98,7 +98,12 @@ int pipeline(const PipelineCli& o) {
   if (run_stage("3/4 what continuum accuracy costs (integrators x grids x tolerances)", bench) != 0)
     failed.push_back("bench continuum");
 
-  const int rc = run_stage("4/4 report", {"report", out.string(), "-o", (out / "report").string()});
+  // the measured dataset shipped with segflow (R = 1.3, 2, 3) goes beside this run's results
+  std::vector<std::string> report = {"report", out.string()};
+  const fs::path shipped = cases.parent_path() / "calibrate" / "data";
+  if (fs::exists(shipped / "calibration.h5")) report.push_back(shipped.string());
+  report.insert(report.end(), {"-o", (out / "report").string()});
+  const int rc = run_stage("4/4 report", report);
   if (rc != 0) failed.push_back("report");
 
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

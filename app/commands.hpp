@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "io/scene.hpp"
+#include "io/scene_options.hpp"
 
 namespace segflow::app {
 
@@ -16,16 +17,10 @@ constexpr int kExitOk = 0;
 constexpr int kExitFailure = 1;    // the run itself failed
 constexpr int kExitBadInput = 2;   // bad scene, data file or option: nothing was written
 
-struct SceneOptions {
-  std::string scene_path;             // empty: the built-in default scene
-  std::vector<std::string> overrides; // --set KEY=VALUE
-  std::string output_dir;             // -o; empty: the scene's output.dir
-};
+using io::load_scene;
+using io::output_dir;
+using io::SceneOptions;
 void add_scene_options(CLI::App* cmd, SceneOptions& opt);
-// The scene named by opt (or the built-in default), with opt's overrides applied.
-io::Scene load_scene(const SceneOptions& opt);
-// -o if given, else the scene's output.dir.
-std::filesystem::path output_dir(const SceneOptions& opt, const io::Scene& scene);
 
 // Sets the exit status through `status` so main() can return it after CLI11 finishes parsing.
 void register_closure_commands(CLI::App& app, int& status);
@@ -41,11 +36,8 @@ CLI::App* bench_group(CLI::App& app);
 
 int run_guarded(const std::function<int()>& body);
 
-// The command line as typed, for provenance.
-const std::string& command_line();
-void set_command_line(int argc, char** argv);
-
-// This executable's path (/proc/self/exe), for the commands that run segflow stages as processes.
-std::string self_executable();
+using io::command_line;
+using io::self_executable;
+using io::set_command_line;
 
 }  // namespace segflow::app

@@ -11,37 +11,10 @@
 
 namespace segflow::app {
 
-namespace {
-std::string g_command_line;
-}
-
-void set_command_line(int argc, char** argv) {
-  g_command_line.clear();
-  for (int i = 0; i < argc; ++i) g_command_line += (i ? " " : "") + std::string(argv[i]);
-}
-
-const std::string& command_line() { return g_command_line; }
-
-std::string self_executable() {
-  std::error_code ec;
-  const std::filesystem::path p = std::filesystem::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string("segflow") : p.string();
-}
-
 void add_scene_options(CLI::App* cmd, SceneOptions& opt) {
   cmd->add_option("scene", opt.scene_path, "scene file (TOML); default: the built-in default scene");
   cmd->add_option("--set", opt.overrides, "override a scene key, e.g. --set mixture.size_ratio=3 (repeatable)");
   cmd->add_option("-o,--output", opt.output_dir, "output folder (default: the scene's output.dir)");
-}
-
-io::Scene load_scene(const SceneOptions& opt) {
-  if (opt.scene_path.empty())
-    return io::load_scene_text(io::default_scene_text(), io::default_scene_name, io::scene_schema(), opt.overrides);
-  return io::load_scene_file(opt.scene_path, io::scene_schema(), opt.overrides);
-}
-
-std::filesystem::path output_dir(const SceneOptions& opt, const io::Scene& scene) {
-  return opt.output_dir.empty() ? std::filesystem::path(scene.string("output.dir")) : std::filesystem::path(opt.output_dir);
 }
 
 CLI::App* bench_group(CLI::App& app) {

@@ -119,6 +119,12 @@ ClosurePanel make_panel(const Inputs& in, double R) {
   for (const Calibration& cal : in.calibrations)
     for (std::size_t k = 0; k < cal.c_l.size(); ++k)
       if (same_R(cal.size_ratio[k], R)) {
+        // the same measurement in two files (a shipped dataset beside a rerun of its scene: the
+        // DEM is deterministic) is listed once, from the first file that has it
+        const bool seen = std::any_of(p.points.begin(), p.points.end(), [&](const MeasuredPoint& q) {
+          return q.c_l == cal.c_l[k] && q.F_l == cal.F_l[k] && q.sigma_l == cal.sigma_l[k];
+        });
+        if (seen) continue;
         MeasuredPoint mp;
         mp.file = cal.file;
         mp.index = k;

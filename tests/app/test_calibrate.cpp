@@ -10,7 +10,7 @@
 #include <random>
 #include <set>
 
-#include "app/calibrate.hpp"
+#include "calibrate/sweep.hpp"
 #include "calibrate/replicas.hpp"
 #include "closures/closure.hpp"
 #include "io/closure_io.hpp"
@@ -36,17 +36,17 @@ fs::file_time_type mtime(const fs::path& p) { return fs::last_write_time(p); }
 
 TEST_CASE("calibrate --fit-only on synthetic point files recovers the closure", "[calibrate]") {
   const fs::path d = fresh_dir("cal_fit");
-  app::SceneOptions opt;
+  io::SceneOptions opt;
   opt.scene_path = kTiny;
   opt.overrides = {"calibrate.concentrations=[0.1, 0.2, 0.35, 0.5, 0.65, 0.8, 0.9]"};
-  const auto pts = app::sweep_points(opt, d);
+  const auto pts = calibrate::sweep_points(opt, d);
   REQUIRE(pts.size() == 7);
   const closures::Closure truth = closures::Closure::tanh(1.3, 0.4);
   std::mt19937_64 rng(7);
   std::normal_distribution<double> noise(0.0, 0.01);
   for (const auto& p : pts) {
     fs::create_directories(p.dir);
-    io::H5Writer w(app::point_result_file(p));
+    io::H5Writer w(calibrate::point_result_file(p));
     w.group("/results");
     w.attribute("/results", "c_l", p.c_l);
     w.attribute("/results", "F_hat_l", truth.F_l(p.c_l) + noise(rng));
@@ -83,29 +83,29 @@ TEST_CASE("calibrate --fit-only on synthetic point files recovers the closure", 
 TEST_CASE("calibrate resumes: finished points are skipped, a changed parameter reruns exactly its points", "[calibrate]") {
   const fs::path d = fresh_dir("cal_resume");
   REQUIRE(run("calibrate " + kTiny + " -o " + d.string()) == 0);
-  app::SceneOptions opt;
+  io::SceneOptions opt;
   opt.scene_path = kTiny;
-  const auto pts = app::sweep_points(opt, d);
+  const auto pts = calibrate::sweep_points(opt, d);
   REQUIRE(pts.size() == 2);
-  for (const auto& p : pts) REQUIRE(fs::exists(app::point_result_file(p)));
-  const auto t0 = mtime(app::point_result_file(pts[0])), t1 = mtime(app::point_result_file(pts[1]));
+  for (const auto& p : pts) REQUIRE(fs::exists(calibrate::point_result_file(p)));
+  const auto t0 = mtime(calibrate::point_result_file(pts[0])), t1 = mtime(calibrate::point_result_file(pts[1]));
   // A rerun of the same scene does no DEM work.
   REQUIRE(run("calibrate " + kTiny + " -o " + d.string()) == 0);
-  CHECK(mtime(app::point_result_file(pts[0])) == t0);
-  CHECK(mtime(app::point_result_file(pts[1])) == t1);
+  CHECK(mtime(calibrate::point_result_file(pts[0])) == t0);
+  CHECK(mtime(calibrate::point_result_file(pts[1])) == t1);
   // Replacing one concentration runs one new point and keeps the other.
   REQUIRE(run("calibrate " + kTiny + " -o " + d.string() + " --set 'calibrate.concentrations=[0.3, 0.5]'") == 0);
-  CHECK(mtime(app::point_result_file(pts[0])) == t0);
+  CHECK(mtime(calibrate::point_result_file(pts[0])) == t0);
   opt.overrides = {"calibrate.concentrations=[0.3, 0.5]"};
-  const auto changed = app::sweep_points(opt, d);
+  const auto changed = calibrate::sweep_points(opt, d);
   CHECK(changed[0].dir == pts[0].dir);
   CHECK(changed[1].dir != pts[1].dir);
-  CHECK(fs::exists(app::point_result_file(changed[1])));
+  CHECK(fs::exists(calibrate::point_result_file(changed[1])));
   // A DEM parameter changes every point's identity; settings the DEM does not read change none.
   opt.overrides = {"dem.run.shear_time=0.12"};
-  for (std::size_t k = 0; k < 2; ++k) CHECK(app::sweep_points(opt, d)[k].hash != pts[k].hash);
+  for (std::size_t k = 0; k < 2; ++k) CHECK(calibrate::sweep_points(opt, d)[k].hash != pts[k].hash);
   opt.overrides = {"calibrate.jobs=1", "output.dir=elsewhere", "continuum.depth=0.1", "closure.points=11"};
-  for (std::size_t k = 0; k < 2; ++k) CHECK(app::sweep_points(opt, d)[k].hash == pts[k].hash);
+  for (std::size_t k = 0; k < 2; ++k) CHECK(calibrate::sweep_points(opt, d)[k].hash == pts[k].hash);
   fs::remove_all(d);
 }
 
@@ -130,12 +130,12 @@ TEST_CASE("SLURM emission writes a job array of every point and their scenes", "
   }();
   CHECK_THAT(script, Catch::Contains("#SBATCH --array=0-1"));
   CHECK_THAT(script, Catch::Contains("--fit-only"));
-  app::SceneOptions opt;
+  io::SceneOptions opt;
   opt.scene_path = kTiny;
-  for (const auto& p : app::sweep_points(opt, d)) {
+  for (const auto& p : calibrate::sweep_points(opt, d)) {
     CHECK(fs::exists(p.dir / "scene.toml"));
     CHECK_THAT(script, Catch::Contains(fs::absolute(p.dir).string()));
-    CHECK_FALSE(fs::exists(app::point_result_file(p)));  // nothing was run
+    CHECK_FALSE(fs::exists(calibrate::point_result_file(p)));  // nothing was run
   }
   fs::remove_all(d);
 }
@@ -211,10 +211,10 @@ TEST_CASE("replicas: a point's sigma is the larger of its runs' scatter and thei
   // synthetic runs: two beds per point whose means differ by far more than each run's own error
   const fs::path d = fresh_dir("cal_replicas");
   const std::string conc = "calibrate.concentrations=[0.1, 0.2, 0.35, 0.5, 0.65, 0.8, 0.9]";
-  app::SceneOptions opt;
+  io::SceneOptions opt;
   opt.scene_path = kTiny;
   opt.overrides = {conc, "calibrate.replicas=2"};
-  const auto pts = app::sweep_points(opt, d);
+  const auto pts = calibrate::sweep_points(opt, d);
   REQUIRE(pts.size() == 14);
   CHECK(pts[0].seed != pts[1].seed);
   CHECK(pts[0].hash != pts[1].hash);
@@ -222,7 +222,7 @@ TEST_CASE("replicas: a point's sigma is the larger of its runs' scatter and thei
   for (const auto& p : pts) {
     const double offset = p.replica == 0 ? 0.02 : -0.02;  // a bed offset; each run claims 0.001
     fs::create_directories(p.dir);
-    io::H5Writer w(app::point_result_file(p));
+    io::H5Writer w(calibrate::point_result_file(p));
     w.group("/results");
     w.attribute("/results", "c_l", p.c_l);
     w.attribute("/results", "F_hat_l", truth.F_l(p.c_l) + offset);
@@ -250,6 +250,15 @@ TEST_CASE("replicas: a point's sigma is the larger of its runs' scatter and thei
   // the runs claimed
   const double el = r.attribute_double("/fits/R2/tanh_large", "F_l0_error");
   CHECK(el > 0.005);
+  // the same points as CSV, with the scene that made them
+  std::ifstream csv(d / "calibration_points.csv");
+  int rows = 0, scene_lines = 0;
+  for (std::string line; std::getline(csv, line);) {
+    if (line.rfind("# scene: ", 0) == 0) ++scene_lines;
+    else if (!line.empty() && line[0] != '#' && line.rfind("size_ratio,", 0) != 0) ++rows;
+  }
+  CHECK(rows == 7);
+  CHECK(scene_lines > 50);
   fs::remove_all(d);
 }
 

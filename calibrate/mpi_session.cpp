@@ -1,4 +1,4 @@
-#include "app/mpi_session.hpp"
+#include "calibrate/mpi_session.hpp"
 
 #include <cstdlib>
 
@@ -6,7 +6,7 @@
 #include <mpi.h>
 #endif
 
-namespace segflow::app {
+namespace segflow::calibrate {
 
 namespace {
 
@@ -54,4 +54,4 @@ long long MpiSession::all_failures(long long failures) const {
   return failures;
 }
 
-}  // namespace segflow::app
+}  // namespace segflow::calibrate

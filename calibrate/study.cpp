@@ -1,4 +1,4 @@
-#include "app/calibrate_study.hpp"
+#include "calibrate/study.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,15 +8,15 @@
 #include <stdexcept>
 #include <vector>
 
-#include "app/calibrate.hpp"
 #include "calibrate/replicas.hpp"
+#include "calibrate/sweep.hpp"
 #include "dem/measure.hpp"
 #include "io/atomic_file.hpp"
 #include "io/h5.hpp"
 
 namespace fs = std::filesystem;
 
-namespace segflow::app {
+namespace segflow::calibrate {
 
 namespace {
 
@@ -43,8 +43,8 @@ struct Row {
   double se_autocorr = NAN, se_replica = NAN, scatter = NAN;  // calibrate/replicas.hpp
   double delta_mean = NAN, delta_tau = NAN;                    // <Delta>/d_l, Delta's tau_int [s]
   double particles = NAN;
-  std::size_t used = 0;   // replicas that passed their quality checks (all finished ones are in the row)
-  bool quality_ok = false;  // every replica passed
+  std::size_t used = 0;   // replicas that passed their quality checks (the row's statistics are theirs)
+  bool quality_ok = false;  // every replica finished and passed
   bool failed = false;  // a DEM run did not finish (see its log.txt)
   // CPU seconds one would spend for sigma(F_hat_l) = 0.05 with runs of this setting: a run's wall
   // time times (its own error / 0.05)^2, its own error = max(replica std, autocorrelation error)
@@ -125,9 +125,27 @@ std::vector<Variant> spring_variants(const io::Scene& s) {
   return v;
 }
 
+// What sets the level of F_hat: one model or geometry choice changed at a time against the scene
+// (the paper's Methods), each with its replicas.
+std::vector<Variant> level_variants(const io::Scene& s) {
+  const double L = s.real("dem.box.length"), W = s.real("dem.box.width"), gd = s.real("dem.flow.shear_rate");
+  const double spread = s.real("dem.material.spread");
+  std::vector<Variant> v;
+  v.push_back({"scene", "as the scene", 1.0, {}, true});
+  v.push_back({"tangential", "viscous tangential force (no spring)", 0.0, {"dem.material.tangential=viscous"}, false});
+  v.push_back({"walls", "bumpy walls", 1.0, {"dem.walls.type=bumpy"}, false});
+  if (spread != 0.2)
+    v.push_back({"spread", "diameter spread +-20 %", 0.2, {"dem.material.spread=0.2"}, false});
+  v.push_back({"length", "box length x 2", 2.0 * L, {"dem.box.length=" + g6(2.0 * L)}, false});
+  v.push_back({"width", "box width x 2", 2.0 * W, {"dem.box.width=" + g6(2.0 * W)}, false});
+  for (double f : {0.25, 2.5})
+    v.push_back({"shear_rate", "gammadot x " + g6(f), gd * f, {"dem.flow.shear_rate=" + g6(gd * f)}, false});
+  return v;
+}
+
 // The runs of one setting: its replicas (calibrate.replicas seeds) at c_l = 0.5.
-std::vector<SweepPoint> points_for(const SceneOptions& base, const std::vector<std::string>& sets, const fs::path& dir) {
-  SceneOptions o = base;
+std::vector<SweepPoint> points_for(const io::SceneOptions& base, const std::vector<std::string>& sets, const fs::path& dir) {
+  io::SceneOptions o = base;
   o.overrides.insert(o.overrides.end(), sets.begin(), sets.end());
   o.overrides.push_back("calibrate.concentrations=[0.5]");
   std::vector<SweepPoint> pts = sweep_points(o, dir);
@@ -192,7 +210,7 @@ void write_tables(const fs::path& dir, const std::string& kind, const std::vecto
   }
   io::write_text_atomic(dir / ("study_" + kind + ".csv"), csv.str());
   io::H5Writer w(dir / ("study_" + kind + ".h5"));
-  io::write_provenance(w, scene.resolved_toml(), command_line());
+  io::write_provenance(w, scene.resolved_toml(), io::command_line());
   w.write("/study/dimension", dim);
   w.write("/study/setting", set);
   w.write("/study/point", point);
@@ -223,15 +241,16 @@ void write_tables(const fs::path& dir, const std::string& kind, const std::vecto
 
 }  // namespace
 
-int run_study(const std::string& kind, const SceneOptions& opt, std::int64_t jobs) {
-  if (kind != "cost" && kind != "independence" && kind != "box" && kind != "spring")
-    throw std::invalid_argument("--study " + kind + ": allowed are cost, independence, box, spring");
+int run_study(const std::string& kind, const io::SceneOptions& opt, std::int64_t jobs) {
+  if (kind != "cost" && kind != "independence" && kind != "box" && kind != "spring" && kind != "level")
+    throw std::invalid_argument("--study " + kind + ": allowed are cost, independence, box, spring, level");
   if (opt.scene_path.empty()) throw std::invalid_argument("segflow calibrate --study needs a scene file");
-  const io::Scene scene = load_scene(opt);
-  const fs::path dir = output_dir(opt, scene) / ("study_" + kind);
+  const io::Scene scene = io::load_scene(opt);
+  const fs::path dir = io::output_dir(opt, scene) / ("study_" + kind);
   const std::vector<Variant> variants = kind == "cost"           ? cost_variants(scene)
                                         : kind == "independence" ? independence_variants(scene)
                                         : kind == "box"          ? box_variants(scene)
+                                        : kind == "level"        ? level_variants(scene)
                                                                  : spring_variants(scene);
 
   // distinct runs (variants that change nothing share the scene's own runs)
@@ -262,49 +281,69 @@ int run_study(const std::string& kind, const SceneOptions& opt, std::int64_t job
 
   const double start = scene.real("dem.run.average_start"), settle = scene.real("dem.run.settle_time");
   const double dt = scene.real("dem.run.sample_interval"), block = scene.real("dem.run.block_time");
+  // One replica as a row uses it.
+  struct RunValues {
+    bool ok = false;
+    double F = NAN, se = NAN, block = NAN, wall = NAN, I = NAN, delta_mean = NAN, delta_tau = NAN, particles = NAN;
+  };
   for (Row& r : rows) {
-    std::vector<double> F, se, blk, wall, I, dm, dtau, np;
-    r.quality_ok = !r.runs.empty();
+    std::vector<RunValues> got;
     for (std::size_t k : r.runs) {
       const auto res = read_point(pts[k]);
       if (!res) {
         r.failed = true;
         continue;
       }
-      // a run that fails its checks stays in its row, which is flagged (the calibration leaves such runs out)
-      r.quality_ok = r.quality_ok && res->quality_ok;
-      if (res->quality_ok) ++r.used;
-      I.push_back(res->inertial_number);
-      dm.push_back(res->delta_mean);
-      dtau.push_back(res->delta_tau);
+      RunValues v;
+      v.ok = res->quality_ok;
+      v.I = res->inertial_number;
+      v.delta_mean = res->delta_mean;
+      v.delta_tau = res->delta_tau;
       if (std::isnan(r.v.window)) {
-        F.push_back(res->F_hat_l);
-        se.push_back(res->se_l);
-        blk.push_back(res->block_l);
-        wall.push_back(res->wall_seconds);
+        v.F = res->F_hat_l;
+        v.se = res->se_l;
+        v.block = res->block_l;
+        v.wall = res->wall_seconds;
       } else {
         const double long_shear = start + 2.0 * (scene.real("dem.run.shear_time") - start);
         try {
           const dem::SeriesStats st = window_stats(point_result_file(pts[k]), start, r.v.window, dt, block);
-          F.push_back(st.mean);
-          se.push_back(st.se);
-          blk.push_back(st.blocks >= 2 ? st.block_std : NAN);
+          v.F = st.mean;
+          v.se = st.se;
+          v.block = st.blocks >= 2 ? st.block_std : NAN;
         } catch (const std::runtime_error& e) {
           std::printf("  WARNING: %s: run left out\n", e.what());
+          r.failed = true;
           continue;
         }
         // the run's own rate times the simulated time this window needs
-        wall.push_back(res->wall_seconds * (settle + start + r.v.window) / (settle + long_shear));
+        v.wall = res->wall_seconds * (settle + start + r.v.window) / (settle + long_shear);
       }
       try {
         const io::H5Reader h(point_result_file(pts[k]));
-        np.push_back(static_cast<double>(h.attribute_int("/results", "n_large") + h.attribute_int("/results", "n_small")));
+        v.particles = static_cast<double>(h.attribute_int("/results", "n_large") + h.attribute_int("/results", "n_small"));
       } catch (const io::H5Error&) {
       }
+      got.push_back(v);
+    }
+    // as the calibration: the statistics are over the replicas that passed their checks; a row
+    // none of whose replicas passed shows them all, flagged
+    r.used = static_cast<std::size_t>(std::count_if(got.begin(), got.end(), [](const RunValues& v) { return v.ok; }));
+    r.quality_ok = !got.empty() && r.used == got.size() && !r.failed;
+    std::vector<double> F, se, blk, wall, I, dm, dtau, np;
+    for (const RunValues& v : got) {
+      if (r.used > 0 && !v.ok) continue;
+      F.push_back(v.F);
+      se.push_back(v.se);
+      blk.push_back(v.block);
+      wall.push_back(v.wall);
+      I.push_back(v.I);
+      dm.push_back(v.delta_mean);
+      dtau.push_back(v.delta_tau);
+      np.push_back(v.particles);
     }
     if (F.empty()) {
       r.failed = true;
-      r.quality_ok = false;
       continue;
     }
     auto mean = [](const std::vector<double>& x) {
@@ -312,7 +351,7 @@ int run_study(const std::string& kind, const SceneOptions& opt, std::int64_t job
       for (double v : x) m += v;
       return x.empty() ? NAN : m / static_cast<double>(x.size());
     };
-    const calibrate::ReplicaStats st = calibrate::combine_replicas(F, se);
+    const ReplicaStats st = combine_replicas(F, se);
     r.F = st.mean;
     r.se = st.sigma;
     r.se_autocorr = st.se_autocorr;
@@ -348,7 +387,7 @@ int run_study(const std::string& kind, const SceneOptions& opt, std::int64_t job
   write_tables(dir, kind, rows, pts, scene);
   std::printf("\nresults: %s\n         %s\n", (dir / ("study_" + kind + ".h5")).string().c_str(),
               (dir / ("study_" + kind + ".csv")).string().c_str());
-  return kExitOk;
+  return 0;
 }
 
-}  // namespace segflow::app
+}  // namespace segflow::calibrate

@@ -5,16 +5,18 @@
 // `segflow dem` processes (a pool of --jobs), so a killed sweep loses only the points in flight.
 #pragma once
 
+#include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "app/commands.hpp"
 #include "calibrate/replicas.hpp"
 #include "closures/fit.hpp"
+#include "io/scene_options.hpp"
 
-namespace segflow::app {
+namespace segflow::calibrate {
 
 // One DEM run of a sweep: a mixture (R, gammadot, c_l) in one random bed (replica k, seed
 // dem.seed + k).
@@ -27,7 +29,7 @@ struct SweepPoint {
 };
 
 // Throws io::SceneError for a bad sweep specification (naming the key).
-std::vector<SweepPoint> sweep_points(const SceneOptions& opt, const std::filesystem::path& out_dir);
+std::vector<SweepPoint> sweep_points(const io::SceneOptions& opt, const std::filesystem::path& out_dir);
 
 // What a finished run's dem_run.h5 says.
 struct PointResult {
@@ -44,7 +46,7 @@ struct PointResult {
 struct MeasuredPoint {
   double size_ratio = 2.0, shear_rate = 10.0, c_target = 0.5;
   double c_l = 0.0;                      // mean realised concentration of the runs used
-  calibrate::ReplicaStats large, small;  // F_hat_l, F_hat_s over the runs used
+  ReplicaStats large, small;  // F_hat_l, F_hat_s over the runs used
   double block_l = NAN;                  // mean block std of F_hat_l over those runs
   std::size_t runs = 0, runs_used = 0;   // replicas of the sweep, and those used (0: the point is unusable)
   double wall_seconds = 0.0;             // all its runs
@@ -67,4 +69,4 @@ void run_sweep_points(const std::vector<SweepPoint>& pts, std::int64_t jobs, std
 // The force points of the usable mixtures; sigma is the replica-backed error of each.
 std::vector<closures::ForcePoint> force_points(const std::vector<MeasuredPoint>& points);
 
-}  // namespace segflow::app
+}  // namespace segflow::calibrate

@@ -6,7 +6,7 @@
 // was not started by mpirun, this is a one-rank session and costs nothing.
 #pragma once
 
-namespace segflow::app {
+namespace segflow::calibrate {
 
 class MpiSession {
  public:
@@ -29,4 +29,4 @@ class MpiSession {
 // True when this build can use MPI.
 bool mpi_built();
 
-}  // namespace segflow::app
+}  // namespace segflow::calibrate

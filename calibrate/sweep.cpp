@@ -1,4 +1,4 @@
-#include "app/calibrate.hpp"
+#include "calibrate/sweep.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 #include "io/h5.hpp"
 #include "io/scene_schema.hpp"
 
-namespace segflow::app {
+namespace segflow::calibrate {
 
 namespace fs = std::filesystem;
 
@@ -64,8 +64,8 @@ std::string fmt(double v) {
 
 }  // namespace
 
-std::vector<SweepPoint> sweep_points(const SceneOptions& opt, const fs::path& out_dir) {
-  const io::Scene base = load_scene(opt);
+std::vector<SweepPoint> sweep_points(const io::SceneOptions& opt, const fs::path& out_dir) {
+  const io::Scene base = io::load_scene(opt);
   const auto& cs = base.real_list("calibrate.concentrations");
   std::vector<double> Rs = base.real_list("calibrate.size_ratios");
   std::vector<double> gds = base.real_list("calibrate.shear_rates");
@@ -79,12 +79,12 @@ std::vector<SweepPoint> sweep_points(const SceneOptions& opt, const fs::path& ou
     for (double gd : gds)
       for (double c : cs)
         for (std::int64_t k = 0; k < replicas; ++k) {
-          SceneOptions o = opt;
+          io::SceneOptions o = opt;
           o.overrides.push_back("mixture.size_ratio=" + fmt(R));
           o.overrides.push_back("dem.flow.shear_rate=" + fmt(gd));
           o.overrides.push_back("dem.c_l=" + fmt(c));
           o.overrides.push_back("dem.seed=" + std::to_string(seed0 + k));
-          const io::Scene s = load_scene(o);
+          const io::Scene s = io::load_scene(o);
           SweepPoint p;
           p.size_ratio = R;
           p.shear_rate = gd;
@@ -196,8 +196,8 @@ std::vector<MeasuredPoint> measured_points(const std::vector<SweepPoint>& pts,
     // a species absent from the bed (c_l = 0 or 1) has no force to average
     const bool has_l = m.c_l > 0.0 && std::all_of(Fl.begin(), Fl.end(), [](double v) { return std::isfinite(v); });
     const bool has_s = m.c_l < 1.0 && std::all_of(Fs.begin(), Fs.end(), [](double v) { return std::isfinite(v); });
-    if (has_l) m.large = calibrate::combine_replicas(Fl, sl);
-    if (has_s) m.small = calibrate::combine_replicas(Fs, ss);
+    if (has_l) m.large = combine_replicas(Fl, sl);
+    if (has_s) m.small = combine_replicas(Fs, ss);
   }
   return out;
 }
@@ -212,4 +212,4 @@ std::vector<closures::ForcePoint> force_points(const std::vector<MeasuredPoint>&
   return pts;
 }
 
-}  // namespace segflow::app
+}  // namespace segflow::calibrate

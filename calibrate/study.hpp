@@ -11,6 +11,9 @@
 //                 of F_hat_l against a run's cost, and the CPU time a sigma of 0.05 would take
 //   spring        the spring's stiffness (kappa or K_r) x1/4, x1/2, x1, x2: F_hat_l, <Delta> / d_l
 //                 and Delta's relaxation (its integrated autocorrelation time)
+//   level         what sets the level of F_hat: viscous vs spring tangential force, bumpy vs flat
+//                 walls, +-20 % vs the scene's diameter spread, box length and width x2, gammadot
+//                 x1/4 and x2.5 (I from ~0.01 to ~0.1)
 //
 // Variants are ordinary calibration runs (content-hashed folders, resumable, run --jobs at a
 // time); the averaging-duration rows are shorter windows of the longest runs' own series, so they
@@ -19,11 +22,11 @@
 
 #include <string>
 
-#include "app/commands.hpp"
+#include "io/scene_options.hpp"
 
-namespace segflow::app {
+namespace segflow::calibrate {
 
 // Runs (or reuses) the study's points, prints the table and writes OUT/study_<kind>.{h5,csv}.
-int run_study(const std::string& kind, const SceneOptions& scene, std::int64_t jobs);
+int run_study(const std::string& kind, const io::SceneOptions& scene, std::int64_t jobs);
 
-}  // namespace segflow::app
+}  // namespace segflow::calibrate

@@ -1,0 +1,462 @@
+// The calibration stage: run the sweep's DEM points (skipping those already done for the same
+// scene content), then fit the closures of physics.md section 3 to the points and write
+// calibration.h5 and closure.toml.
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "calibrate/calibration.hpp"
+#include "calibrate/mpi_session.hpp"
+#include "calibrate/study.hpp"
+#include "calibrate/sweep.hpp"
+#include "closures/intruder.hpp"
+#include "io/atomic_file.hpp"
+#include "io/closure_io.hpp"
+#include "io/h5.hpp"
+#include "io/scene_options.hpp"
+#include "io/version.hpp"
+
+extern char** environ;
+
+namespace segflow::calibrate {
+
+namespace fs = std::filesystem;
+using closures::FitResult;
+using closures::FitSpecies;
+using closures::Model;
+
+namespace {
+
+// Starts `segflow dem` for one point, its output in the point's folder; returns the pid.
+pid_t start_point(const SweepPoint& p, std::int64_t threads) {
+  fs::create_directories(p.dir);
+  io::write_text_atomic(p.dir / "scene.toml", p.scene_text);
+  const std::string exe = io::self_executable(), scene = (p.dir / "scene.toml").string(), out = p.dir.string();
+  const std::string log = (p.dir / "log.txt").string(), th = std::to_string(threads);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  std::vector<std::string> args = {exe, "dem", scene, "-o", out, "--threads", th};
+  // a point killed mid-run (a stopped sweep) continues from its checkpoint instead of restarting,
+  // and its log keeps the first part
+  const bool resume = fs::exists(p.dir / "dem_checkpoint.h5");
+  if (resume) args.push_back("--resume");
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | (resume ? O_APPEND : O_TRUNC), 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) throw std::runtime_error("cannot start " + exe + " for point " + p.dir.string());
+  return pid;
+}
+
+void run_points(const std::vector<SweepPoint>& pts, std::int64_t jobs, std::int64_t threads) {
+  std::vector<std::size_t> todo;
+  for (std::size_t k = 0; k < pts.size(); ++k) {
+    if (read_point(pts[k]))
+      std::printf("  run %zu/%zu  R = %g  gammadot = %g  c_l = %g  seed %lld: done before (same scene), skipped\n", k + 1,
+                  pts.size(), pts[k].size_ratio, pts[k].shear_rate, pts[k].c_l, static_cast<long long>(pts[k].seed));
+    else todo.push_back(k);
+  }
+  std::fflush(stdout);
+  std::map<pid_t, std::size_t> running;
+  std::vector<std::string> failed;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::size_t next = 0, finished = 0;
+  while (next < todo.size() || !running.empty()) {
+    while (next < todo.size() && static_cast<std::int64_t>(running.size()) < jobs) {
+      const std::size_t k = todo[next++];
+      running[start_point(pts[k], threads)] = k;
+      std::printf("  run %zu/%zu  R = %g  gammadot = %g  c_l = %g  seed %lld: running (log: %s)\n", k + 1, pts.size(),
+                  pts[k].size_ratio, pts[k].shear_rate, pts[k].c_l, static_cast<long long>(pts[k].seed),
+                  (pts[k].dir / "log.txt").string().c_str());
+      std::fflush(stdout);
+    }
+    int status = 0;
+    const pid_t pid = ::waitpid(-1, &status, 0);
+    if (pid < 0) break;
+    const auto it = running.find(pid);
+    if (it == running.end()) continue;
+    const std::size_t k = it->second;
+    running.erase(it);
+    ++finished;
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double eta = wall / static_cast<double>(finished) * static_cast<double>(todo.size() - finished) /
+                       static_cast<double>(std::min<std::int64_t>(jobs, static_cast<std::int64_t>(todo.size())));
+    const auto r = read_point(pts[k]);
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && r) {
+      std::printf("  run %zu/%zu  c_l = %.3f  seed %lld: F_hat_l = %.4f +- %.4f, F_hat_s = %.4f +- %.4f (this run's own "
+                  "error)%s  [%zu/%zu new runs, %.0f s, ETA %.0f s]\n",
+                  k + 1, pts.size(), r->c_l, static_cast<long long>(pts[k].seed), r->F_hat_l, r->se_l, r->F_hat_s, r->se_s,
+                  r->quality_ok ? "" : "  (FAILS quality checks)", finished, todo.size(), wall, eta);
+    } else {
+      failed.push_back(pts[k].dir.string());
+      std::printf("  run %zu/%zu: FAILED (see %s)\n", k + 1, pts.size(), (pts[k].dir / "log.txt").string().c_str());
+    }
+    std::fflush(stdout);
+  }
+  if (!failed.empty())
+    throw std::runtime_error(std::to_string(failed.size()) + " run(s) failed; fix and rerun (finished runs are kept)");
+}
+
+// The points as a table anyone can open: one row per mixture, both errors behind sigma, with the
+// provenance and the scene that made them in '#' comment lines.
+void write_points_csv(const fs::path& file, const io::Scene& scene, const std::vector<MeasuredPoint>& measured) {
+  std::ostringstream o;
+  o << "# segflow calibration points, segflow " << segflow::version() << " (" << segflow::git_revision() << "), command: "
+    << io::command_line() << "\n# sigma = max(sigma_autocorr, sigma_replica) (calibrate/replicas.hpp); empty: no value\n";
+  std::istringstream sc(scene.resolved_toml());
+  for (std::string line; std::getline(sc, line);) o << "# scene: " << line << "\n";
+  o << "size_ratio,shear_rate,c_l,F_hat_l,sigma_l,sigma_autocorr_l,sigma_replica_l,F_hat_s,sigma_s,sigma_autocorr_s,"
+       "sigma_replica_s,replicas,replicas_used,inertial_number,wall_seconds\n";
+  auto v = [](bool has, double x) {
+    if (!has || !std::isfinite(x)) return std::string();
+    char b[32];
+    std::snprintf(b, sizeof b, "%.8g", x);
+    return std::string(b);
+  };
+  for (const MeasuredPoint& m : measured) {
+    const bool hl = m.usable() && m.large.n > 0, hs = m.usable() && m.small.n > 0;
+    o << v(true, m.size_ratio) << "," << v(true, m.shear_rate) << "," << v(true, m.usable() ? m.c_l : m.c_target) << ","
+      << v(hl, m.large.mean) << "," << v(hl, m.large.sigma) << "," << v(hl, m.large.se_autocorr) << ","
+      << v(hl && m.large.replica_backed(), m.large.se_replica) << "," << v(hs, m.small.mean) << "," << v(hs, m.small.sigma)
+      << "," << v(hs, m.small.se_autocorr) << "," << v(hs && m.small.replica_backed(), m.small.se_replica) << ","
+      << m.runs << "," << m.runs_used << "," << v(m.usable(), m.inertial_number) << "," << v(true, m.wall_seconds) << "\n";
+  }
+  io::write_text_atomic(file, o.str());
+}
+
+void write_calibration(const fs::path& dir, const io::Scene& scene, const std::vector<SweepPoint>& pts,
+                       const std::vector<std::optional<PointResult>>& runs, const std::vector<MeasuredPoint>& measured,
+                       const std::map<double, std::vector<FitResult>>& fits) {
+  io::H5Writer w(dir / "calibration.h5");
+  io::write_provenance(w, scene.resolved_toml(), io::command_line());
+  // /runs: every DEM run as it came out (one bed each)
+  {
+    std::vector<double> c, R, gd, Fl, sl, Fs, ss, wall, dmean, dtau;
+    std::vector<std::int64_t> seed, ok, mixture;
+    for (std::size_t k = 0; k < pts.size(); ++k) {
+      const PointResult r = runs[k].value_or(PointResult{});
+      c.push_back(r.c_l);
+      R.push_back(pts[k].size_ratio);
+      gd.push_back(pts[k].shear_rate);
+      Fl.push_back(r.F_hat_l);
+      sl.push_back(r.se_l);
+      Fs.push_back(r.F_hat_s);
+      ss.push_back(r.se_s);
+      wall.push_back(r.wall_seconds);
+      dmean.push_back(r.delta_mean);
+      dtau.push_back(r.delta_tau);
+      seed.push_back(pts[k].seed);
+      ok.push_back(r.quality_ok);
+      std::int64_t at = -1;
+      for (std::size_t m = 0; m < measured.size(); ++m)
+        for (std::size_t q : measured[m].run_index)
+          if (q == k) at = static_cast<std::int64_t>(m);
+      mixture.push_back(at);
+    }
+    w.write("/runs/c_l", c, "1");
+    w.write("/runs/size_ratio", R, "1");
+    w.write("/runs/shear_rate", gd, "1/s");
+    w.write("/runs/seed", seed, "1");
+    w.write("/runs/point", mixture, "1");
+    w.write("/runs/F_hat_l", Fl, "1");
+    w.write("/runs/sigma_autocorr_l", sl, "1");
+    w.write("/runs/F_hat_s", Fs, "1");
+    w.write("/runs/sigma_autocorr_s", ss, "1");
+    w.write("/runs/delta_mean_over_d_l", dmean, "1");
+    w.write("/runs/delta_tau_int", dtau, "s");
+    w.write("/runs/wall_seconds", wall, "s");
+    w.write("/runs/quality_ok", ok, "1");
+  }
+  // /points: each mixture from its replicas (calibrate/replicas.hpp); sigma_* is what the fits use
+  std::vector<double> c, R, gd, Fl, sl, sal, srl, Fs, ss, sas, srs, bl, sum, I, phi, wall;
+  std::vector<std::int64_t> ok, nrun, nused;
+  auto nan_if = [](bool has, double v) { return has ? v : NAN; };
+  for (std::size_t m = 0; m < measured.size(); ++m) {
+    const MeasuredPoint& p = measured[m];
+    const bool hl = p.large.n > 0, hs = p.small.n > 0;
+    c.push_back(p.usable() ? p.c_l : p.c_target);
+    R.push_back(p.size_ratio);
+    gd.push_back(p.shear_rate);
+    Fl.push_back(nan_if(hl, p.large.mean));
+    sl.push_back(nan_if(hl, p.large.sigma));
+    sal.push_back(nan_if(hl, p.large.se_autocorr));
+    srl.push_back(nan_if(hl && p.large.replica_backed(), p.large.se_replica));
+    Fs.push_back(nan_if(hs, p.small.mean));
+    ss.push_back(nan_if(hs, p.small.sigma));
+    sas.push_back(nan_if(hs, p.small.se_autocorr));
+    srs.push_back(nan_if(hs && p.small.replica_backed(), p.small.se_replica));
+    bl.push_back(p.block_l);
+    sum.push_back(p.sum_rule_residual);
+    I.push_back(p.inertial_number);
+    phi.push_back(p.solid_fraction);
+    wall.push_back(p.wall_seconds);
+    ok.push_back(p.usable());
+    nrun.push_back(static_cast<std::int64_t>(p.runs));
+    nused.push_back(static_cast<std::int64_t>(p.runs_used));
+    // the profiles of the mixture's first run that passed its checks
+    for (std::size_t k : p.run_index) {
+      const auto& r = runs[k];
+      if (!r || !r->quality_ok || r->z.empty()) continue;
+      const std::string g = "/points/profiles/" + std::to_string(m);
+      w.write(g + "/z", r->z, "m");
+      w.write(g + "/u", r->u, "m/s");
+      w.write(g + "/solid_fraction", r->phi, "1");
+      w.write(g + "/c_l", r->c_profile, "1");
+      w.write(g + "/pressure", r->pressure, "Pa");
+      break;
+    }
+  }
+  w.write("/points/c_l", c, "1");
+  w.write("/points/size_ratio", R, "1");
+  w.write("/points/shear_rate", gd, "1/s");
+  w.write("/points/F_hat_l", Fl, "1");
+  w.write("/points/sigma_l", sl, "1");
+  w.write("/points/sigma_autocorr_l", sal, "1");
+  w.write("/points/sigma_replica_l", srl, "1");
+  w.write("/points/F_hat_s", Fs, "1");
+  w.write("/points/sigma_s", ss, "1");
+  w.write("/points/sigma_autocorr_s", sas, "1");
+  w.write("/points/sigma_replica_s", srs, "1");
+  w.write("/points/block_std_l", bl, "1");
+  w.write("/points/sum_rule_residual", sum, "1");
+  w.write("/points/inertial_number", I, "1");
+  w.write("/points/solid_fraction", phi, "1");
+  w.write("/points/wall_seconds", wall, "s");
+  w.write("/points/quality_ok", ok, "1");
+  w.write("/points/replicas", nrun, "1");
+  w.write("/points/replicas_used", nused, "1");
+  write_points_csv(dir / "calibration_points.csv", scene, measured);
+  w.attribute("/points", "sigma_definition",
+              std::string("max(sigma_autocorr, sigma_replica): sigma_autocorr = sqrt(sum se_k^2)/n of the runs' "
+                          "autocorrelation errors, sigma_replica = t_{n-1}(0.8413) std/sqrt(n) of the run means"));
+  for (const auto& [Rv, list] : fits) {
+    char gname[64];
+    std::snprintf(gname, sizeof gname, "/fits/R%g", Rv);
+    for (const FitResult& f : list) {
+      const std::string g = std::string(gname) + "/" + f.closure.name() + "_" + closures::fit_species_name(f.species);
+      w.group(g);
+      for (std::size_t j = 0; j < f.values.size(); ++j) {
+        w.attribute(g, f.names[j], f.values[j]);
+        w.attribute(g, f.names[j] + "_error", f.errors[j]);
+      }
+      w.attribute(g, "reduced_chi2", f.reduced_chi2);
+      w.attribute(g, "chi2_p_value", f.p_value);
+      w.attribute(g, "error_scale", f.error_scale);
+      w.attribute(g, "points", static_cast<std::int64_t>(f.points.size()));
+      w.write(g + "/residuals", f.residuals, "1");
+      // The full covariance: c_crit's error needs the F_l0-F_s0 correlation, not just the errors.
+      w.write(g + "/covariance", f.covariance, "1", {f.values.size(), f.values.size()});
+    }
+  }
+  w.commit();
+}
+
+// A fit the points contradict (chi^2 far above its degrees of freedom) is announced, with what was
+// done about it: its parameter errors already carry the factor sqrt(chi2/dof) (closures/fit.hpp).
+void warn_fit(const FitResult& f) {
+  if (f.p_value >= 0.01) return;
+  std::printf("      WARNING: %s fit, chi2/dof = %.3g on %d dof (p = %.2g): the model does not describe these points "
+              "within their errors, or the errors are too small; its parameter errors are scaled by %.2f to "
+              "include the excess scatter\n", f.closure.name(), f.reduced_chi2, f.dof, f.p_value, f.error_scale);
+}
+
+}  // namespace
+
+
+int run_calibration(const CalibrationRequest& o) {
+  if (o.scene.scene_path.empty()) throw std::invalid_argument("segflow calibrate needs a scene file (e.g. cases/calibrate_R2.toml)");
+  if (!o.study.empty()) return run_study(o.study, o.scene, o.jobs);
+  const io::Scene scene = io::load_scene(o.scene);
+  const fs::path dir = io::output_dir(o.scene, scene);
+  const std::vector<SweepPoint> pts = sweep_points(o.scene, dir);
+  const std::int64_t jobs = o.jobs > 0 ? o.jobs : scene.integer("calibrate.jobs");
+  const std::int64_t threads = scene.integer("calibrate.threads_per_point");
+  std::printf("segflow calibrate: %s, %zu points, %lld at once, %lld thread(s) each\n", o.scene.scene_path.c_str(),
+              pts.size(), static_cast<long long>(jobs), static_cast<long long>(threads));
+
+  if (!o.emit_slurm.empty()) {
+    std::ostringstream s;
+    s << "#!/bin/bash\n# written by segflow calibrate --emit-slurm: one array task per DEM point, then the fit.\n"
+      << "# Submit: sbatch " << o.emit_slurm << "\n#SBATCH --job-name=segflow-points\n#SBATCH --array=0-" << pts.size() - 1
+      << "\n#SBATCH --cpus-per-task=" << threads << "\nset -euo pipefail\npoints=(\n";
+    for (const SweepPoint& p : pts) {
+      fs::create_directories(p.dir);
+      io::write_text_atomic(p.dir / "scene.toml", p.scene_text);
+      s << "  \"" << fs::absolute(p.dir).string() << "\"\n";
+    }
+    s << ")\nif [ \"${SLURM_ARRAY_TASK_ID}\" = 0 ]; then\n"
+      << "  # the fit runs after every point has finished\n"
+      << "  sbatch --dependency=afterok:${SLURM_ARRAY_JOB_ID} --job-name=segflow-fit --wrap=\"" << io::self_executable()
+      << " calibrate " << fs::absolute(o.scene.scene_path).string() << " --fit-only -o " << fs::absolute(dir).string() << "\"\nfi\n"
+      << "p=${points[$SLURM_ARRAY_TASK_ID]}\n"
+      << "resume=\"\"; [ -f \"$p/dem_checkpoint.h5\" ] && resume=--resume  # a preempted task continues\n"
+      << "[ -f \"$p/dem_run.h5\" ] || " << io::self_executable() << " dem \"$p/scene.toml\" -o \"$p\" --threads " << threads
+      << " $resume >> \"$p/log.txt\" 2>&1\n";
+    io::write_text_atomic(o.emit_slurm, s.str());
+    std::printf("results: %s (SLURM job array of %zu points + the fit)\n", o.emit_slurm.c_str(), pts.size());
+    return 0;
+  }
+
+  if (!o.fit_only) {
+    const MpiSession mpi;
+    if (mpi.size() > 1) {
+      std::vector<SweepPoint> mine;
+      for (std::size_t k = 0; k < pts.size(); ++k)
+        if (static_cast<int>(k % static_cast<std::size_t>(mpi.size())) == mpi.rank()) mine.push_back(pts[k]);
+      std::printf("  MPI rank %d of %d: %zu of the %zu points\n", mpi.rank(), mpi.size(), mine.size(), pts.size());
+      std::fflush(stdout);
+      long long failed = 0;
+      try {
+        run_points(mine, jobs, threads);
+      } catch (const std::runtime_error& e) {
+        std::printf("  MPI rank %d: %s\n", mpi.rank(), e.what());
+        failed = 1;
+      }
+      const long long ranks_failed = mpi.all_failures(failed);  // also the barrier before the fit
+      if (mpi.rank() != 0) return failed ? 1 : 0;
+      if (ranks_failed > 0)
+        throw std::runtime_error(std::to_string(ranks_failed) + " rank(s) had failed points; fix and rerun (finished points are kept)");
+    } else {
+      run_points(pts, jobs, threads);
+    }
+  }
+
+  std::vector<std::optional<PointResult>> runs;
+  std::size_t missing = 0, failed_quality = 0;
+  for (const SweepPoint& p : pts) {
+    runs.push_back(read_point(p));
+    if (!runs.back()) ++missing;
+    else if (!runs.back()->quality_ok) ++failed_quality;
+  }
+  if (missing > 0)
+    throw std::runtime_error(std::to_string(missing) + " of " + std::to_string(pts.size()) +
+                             " runs have no result yet; run without --fit-only (or wait for the SLURM tasks)");
+  if (failed_quality > 0)
+    std::printf("\n  WARNING: %zu run(s) fail their quality checks and are left out of their points (flags in "
+                "calibration.h5 /runs)\n", failed_quality);
+  const std::vector<MeasuredPoint> measured = measured_points(pts, runs);
+  std::map<double, std::vector<MeasuredPoint>> by_R;
+  std::printf("\n  points (mean of the replicas that passed; sigma = max(autocorrelation, replica scatter)):\n");
+  for (const MeasuredPoint& m : measured) {
+    by_R[m.size_ratio].push_back(m);
+    if (!m.usable()) {
+      std::printf("    R = %g  c_l = %g: left out: %s (of %zu runs)\n", m.size_ratio, m.c_target,
+                  m.runs >= 2 ? "fewer than two replicas passed their quality checks" : "its run failed its quality checks",
+                  m.runs);
+      continue;
+    }
+    auto show = [](const ReplicaStats& st) {
+      char b[160];
+      if (st.n == 0) std::snprintf(b, sizeof b, "%-36s", "-");
+      else if (st.replica_backed())
+        std::snprintf(b, sizeof b, "%.4f +- %.4f (autocorr %.4f, replicas %.4f)", st.mean, st.sigma, st.se_autocorr,
+                      st.se_replica);
+      else std::snprintf(b, sizeof b, "%.4f +- %.4f (one run's own estimate)", st.mean, st.sigma);
+      return std::string(b);
+    };
+    std::printf("    R = %g  c_l = %.3f  [%zu/%zu runs]  F_hat_l = %s  F_hat_s = %s\n", m.size_ratio, m.c_l, m.runs_used,
+                m.runs, show(m.large).c_str(), show(m.small).c_str());
+  }
+
+  std::map<double, std::vector<FitResult>> fits;
+  fs::create_directories(dir);
+  bool wrote_closure = false;
+  for (const auto& [R, list] : by_R) {
+    const auto fp = force_points(list);
+    std::printf("\n  R = %g: %zu force points from %zu mixtures\n", R, fp.size(), list.size());
+    std::vector<FitResult> for_file;
+    auto attempt = [&](Model m, FitSpecies sp) -> const FitResult* {
+      try {
+        fits[R].push_back(closures::fit_closure(m, fp, sp));
+        return &fits[R].back();
+      } catch (const std::invalid_argument& e) {
+        std::printf("    %s fit to %s-species data: not possible (%s)\n", closures::model_name(m),
+                    closures::fit_species_name(sp), e.what());
+        return nullptr;
+      }
+    };
+    for (FitSpecies sp : {FitSpecies::large, FitSpecies::small, FitSpecies::both}) {
+      if (const FitResult* f = attempt(Model::tanh, sp)) {
+        const closures::IntruderLimits lim{f->values[0], f->values[1]};
+        const auto cc = closures::tanh_critical(lim);
+        const auto ce = closures::tanh_critical_sigma(lim, f->covariance[0], f->covariance[1], f->covariance[3]);
+        std::printf("    tanh (%-5s): F_l0 = %.4f +- %.4f  F_s0 = %.4f +- %.4f  c_l,crit = %.3f +- %.3f  c_s,crit = %.3f +- %.3f  chi2/dof = %.3g (p = %.2g)\n",
+                    closures::fit_species_name(sp), f->values[0], f->errors[0], f->values[1], f->errors[1], cc.c_l, ce.c_l,
+                    cc.c_s, ce.c_s, f->reduced_chi2, f->p_value);
+        warn_fit(*f);
+        if (sp == FitSpecies::large) for_file.push_back(*f);
+      }
+    }
+    // The file takes the large-species fits: the virtual spring is internal (N_l F_res,l + N_s F_res,s
+    // = 0 every sample), so a run's small-species force is a linear transform of its large-species
+    // force, with its error transformed alike. The small-species fit is then the same fit, and a fit
+    // to both species counts every run twice (its errors come out sqrt(2) too small).
+    for (Model m : {Model::linear, Model::quadratic})
+      if (const FitResult* f = attempt(m, FitSpecies::large)) {
+        std::printf("    %-9s (large): ", f->closure.name());
+        for (std::size_t j = 0; j < f->values.size(); ++j) std::printf("%s = %.4f +- %.4f  ", f->names[j].c_str(), f->values[j], f->errors[j]);
+        std::printf("chi2/dof = %.3g (p = %.2g)\n", f->reduced_chi2, f->p_value);
+        warn_fit(*f);
+        for_file.push_back(*f);
+      }
+    // The intruder limits measured directly: F_hat_l at the most dilute large species and F_hat_s at
+    // the most dilute small species (a handful of intruders; the plateau makes them F_l0, F_s0 when
+    // c_i < c_i,crit).
+    {
+      const MeasuredPoint* lo = nullptr;
+      const MeasuredPoint* hi = nullptr;
+      for (const MeasuredPoint& m : list) {
+        if (!m.usable()) continue;
+        if (m.large.n > 0 && (!lo || m.c_l < lo->c_l)) lo = &m;
+        if (m.small.n > 0 && (!hi || m.c_l > hi->c_l)) hi = &m;
+      }
+      if (lo && hi)
+        std::printf("    measured at the ends: F_hat_l(c_l = %.3f) = %.4f +- %.4f   F_hat_s(c_l = %.3f) = %.4f +- %.4f   "
+                    "(direct estimates of F_l0, F_s0 where c_i < c_i,crit)\n",
+                    lo->c_l, lo->large.mean, lo->large.sigma, hi->c_l, hi->small.mean, hi->small.sigma);
+    }
+    if (R <= closures::builtin_model_max_R) {
+      const auto b = closures::builtin_intruder_limits(R);
+      const auto bc = closures::tanh_critical(b);
+      std::printf("    built-in intruder model (Jing et al. 2020): F_l0 = %.4f  F_s0 = %.4f  c_l,crit = %.3f  c_s,crit = %.3f\n",
+                  b.F_l0, b.F_s0, bc.c_l, bc.c_s);
+    }
+    const auto pc = closures::paper_critical(R);
+    std::printf("    paper's correlation 0.74[1 - exp(-0.54 d_i/d_j)]:       c_l,crit = %.3f  c_s,crit = %.3f\n", pc.c_l, pc.c_s);
+    if (!for_file.empty()) {
+      const bool has_tanh = for_file.front().closure.model() == Model::tanh;
+      char name[64];
+      std::snprintf(name, sizeof name, "closure_R%g.toml", R);
+      const std::string text = io::closure_file_text(for_file, has_tanh ? Model::tanh : for_file.front().closure.model(),
+                                                     (dir / "calibration.h5").string(), R);
+      io::write_text_atomic(dir / name, text);
+      if (R == by_R.begin()->first) {
+        io::write_text_atomic(dir / "closure.toml", text);
+        wrote_closure = true;
+      }
+    }
+  }
+  write_calibration(dir, scene, pts, runs, measured, fits);
+  std::printf("\nresults: %s\n", (dir / "calibration.h5").string().c_str());
+  if (wrote_closure) std::printf("         %s (R = %g)\n", (dir / "closure.toml").string().c_str(), by_R.begin()->first);
+  else std::printf("  WARNING: no closure could be fitted, so no closure.toml was written\n");
+  return 0;
+}
+
+void run_sweep_points(const std::vector<SweepPoint>& pts, std::int64_t jobs, std::int64_t threads) {
+  run_points(pts, jobs, threads);
+}
+
+}  // namespace segflow::calibrate
