@@ -15,12 +15,14 @@ void register_calibrate_commands(CLI::App& app, int& status) {
   cmd->add_flag("--fit-only", o.fit_only, "fit the finished points only (after a SLURM array, say)");
   cmd->add_option("--emit-slurm", o.emit_slurm, "write a SLURM job-array script (one task per point, then the fit)");
   cmd->add_option("--study", o.study,
-                  "instead of the sweep, one mixture (c_l = 0.5) under changed settings, each with calibrate.replicas\n"
+                  "instead of the sweep, one mixture (calibrate.study_concentration, default c_l = 0.5) under changed settings,\n"
+                  "each with calibrate.replicas "
                   "beds: cost (box, window, dt, t_c: accuracy vs wall time), independence (K_s, spring x4 either way,\n"
                   "depth +-30 %, gammadot x0.5, x2), box (larger area, deeper beds: sigma from replicas vs cost) or\n"
                   "spring (its stiffness x1/4 ... x2: F_hat, <Delta>, relaxation) or level (tangential model,\n"
-                  "bumpy walls, spread, box length and width, gammadot: what sets the level of F_hat)")
-      ->check(CLI::IsMember({"cost", "independence", "box", "spring", "level"}));
+                  "bumpy walls, spread, box length and width, gammadot: what sets the level of F_hat) or stabilizer\n"
+                  "(its gain x1/4 ... x16 and the mass-scaled form); the mixture: calibrate.study_concentration")
+      ->check(CLI::IsMember({"cost", "independence", "box", "spring", "level", "stabilizer"}));
   cmd->callback([&status] { status = run_guarded([] { return calibrate::run_calibration(o); }); });
 }
 

@@ -52,7 +52,12 @@ dem::ShearCellSpec dem_spec(const io::Scene& sc) {
   s.physics.tangential_spring = sc.string("dem.material.tangential") == "spring";
   s.physics.gravity = sc.real("dem.flow.gravity");
   s.physics.shear_rate = sc.real("dem.flow.shear_rate");
-  s.physics.K_s = sc.real("dem.shear_stabilizer.gain");
+  if (sc.has("dem.shear_stabilizer.relaxation_time")) {
+    s.physics.K_s = 0.0;
+    s.physics.K_s_per_mass = 1.0 / sc.real("dem.shear_stabilizer.relaxation_time");
+  } else {
+    s.physics.K_s = sc.real("dem.shear_stabilizer.gain");
+  }
   if (sc.has("dem.restoring_spring.stiffness")) s.physics.K_r = sc.real("dem.restoring_spring.stiffness");
   else s.spring_kappa = sc.real("dem.restoring_spring.kappa");
   s.numerics.steps_per_collision = static_cast<int>(sc.integer("dem.numerics.steps_per_collision"));
@@ -330,7 +335,11 @@ int run_dem(const SceneOptions& opt, const DemOptions& dopt) {
               sys.numerics().skin);
   std::printf("  box        L = %.4g m  W = %.4g m  depth ~ %.4g m   P_wall = %.4g Pa (H_w = %.3g m, phi = %.3g)\n",
               b.length, b.width, b.depth, ph.P_wall, spec.overburden_depth, spec.overburden_solid_fraction);
-  std::printf("  flow       gammadot = %.4g 1/s  K_s = %.3g N s/m  g = %.4g m/s^2\n", ph.shear_rate, ph.K_s, ph.gravity);
+  if (ph.K_s_per_mass > 0.0)
+    std::printf("  flow       gammadot = %.4g 1/s  stabilizer gain m_k / tau_s, tau_s = %.3g s  g = %.4g m/s^2\n",
+                ph.shear_rate, 1.0 / ph.K_s_per_mass, ph.gravity);
+  else
+    std::printf("  flow       gammadot = %.4g 1/s  K_s = %.3g N s/m  g = %.4g m/s^2\n", ph.shear_rate, ph.K_s, ph.gravity);
   if (spec.effects.restoring_spring && ph.gravity > 0.0)
     std::printf("  spring     K_r = %.4g N/m = kappa M g / d_l with kappa = %.3g (%s; M = %.4g kg, the bed's mass)\n",
                 ph.K_r, ph.K_r * b.d_l / (sys.total_mass() * ph.gravity),

@@ -80,7 +80,10 @@ std::vector<Variant> cost_variants(const io::Scene& s) {
 }
 
 std::vector<Variant> independence_variants(const io::Scene& s) {
-  const double Ks = s.real("dem.shear_stabilizer.gain");
+  // the stabilizer as the scene sets it: one gain for every particle, or a relaxation time
+  const std::string stab_key = s.has("dem.shear_stabilizer.relaxation_time") ? "dem.shear_stabilizer.relaxation_time"
+                                                                              : "dem.shear_stabilizer.gain";
+  const double Ks = s.real(stab_key);
   // the spring as the scene sizes it: kappa (K_r relative to the bed's weight) or a fixed K_r
   const std::string spring_key =
       s.has("dem.restoring_spring.stiffness") ? "dem.restoring_spring.stiffness" : "dem.restoring_spring.kappa";
@@ -88,7 +91,11 @@ std::vector<Variant> independence_variants(const io::Scene& s) {
   const double D = s.real("dem.box.depth"), gd = s.real("dem.flow.shear_rate");
   std::vector<Variant> v;
   v.push_back({"scene", "as the scene", 1.0, {}, true});
-  for (double f : {0.25, 4.0}) v.push_back({"K_s", "K_s x " + g6(f), Ks * f, {"dem.shear_stabilizer.gain=" + g6(Ks * f)}, false});
+  for (double f : {0.25, 4.0}) {
+    // a relaxation time is the inverse of a gain: x4 stronger is tau / 4
+    const double val = stab_key == "dem.shear_stabilizer.gain" ? Ks * f : Ks / f;
+    v.push_back({"K_s", "K_s x " + g6(f), val, {stab_key + "=" + g6(val)}, false});
+  }
   for (double f : {0.25, 4.0})
     v.push_back({"K_r", "K_r x " + g6(f), Kr * f, {spring_key + "=" + g6(Kr * f)}, false});
   for (double f : {0.7, 1.3}) v.push_back({"depth", "bed depth x " + g6(f), D * f, {"dem.box.depth=" + g6(D * f)}, false});
@@ -143,11 +150,33 @@ std::vector<Variant> level_variants(const io::Scene& s) {
   return v;
 }
 
+// The stabilizer's strength and form: one gain for every particle (the paper's form) from 1/4 to
+// 16 times the scene's, and the mass-scaled form F_x = -(m_k / tau_s)(u - gammadot z) with tau_s
+// the relaxation time the scene's gain gives a nominal large sphere, and 4x and 16x shorter.
+std::vector<Variant> stabilizer_variants(const io::Scene& s) {
+  if (s.has("dem.shear_stabilizer.relaxation_time"))
+    throw s.error("dem.shear_stabilizer.relaxation_time", "--study stabilizer starts from a scene with a gain");
+  const double Ks = s.real("dem.shear_stabilizer.gain");
+  const double pi = 3.14159265358979323846, d_l = s.real("dem.material.d_l");
+  const double m_l = s.real("dem.material.density") * pi * d_l * d_l * d_l / 6.0;
+  std::vector<Variant> v;
+  for (double f : {0.25, 0.5, 1.0, 2.0, 4.0, 16.0})
+    v.push_back({"gain", "K_s = " + g6(Ks * f) + " N s/m, every particle", Ks * f,
+                 f == 1.0 ? std::vector<std::string>{} : std::vector<std::string>{"dem.shear_stabilizer.gain=" + g6(Ks * f)},
+                 f == 1.0});
+  for (double f : {1.0, 4.0, 16.0}) {
+    const double tau = m_l / (Ks * f);
+    v.push_back({"mass-scaled", "tau_s = " + g6(tau * 1e3) + " ms (K_s x " + g6(f) + " on a large sphere)", tau,
+                 {"dem.shear_stabilizer.relaxation_time=" + g6(tau)}, false});
+  }
+  return v;
+}
+
 // The runs of one setting: its replicas (calibrate.replicas seeds) at c_l = 0.5.
 std::vector<SweepPoint> points_for(const io::SceneOptions& base, const std::vector<std::string>& sets, const fs::path& dir) {
   io::SceneOptions o = base;
   o.overrides.insert(o.overrides.end(), sets.begin(), sets.end());
-  o.overrides.push_back("calibrate.concentrations=[0.5]");
+  o.overrides.push_back("calibrate.concentrations=[" + g6(io::load_scene(base).real("calibrate.study_concentration")) + "]");
   std::vector<SweepPoint> pts = sweep_points(o, dir);
   for (const SweepPoint& p : pts)
     if (p.size_ratio != pts.front().size_ratio || p.shear_rate != pts.front().shear_rate)
@@ -242,8 +271,9 @@ void write_tables(const fs::path& dir, const std::string& kind, const std::vecto
 }  // namespace
 
 int run_study(const std::string& kind, const io::SceneOptions& opt, std::int64_t jobs) {
-  if (kind != "cost" && kind != "independence" && kind != "box" && kind != "spring" && kind != "level")
-    throw std::invalid_argument("--study " + kind + ": allowed are cost, independence, box, spring, level");
+  if (kind != "cost" && kind != "independence" && kind != "box" && kind != "spring" && kind != "level" &&
+      kind != "stabilizer")
+    throw std::invalid_argument("--study " + kind + ": allowed are cost, independence, box, spring, level, stabilizer");
   if (opt.scene_path.empty()) throw std::invalid_argument("segflow calibrate --study needs a scene file");
   const io::Scene scene = io::load_scene(opt);
   const fs::path dir = io::output_dir(opt, scene) / ("study_" + kind);
@@ -251,6 +281,7 @@ int run_study(const std::string& kind, const io::SceneOptions& opt, std::int64_t
                                         : kind == "independence" ? independence_variants(scene)
                                         : kind == "box"          ? box_variants(scene)
                                         : kind == "level"        ? level_variants(scene)
+                                        : kind == "stabilizer"   ? stabilizer_variants(scene)
                                                                  : spring_variants(scene);
 
   // distinct runs (variants that change nothing share the scene's own runs)
@@ -269,8 +300,8 @@ int run_study(const std::string& kind, const io::SceneOptions& opt, std::int64_t
     rows.push_back(r);
   }
   const std::int64_t j = jobs > 0 ? jobs : scene.integer("calibrate.jobs");
-  std::printf("segflow calibrate --study %s: %s at c_l = 0.5, %zu settings x %lld replica(s) in %zu DEM runs, %lld at once\n",
-              kind.c_str(), opt.scene_path.c_str(), rows.size(), static_cast<long long>(scene.integer("calibrate.replicas")),
+  std::printf("segflow calibrate --study %s: %s at c_l = %g, %zu settings x %lld replica(s) in %zu DEM runs, %lld at once\n",
+              kind.c_str(), opt.scene_path.c_str(), scene.real("calibrate.study_concentration"), rows.size(), static_cast<long long>(scene.integer("calibrate.replicas")),
               pts.size(), static_cast<long long>(j));
   try {
     run_sweep_points(pts, j, scene.integer("calibrate.threads_per_point"));

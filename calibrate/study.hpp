@@ -1,4 +1,4 @@
-// `segflow calibrate SCENE --study KIND`: one DEM mixture (the scene's, at c_l = 0.5) run under
+// `segflow calibrate SCENE --study KIND`: one DEM mixture (the scene's, at calibrate.study_concentration, default 0.5) run under
 // variants of its settings, one setting changed at a time, each setting in calibrate.replicas
 // independent beds (calibrate/replicas.hpp), so every row's error covers the run-to-run scatter.
 //

@@ -3,7 +3,10 @@
 //
 //   gravity            F_z,k = -m_k g                                               [N]
 //   shear_stabilizer   F_x,k = -K_s (u_k - gammadot z_k)                            [N]
-//                      (Duan et al. 2022, K_s [N s/m]; acts in x only)
+//                      (Duan et al. 2022, K_s [N s/m]; acts in x only), or mass-scaled,
+//                      K_s,k = m_k / tau_s: every particle relaxes to the imposed profile in
+//                      the same time tau_s, whatever its size (a per-particle K_s damps a small
+//                      sphere R^3 times faster than a large one)
 //   restoring_spring   Delta = Z_l - Z_s, Z_i = sum_{k in i} z_k V_k / sum_{k in i} V_k   [m]
 //                      F_res,l = -K_r Delta / N_l,  F_res,s = +K_r Delta / N_s       [N]
 //                      so N_l F_res,l + N_s F_res,s = 0 (an internal force). The heights are
@@ -71,13 +74,14 @@ SEGFLOW_HD bool wall_contact(const ContactLaw& L, double z, double z_wall, doubl
 struct BodyForces {
   bool gravity = false, shear_stabilizer = false, restoring_spring = false, walls = false;
   double g = 0.0, K_s = 0.0, shear_rate = 0.0;  // [m/s^2], [N s/m], [1/s]
+  double K_s_per_mass = 0.0;                    // 1/tau_s: gain m_k / tau_s on top of K_s [1/s]
   double F_l = 0.0, F_s = 0.0;                  // the spring's z force on a large / small particle [N]
   double lid_z = 0.0;                           // H [m]
   Vec3 lid_v{0.0, 0.0, 0.0}, lid_pv{0.0, 0.0, 0.0};  // lid velocity now and predicted [m/s]
 };
 // The step's BodyForces, the same on every backend: the lid moves at U = gammadot H along x.
 SEGFLOW_HD BodyForces make_body_forces(bool gravity, bool stabilizer, bool spring, bool walls, double g, double K_s,
-                                       double shear_rate, const SpringForces& sp, double lid_z, double lid_vz,
+                                       double K_s_per_mass, double shear_rate, const SpringForces& sp, double lid_z, double lid_vz,
                                        double lid_pvz) {
   BodyForces B;
   B.gravity = gravity;
@@ -86,6 +90,7 @@ SEGFLOW_HD BodyForces make_body_forces(bool gravity, bool stabilizer, bool sprin
   B.walls = walls;
   B.g = g;
   B.K_s = K_s;
+  B.K_s_per_mass = K_s_per_mass;
   B.shear_rate = shear_rate;
   B.F_l = sp.large;
   B.F_s = sp.small;
@@ -104,7 +109,7 @@ struct ParticleForce {
 SEGFLOW_HD Vec3 body_forces(const BodyForces& B, bool large, double mass, double z, double pv_x) {
   double fx = 0.0, fz = 0.0;
   if (B.gravity) fz += gravity_force_z(mass, B.g);
-  if (B.shear_stabilizer) fx += shear_stabilizer_force_x(B.K_s, B.shear_rate, pv_x, z);
+  if (B.shear_stabilizer) fx += shear_stabilizer_force_x(B.K_s + B.K_s_per_mass * mass, B.shear_rate, pv_x, z);
   if (B.restoring_spring) fz += large ? B.F_l : B.F_s;
   return Vec3{fx, 0.0, fz};
 }

@@ -299,7 +299,7 @@ void System::body_and_walls(bool update_history) {
   if (walls) ++counters_.walls;
   const double gd = current_shear_rate();
   const BodyForces B =
-      make_body_forces(grav, stab, spring, walls, phys_.gravity, phys_.K_s, gd, spring_, lid_z_, lid_vz_, lid_pvz_);
+      make_body_forces(grav, stab, spring, walls, phys_.gravity, phys_.K_s, phys_.K_s_per_mass, gd, spring_, lid_z_, lid_vz_, lid_pvz_);
   const ContactLaw L = law_;
   Particles& P = p_;
   const BodyArrays A{P.fx.data(), P.fy.data(), P.fz.data(), P.tx.data(), P.ty.data(), P.tz.data(),

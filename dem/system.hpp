@@ -47,6 +47,7 @@ struct Physics {
   double gravity = 9.81;           // g, along -z                              [m/s^2]
   double shear_rate = 10.0;        // gammadot while shearing                  [1/s]
   double K_s = 2e-2;               // shear stabilizer gain                    [N s/m]
+  double K_s_per_mass = 0.0;       // mass-scaled stabilizer 1/tau_s (gain m_k/tau_s on top of K_s) [1/s]
   double K_r = 200.0;              // restoring spring stiffness               [N/m]
   double P_wall = 0.0;             // overburden on the lid, rho phi g H_w     [Pa]
   double lid_mass = 0.0;           // lid mass                                 [kg]

@@ -119,6 +119,7 @@ struct Loader {
   // alternative (a base's kappa gives way to the scene's own stiffness). Null: no layering.
   std::set<std::string>* inherited = nullptr;
   std::set<std::string>* set_here = nullptr;  // records the keys this layer sets
+  bool is_override = false;                    // a --set item: it may not name a base
 
   [[noreturn]] void fail(int line, const std::string& msg) const {
     throw SceneError(where(file, line) + ": " + msg);
@@ -211,7 +212,7 @@ struct Loader {
       const std::string path = prefix.empty() ? std::string(key.str()) : prefix + "." + std::string(key.str());
       const int line = static_cast<int>(node.source().begin.line);
       if (prefix.empty() && key.str() == "base") {
-        if (!inherited) fail(line, "'base' names the scene a file builds on; it cannot be set with --set");
+        if (is_override) fail(line, "'base' names the scene a file builds on; it cannot be set with --set");
         continue;  // read by load_base_layers()
       }
       if (const KeySpec* spec = schema.find(path)) {
@@ -420,13 +421,16 @@ Scene load_scene_text(const std::string& text, const std::string& file, const Sc
   Scene scene;
   scene.schema_ = &schema;
   scene.file_ = file;
-  std::set<std::string> inherited;
+  std::set<std::string> inherited, own;
   load_base_layers(doc, file, schema, scene, scene.values_, scene.origins_, inherited, 0);
-  Loader{schema, file, scene, scene.values_, scene.origins_, &inherited}.walk(doc, "");
+  Loader{schema, file, scene, scene.values_, scene.origins_, &inherited, &own}.walk(doc, "");
+  // the overrides are one more layer on top: --set stiffness on a scene that gives kappa replaces
+  // it (two --set of one quantity are refused below, as two keys of one file are)
+  inherited.insert(own.begin(), own.end());
   for (const std::string& item : overrides) {
     const std::string label = "--set " + item;
     const toml::table o = parse_override(item, label);
-    Loader{schema, label, scene, scene.values_, scene.origins_}.walk(o, "");
+    Loader{schema, label, scene, scene.values_, scene.origins_, &inherited, nullptr, true}.walk(o, "");
   }
   for (const KeySpec& k : schema.keys()) {
     if (k.alternative.empty() || !scene.values_.count(k.path) || !scene.values_.count(k.alternative)) continue;

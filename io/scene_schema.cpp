@@ -130,6 +130,7 @@ const Schema& scene_schema() {
                               0.0, std::nullopt, true, false)),
       integer("calibrate.replicas", "independent beds (seeds dem.seed, dem.seed + 1, ...) per point: their scatter "
               "is the point's error", 3, 1, 1000),
+      real("calibrate.study_concentration", "", "the mixture's c_l of segflow calibrate --study", 0.5, 0.0, 1.0, true, true),
       integer("calibrate.jobs", "points run at once on this machine", 1, 1, 256),
       integer("calibrate.threads_per_point", "OpenMP threads of each point's DEM run", 1, 1, 256),
       // ---- continuum ---- (issue 5: advection-diffusion-segregation, physics.md 4)
@@ -211,7 +212,12 @@ const Schema& scene_schema() {
       real("dem.walls.bumpy_diameter", "d_l", "diameter of the glued spheres of bumpy walls", 1.0, 0.0, 2.0, true),
       real("dem.walls.bumpy_coverage", "", "area fraction of each wall the glued spheres cover (random addition)", 0.45,
            0.0, 0.5, true),
-      real("dem.shear_stabilizer.gain", "N s/m", "K_s of F_x = -K_s (u - gammadot z)", 2e-2, 0.0, std::nullopt),
+      alternative_to(real("dem.shear_stabilizer.gain", "N s/m", "K_s of F_x = -K_s (u - gammadot z), the same for every "
+                          "particle (the paper's form)", 2e-2, 0.0, std::nullopt),
+                     "dem.shear_stabilizer.relaxation_time"),
+      optional(real("dem.shear_stabilizer.relaxation_time", "s", "mass-scaled stabilizer instead of the gain: "
+                    "F_x = -(m_k / tau_s)(u - gammadot z), every particle relaxes in tau_s", std::nullopt, 0.0,
+                    std::nullopt, true)),
       alternative_to(real("dem.restoring_spring.kappa", "", "spring sized by the bed: K_r = kappa M g / d_l (M: the "
                           "bed's mass), so <Delta>/d_l = c_l (F_hat_l - 1) / kappa in any box",
                           10.0, 0.0, std::nullopt, true),

@@ -237,6 +237,9 @@ void section_cost(std::ostringstream& o, const PageInputs& p) {
     if (st.kind == "box")
       study_table(o, st, "Box study: F̂_l at c_l = 0.5 in larger and deeper boxes, each from independent replicas (bias "
                          "against the deepest bed)");
+    if (st.kind == "stabilizer")
+      study_table(o, st, "Stabilizer study: F̂_l with the stabilizer's gain changed, and in its mass-scaled form (bias "
+                         "against the scene's gain)");
     if (st.kind == "level")
       study_table(o, st, "What sets the level of F̂_l: one model or geometry choice changed at a time at c_l = 0.5, each "
                          "from independent replicas (bias against the scene)");

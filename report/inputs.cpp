@@ -221,7 +221,7 @@ bool inside_calibration(const fs::path& file, const fs::path& root) {
   for (fs::path q = file.parent_path().parent_path(); !q.empty(); q = q.parent_path()) {
     std::error_code ec;
     for (const char* summary :
-         {"calibration.h5", "study_cost.h5", "study_independence.h5", "study_box.h5", "study_spring.h5", "study_level.h5"})
+         {"calibration.h5", "study_cost.h5", "study_independence.h5", "study_box.h5", "study_spring.h5", "study_level.h5", "study_stabilizer.h5"})
       if (fs::exists(q / summary, ec)) return true;
     if (fs::equivalent(q, root, ec) || q == q.parent_path()) break;
   }

@@ -377,7 +377,7 @@ class DeviceEngine final : public Accelerator {
     const DeviceView v = view_;
     const ContactLaw law = law_;
     const BodyForces B =
-        make_body_forces(grav, stab, spring, walls, ph.gravity, ph.K_s, gd, spring_, lid_z_, lid_vz_, lid_pvz_);
+        make_body_forces(grav, stab, spring, walls, ph.gravity, ph.K_s, ph.K_s_per_mass, gd, spring_, lid_z_, lid_vz_, lid_pvz_);
     const double L = box_.length, W = box_.width, hL = 0.5 * L, hW = 0.5 * W, h = law_.half_dt;
     double* lidf = red0_.p;
     ex_.for_each(n_, [=] SEGFLOW_LAMBDA(std::size_t k) {

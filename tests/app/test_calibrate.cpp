@@ -280,14 +280,17 @@ TEST_CASE("an intruder point: one large sphere in a tiny bed runs end to end", "
 
 TEST_CASE("kappa and stiffness at once: exit 2, nothing written", "[calibrate][scene]") {
   const fs::path d = fresh_dir("cal_both_springs");
-  const std::string quick = std::string(SEGFLOW_SOURCE_DIR) + "/cases/shear_cell_quick.toml";
+  // one file that gives both
+  const std::string both = (d / "both.toml").string();
+  std::ofstream(both) << "base = \"" << SEGFLOW_SOURCE_DIR << "/cases/shear_cell_quick.toml\"\n"
+                      << "[dem.restoring_spring]\nkappa = 5.0\nstiffness = 100.0\n";
   const std::string log = (d / "log.txt").string();
-  const int st = std::system((std::string(SEGFLOW_BIN) + " dem " + quick + " -o " + (d / "out").string() +
-                              " --set dem.restoring_spring.stiffness=100 > " + log + " 2>&1").c_str());
+  const int st = std::system((std::string(SEGFLOW_BIN) + " dem " + both + " -o " + (d / "out").string() + " > " + log +
+                              " 2>&1").c_str());
   CHECK(WEXITSTATUS(st) == 2);
   std::ifstream in(log);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  CHECK_THAT(text, Catch::Contains("shear_cell_quick.toml") && Catch::Contains("dem.restoring_spring.kappa") &&
+  CHECK_THAT(text, Catch::Contains("both.toml") && Catch::Contains("dem.restoring_spring.kappa") &&
                        Catch::Contains("dem.restoring_spring.stiffness"));
   CHECK(run("calibrate " + kTiny + " -o " + (d / "out").string() +
             " --set dem.restoring_spring.stiffness=100 --set dem.restoring_spring.kappa=5") == 2);

@@ -205,6 +205,47 @@ TEST_CASE("the spring is set by kappa or by stiffness, never both", "[dem][effec
     CHECK_THAT(e.what(), Catch::Contains("dem.restoring_spring.kappa") && Catch::Contains("dem.restoring_spring.stiffness") &&
                              Catch::Contains("t.toml"));
   }
-  CHECK_THROWS_AS(load_scene_text(base + "stiffness = 150.0\n", "t.toml", scene_schema(), {"dem.restoring_spring.kappa=3"}),
+  // --set is a layer on top of the file: it replaces the file's choice; two --set of it are refused
+  const Scene over = load_scene_text(base + "stiffness = 150.0\n", "t.toml", scene_schema(), {"dem.restoring_spring.kappa=3"});
+  CHECK(over.real("dem.restoring_spring.kappa") == 3.0);
+  CHECK_FALSE(over.has("dem.restoring_spring.stiffness"));
+  CHECK_THROWS_AS(load_scene_text(base, "t.toml", scene_schema(),
+                                  {"dem.restoring_spring.kappa=3", "dem.restoring_spring.stiffness=9"}),
+                  SceneError);
+}
+
+TEST_CASE("mass-scaled stabilizer: every particle relaxes to the imposed profile in tau_s, whatever its mass",
+          "[dem][effects]") {
+  // two free spheres (no gravity, no contacts), 8x apart in mass, both lagging the imposed profile
+  // u = gammadot z by the same amount: with F = -(m/tau)(u - gammadot z) the lag decays as
+  // exp(-t/tau) for both; with one gain K_s for both, the small one would relax 8x faster
+  const double tau = 2e-3, gd = 10.0;
+  Particles p;
+  p.add(0.004, 0.004, 0.010, 0.004, 1000.0, kLarge);
+  p.add(0.012, 0.012, 0.010, 0.002, 1000.0, kSmall);
+  for (std::size_t k = 0; k < 2; ++k) p.vx[k] = gd * p.z[k] - 0.05;
+  Effects fx;
+  fx.shear_stabilizer = true;
+  Physics ph = default_physics();
+  ph.K_s = 0.0;
+  ph.K_s_per_mass = 1.0 / tau;
+  ph.shear_rate = gd;
+  System s(std::move(p), Box{0.016, 0.016}, fx, ph, default_numerics());
+  s.set_shearing(true);
+  const auto steps = static_cast<int>(std::llround(tau / s.dt()));
+  for (int k = 0; k < steps; ++k) s.step();
+  const Particles& q = s.particles();
+  for (std::size_t k = 0; k < 2; ++k) {
+    const double lag = gd * q.z[k] - q.vx[k];
+    INFO("particle " << k << " mass " << q.mass[k]);
+    CHECK(lag == Approx(0.05 * std::exp(-1.0)).epsilon(0.01));
+  }
+  // the scene: relaxation_time replaces the gain, never both
+  using namespace segflow::io;
+  const Scene sc = load_scene_text("[mixture]\nsize_ratio = 2.0\n[dem.shear_stabilizer]\nrelaxation_time = 0.002\n",
+                                   "t.toml", scene_schema());
+  CHECK_FALSE(sc.has("dem.shear_stabilizer.gain"));
+  CHECK_THROWS_AS(load_scene_text("[mixture]\nsize_ratio = 2.0\n[dem.shear_stabilizer]\nrelaxation_time = 0.002\ngain = 0.1\n",
+                                  "t.toml", scene_schema()),
                   SceneError);
 }
