@@ -163,8 +163,14 @@ int closure_fit(const FitOptionsCli& o) {
   std::printf("segflow closure fit: %zu points from %s, %s-species data\n", points.size(), o.data.c_str(),
               o.species.c_str());
   for (const auto& f : fits) {
-    std::printf("\n  %s: chi2/dof = %.4g (dof %d), %d iterations\n", f.closure.name(), f.reduced_chi2, f.dof,
-                f.iterations);
+    std::printf("\n  %s: chi2/dof = %.4g (dof %d, p = %.2g), %d iterations\n", f.closure.name(), f.reduced_chi2, f.dof,
+                f.p_value, f.iterations);
+    if (f.error_scale > 1.0)
+      std::printf("    errors below include the factor sqrt(chi2/dof) = %.3g (the points scatter more than their sigmas)\n",
+                  f.error_scale);
+    if (f.p_value < 0.01)
+      std::printf("    WARNING: p < 0.01: the model does not describe these points within their errors, or the errors "
+                  "are too small\n");
     for (std::size_t j = 0; j < f.values.size(); ++j)
       std::printf("    %-5s = %.6g +- %.2g\n", f.names[j].c_str(), f.values[j], f.errors[j]);
     if (f.closure.model() == closures::Model::tanh) {

@@ -283,8 +283,9 @@ int run_calibration(const CalibrationRequest& o) {
   const std::vector<SweepPoint> pts = sweep_points(o.scene, dir);
   const std::int64_t jobs = o.jobs > 0 ? o.jobs : scene.integer("calibrate.jobs");
   const std::int64_t threads = scene.integer("calibrate.threads_per_point");
-  std::printf("segflow calibrate: %s, %zu points, %lld at once, %lld thread(s) each\n", o.scene.scene_path.c_str(),
-              pts.size(), static_cast<long long>(jobs), static_cast<long long>(threads));
+  std::printf("segflow calibrate: %s, %zu DEM runs (%lld bed(s) per mixture), %lld at once, %lld thread(s) each\n",
+              o.scene.scene_path.c_str(), pts.size(), static_cast<long long>(scene.integer("calibrate.replicas")),
+              static_cast<long long>(jobs), static_cast<long long>(threads));
 
   if (!o.emit_slurm.empty()) {
     std::ostringstream s;

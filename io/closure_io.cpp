@@ -138,7 +138,8 @@ std::string closure_file_text(const std::vector<FitResult>& fits, Model model, c
   std::ostringstream o;
   o.precision(17);
   o << "# segflow closure file: fitted segregation-force closures (physics.md section 3).\n"
-    << "# Errors are standard errors from the covariance (J^T J)^-1 of the sigma-weighted fit.\n\n"
+    << "# Errors are standard errors from the covariance (J^T J)^-1 of the sigma-weighted fit, times\n"
+    << "# sqrt(max(1, chi2/dof)) where the points scatter more than their sigmas.\n\n"
     << "[closure]\nmodel = \"" << closures::model_name(model) << "\"\n";
   if (size_ratio) o << "size_ratio = " << format_value(*size_ratio) << "\n";
   o << "source = " << format_value(source) << "\n"

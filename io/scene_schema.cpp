@@ -213,7 +213,7 @@ const Schema& scene_schema() {
       real("dem.walls.bumpy_coverage", "", "area fraction of each wall the glued spheres cover (random addition)", 0.45,
            0.0, 0.5, true),
       alternative_to(real("dem.shear_stabilizer.gain", "N s/m", "K_s of F_x = -K_s (u - gammadot z), the same for every "
-                          "particle (the paper's form)", 2e-2, 0.0, std::nullopt),
+                          "particle (the paper's form)", 8e-2, 0.0, std::nullopt),
                      "dem.shear_stabilizer.relaxation_time"),
       optional(real("dem.shear_stabilizer.relaxation_time", "s", "mass-scaled stabilizer instead of the gain: "
                     "F_x = -(m_k / tau_s)(u - gammadot z), every particle relaxes in tau_s", std::nullopt, 0.0,

@@ -264,7 +264,7 @@ def fig_cost_dem(h, out, name):
     g = h["cost"]["dem"]
     wall, sig, blk, c = (g[k][()] for k in ("wall_seconds", "sigma_l", "block_std_l", "c_l"))
     fig, ax = plt.subplots(figsize=(WIDTH * 0.7, 3.8))
-    ax.plot(wall, sig, "o", color=LARGE, label=r"standard error of $\hat F_l$ (autocorrelation)")
+    ax.plot(wall, sig, "o", color=LARGE, label=r"$\sigma$ of $\hat F_l$ (replicas and autocorrelation)")
     ax.plot(wall, blk, "s", color=OKABE["orange"], mfc="white", label="std of 1 s block means")
     for w, e, cc in zip(wall, sig, c):
         ax.annotate("$c_l$=%.2g" % cc, (w, e), textcoords="offset points", xytext=(4, 4), fontsize=8)

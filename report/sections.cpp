@@ -308,7 +308,7 @@ std::vector<FigureSpec> figure_list(const ReportData& d, const Inputs& in) {
   if (!d.panels.empty()) {
     f.push_back({"forces", "forces",
                  "Scaled segregation force F̂ vs large-species concentration c_l, one panel per size ratio: DEM points "
-                 "(error bars: autocorrelation standard error; open symbols failed a quality check), the tanh, "
+                 "(error bars: each point's σ, the larger of its runs' own error and its replicas' scatter; open symbols failed a quality check), the tanh, "
                  "linear and quadratic closures, and the paper's Eq. 4 plateau and sum-rule curves."});
     f.push_back({"partition", "partition",
                  "Pressure fraction f_l = c_l F̂_l of the large species for each partition, with the DEM points; "

@@ -222,4 +222,7 @@ TEST_CASE("the main job without the DEM runs every stage and ends in a report", 
   CHECK(html.find("fig_continuum_0.png") != std::string::npos);
   CHECK(html.find("fig_cost_continuum.png") != std::string::npos);
   CHECK(fs::exists(d / "chute_1d" / "fields_tanh.h5"));
+  // the measured dataset shipped in calibrate/data/ stands in the report beside the run's results
+  REQUIRE(fs::exists(fs::path(SEGFLOW_SOURCE_DIR) / "calibrate" / "data" / "calibration.h5"));
+  CHECK(html.find("calibrate/data/calibration.h5") != std::string::npos);
 }
