@@ -85,6 +85,11 @@ dem::ShearCellSpec dem_spec(const io::Scene& sc) {
   if (s.bed.length < 2.0 * (1.0 + s.bed.spread) * d_l + 2.0 * s.numerics.skin ||
       s.bed.width < 2.0 * (1.0 + s.bed.spread) * d_l + 2.0 * s.numerics.skin)
     throw sc.error("dem.box.width", "the periodic box must be wider than two large diameters plus two skins");
+  // the stabilizer is integrated explicitly: its relaxation time must be resolved by the step
+  const double dt = s.physics.collision_time / s.numerics.steps_per_collision;
+  if (s.effects.shear_stabilizer && s.physics.K_s_per_mass > 0.0 && 1.0 / s.physics.K_s_per_mass < dt)
+    throw sc.error("dem.shear_stabilizer.relaxation_time", "must be at least the time step dt = t_c / n_c = " +
+                                                               std::to_string(dt) + " s");
   if (s.effects.restoring_spring && std::isfinite(s.spring_kappa) && s.physics.gravity == 0.0)
     throw sc.error("dem.restoring_spring.kappa", "sizes K_r by the bed's weight, which needs g > 0; without gravity "
                                                  "give dem.restoring_spring.stiffness [N/m] instead");

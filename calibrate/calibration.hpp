@@ -18,7 +18,7 @@ struct CalibrationRequest {
   std::int64_t jobs = 0;  // 0: the scene's calibrate.jobs
   bool fit_only = false;
   std::string emit_slurm;
-  std::string study;  // cost, independence, box, spring or level: calibrate_study.hpp
+  std::string study;  // cost, independence, box, spring, level or stabilizer: study.hpp
 };
 
 // Returns the exit status (0, or 1 when runs failed); throws io::SceneError / std::invalid_argument

@@ -1,4 +1,4 @@
-// MPI for `mpirun -np N segflow calibrate ...` (issue 4): the sweep's points are dealt out over the
+// MPI for `mpirun -np N segflow calibrate ...`: the sweep's points are dealt out over the
 // ranks (point k to rank k mod N), each rank runs its share as local `segflow dem` processes, and
 // after a barrier rank 0 reads every point and fits. The ranks exchange nothing but the barrier and
 // a failure count: the points' files are the gathered result, so the run folder must be on a file

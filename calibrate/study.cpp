@@ -13,6 +13,7 @@
 #include "dem/measure.hpp"
 #include "io/atomic_file.hpp"
 #include "io/h5.hpp"
+#include "io/scene_schema.hpp"
 
 namespace fs = std::filesystem;
 
@@ -175,6 +176,20 @@ std::vector<Variant> stabilizer_variants(const io::Scene& s) {
 // The runs of one setting: its replicas (calibrate.replicas seeds) at c_l = 0.5.
 std::vector<SweepPoint> points_for(const io::SceneOptions& base, const std::vector<std::string>& sets, const fs::path& dir) {
   io::SceneOptions o = base;
+  // the variant's keys win over the command line's: drop a --set of the same key, or of the
+  // quantity's alternative key (a gain given on the command line against a relaxation-time variant)
+  const io::Schema& schema = io::scene_schema();
+  auto key_of = [](const std::string& item) { return item.substr(0, item.find('=')); };
+  auto same_quantity = [&](const std::string& a, const std::string& b) {
+    if (a == b) return true;
+    const io::KeySpec* ka = schema.find(a);
+    const io::KeySpec* kb = schema.find(b);
+    return (ka && ka->alternative == b) || (kb && kb->alternative == a);
+  };
+  for (const std::string& set : sets)
+    o.overrides.erase(std::remove_if(o.overrides.begin(), o.overrides.end(),
+                                     [&](const std::string& item) { return same_quantity(key_of(item), key_of(set)); }),
+                      o.overrides.end());
   o.overrides.insert(o.overrides.end(), sets.begin(), sets.end());
   o.overrides.push_back("calibrate.concentrations=[" + g6(io::load_scene(base).real("calibrate.study_concentration")) + "]");
   std::vector<SweepPoint> pts = sweep_points(o, dir);
@@ -332,7 +347,7 @@ int run_study(const std::string& kind, const io::SceneOptions& opt, std::int64_t
       v.delta_tau = res->delta_tau;
       if (std::isnan(r.v.window)) {
         v.F = res->F_hat_l;
-        v.se = res->se_l;
+        v.se = std::isfinite(res->se_l) && res->se_l > 0.0 ? res->se_l : res->block_l;  // as the calibration
         v.block = res->block_l;
         v.wall = res->wall_seconds;
       } else {
@@ -357,13 +372,16 @@ int run_study(const std::string& kind, const io::SceneOptions& opt, std::int64_t
       }
       got.push_back(v);
     }
-    // as the calibration: the statistics are over the replicas that passed their checks; a row
-    // none of whose replicas passed shows them all, flagged
+    // as the calibration: the statistics are over the replicas that passed their checks, at least
+    // two where replicas were asked for; a row short of that shows all its runs, flagged
+    got.erase(std::remove_if(got.begin(), got.end(), [](const RunValues& v) { return !std::isfinite(v.F) || !(v.se > 0.0); }),
+              got.end());
     r.used = static_cast<std::size_t>(std::count_if(got.begin(), got.end(), [](const RunValues& v) { return v.ok; }));
     r.quality_ok = !got.empty() && r.used == got.size() && !r.failed;
+    const bool passed_only = r.used >= std::min<std::size_t>(2, r.runs.size()) && r.used > 0;
     std::vector<double> F, se, blk, wall, I, dm, dtau, np;
     for (const RunValues& v : got) {
-      if (r.used > 0 && !v.ok) continue;
+      if (passed_only && !v.ok) continue;
       F.push_back(v.F);
       se.push_back(v.se);
       blk.push_back(v.block);
@@ -400,7 +418,8 @@ int run_study(const std::string& kind, const io::SceneOptions& opt, std::int64_t
   for (Row& r : rows) {
     const Row* ref = nullptr;
     for (const Row& q : rows)
-      if (q.v.reference && (q.v.dimension == r.v.dimension || kind == "independence")) ref = &q;
+      // cost and box: each dimension has its own reference; the others compare every row with the scene's
+      if (q.v.reference && (q.v.dimension == r.v.dimension || (kind != "cost" && kind != "box"))) ref = &q;
     if (!ref || r.failed || ref->failed) continue;
     r.bias = r.F - ref->F;
     // nested windows share samples: Var(mean_A - mean_B) = se_A^2 - se_B^2 for A inside B

@@ -14,6 +14,10 @@
 //   level         what sets the level of F_hat: viscous vs spring tangential force, bumpy vs flat
 //                 walls, +-20 % vs the scene's diameter spread, box length and width x2, gammadot
 //                 x1/4 and x2.5 (I from ~0.01 to ~0.1)
+//   stabilizer    its gain x1/4 ... x16 (the paper's per-particle form) and the mass-scaled form
+//                 F_x = -(m_k / tau_s)(u - gammadot z) at three tau_s
+// Biases are against each dimension's reference for cost and box, against the scene's own row
+// for the others.
 //
 // Variants are ordinary calibration runs (content-hashed folders, resumable, run --jobs at a
 // time); the averaging-duration rows are shorter windows of the longest runs' own series, so they

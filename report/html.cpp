@@ -169,7 +169,7 @@ void section_forces(std::ostringstream& o, const PageInputs& p) {
          "data repeat the large-species fit, and the figure uses the large-species fits.</p>\n";
   for (const Study& st : p.inputs->studies)
     if (st.kind == "independence")
-      study_table(o, st, "The paper's independence claims, checked: F̂_l at c_l = 0.5 with one control changed "
+      study_table(o, st, "The paper's independence claims, checked: F̂_l with one control changed "
                          "(|bias|/± above about 2 means the claim fails in this box)");
 }
 
@@ -235,16 +235,16 @@ void section_cost(std::ostringstream& o, const PageInputs& p) {
   for (const Study& st : p.inputs->studies) {
     if (st.kind == "cost") study_table(o, st, "DEM cost study: what each setting buys (bias against the dimension's most expensive setting)");
     if (st.kind == "box")
-      study_table(o, st, "Box study: F̂_l at c_l = 0.5 in larger and deeper boxes, each from independent replicas (bias "
+      study_table(o, st, "Box study: F̂_l in larger and deeper boxes, each from independent replicas (bias "
                          "against the deepest bed)");
     if (st.kind == "stabilizer")
       study_table(o, st, "Stabilizer study: F̂_l with the stabilizer's gain changed, and in its mass-scaled form (bias "
                          "against the scene's gain)");
     if (st.kind == "level")
-      study_table(o, st, "What sets the level of F̂_l: one model or geometry choice changed at a time at c_l = 0.5, each "
+      study_table(o, st, "What sets the level of F̂_l: one model or geometry choice changed at a time, each "
                          "from independent replicas (bias against the scene)");
     if (st.kind == "spring")
-      study_table(o, st, "Spring study: F̂_l at c_l = 0.5 with the restoring spring's stiffness changed (bias against the "
+      study_table(o, st, "Spring study: F̂_l with the restoring spring's stiffness changed (bias against the "
                          "scene's)");
   }
   for (const CostTable& t : d.continuum_cost) {

@@ -297,3 +297,63 @@ TEST_CASE("kappa and stiffness at once: exit 2, nothing written", "[calibrate][s
   CHECK_FALSE(fs::exists(d / "out"));
   fs::remove_all(d);
 }
+
+TEST_CASE("a point asked for two replicas with only one passing its checks is left out of the fit", "[calibrate][replicas]") {
+  const fs::path d = fresh_dir("cal_one_replica");
+  const std::string conc = "calibrate.concentrations=[0.2, 0.35, 0.5, 0.65, 0.8]";
+  io::SceneOptions opt;
+  opt.scene_path = kTiny;
+  opt.overrides = {conc, "calibrate.replicas=2"};
+  const auto pts = calibrate::sweep_points(opt, d);
+  REQUIRE(pts.size() == 10);
+  const closures::Closure truth = closures::Closure::tanh(1.3, 0.4);
+  for (const auto& p : pts) {
+    fs::create_directories(p.dir);
+    io::H5Writer w(calibrate::point_result_file(p));
+    w.group("/results");
+    w.attribute("/results", "c_l", p.c_l);
+    w.attribute("/results", "F_hat_l", truth.F_l(p.c_l) + (p.replica == 0 ? 0.01 : -0.01));
+    w.attribute("/results", "F_hat_s", truth.F_s(p.c_l));
+    for (const char* k : {"F_hat_l_se", "F_hat_s_se", "F_hat_l_block_std", "F_hat_s_block_std"}) w.attribute("/results", k, 0.01);
+    for (const char* k : {"sum_rule_residual", "inertial_number", "solid_fraction", "wall_seconds"}) w.attribute("/results", k, 0.0);
+    w.group("/quality");
+    // the second bed at c_l = 0.5 fails its checks
+    w.attribute("/quality", "all_ok", std::int64_t{p.c_l == 0.5 && p.replica == 1 ? 0 : 1});
+    w.commit();
+  }
+  REQUIRE(run("calibrate " + kTiny + " --fit-only -o " + d.string() + " --set '" + conc + "' --set calibrate.replicas=2") == 0);
+  io::H5Reader r(d / "calibration.h5");
+  const auto ok = r.integers("/points/quality_ok"), used = r.integers("/points/replicas_used");
+  const auto c = r.doubles("/points/c_l");
+  REQUIRE(ok.size() == 5);
+  for (std::size_t k = 0; k < 5; ++k) {
+    INFO("c_l = " << c[k]);
+    CHECK(ok[k] == (c[k] == 0.5 ? 0 : 1));
+    CHECK(used[k] == (c[k] == 0.5 ? 0 : 2));
+  }
+  CHECK(r.attribute_int("/fits/R2/tanh_large", "points") == 4);
+  fs::remove_all(d);
+}
+
+TEST_CASE("the stabilizer study: every row's bias is against the scene's own gain", "[calibrate][study]") {
+  const fs::path d = fresh_dir("study_stab");
+  REQUIRE(run("calibrate " + kTiny + " --study stabilizer --jobs 2 -o " + d.string() +
+              " --set calibrate.replicas=1 --set dem.box.width=4 --set dem.shear_stabilizer.gain=0.02") == 0);
+  io::H5Reader r(d / "study_stabilizer" / "study_stabilizer.h5");
+  const auto dim = r.strings("/study/dimension");
+  const auto F = r.doubles("/study/F_hat_l"), bias = r.doubles("/study/bias");
+  const auto ref = r.integers("/study/reference");
+  const auto value = r.doubles("/study/value");
+  REQUIRE(dim.size() == 9);  // six gains, three relaxation times
+  std::size_t rk = dim.size();
+  for (std::size_t k = 0; k < dim.size(); ++k)
+    if (ref[k]) rk = k;
+  REQUIRE(rk < dim.size());
+  CHECK(value[rk] == Approx(0.02));  // the command line's gain is the scene's, and the reference
+  for (std::size_t k = 0; k < dim.size(); ++k) {
+    INFO(dim[k] << " row " << k);
+    REQUIRE(std::isfinite(F[k]));
+    CHECK(bias[k] == Approx(F[k] - F[rk]).margin(1e-12));
+  }
+  fs::remove_all(d);
+}
