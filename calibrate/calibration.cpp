@@ -60,7 +60,9 @@ pid_t start_point(const SweepPoint& p, std::int64_t threads) {
   return pid;
 }
 
-void run_points(const std::vector<SweepPoint>& pts, std::int64_t jobs, std::int64_t threads) {
+}  // namespace
+
+void run_sweep_points(const std::vector<SweepPoint>& pts, std::int64_t jobs, std::int64_t threads) {
   std::vector<std::size_t> todo;
   for (std::size_t k = 0; k < pts.size(); ++k) {
     if (read_point(pts[k]))
@@ -108,6 +110,8 @@ void run_points(const std::vector<SweepPoint>& pts, std::int64_t jobs, std::int6
   if (!failed.empty())
     throw std::runtime_error(std::to_string(failed.size()) + " run(s) failed; fix and rerun (finished runs are kept)");
 }
+
+namespace {
 
 // The points as a table anyone can open: one row per mixture, both errors behind sigma, with the
 // provenance and the scene that made them in '#' comment lines.
@@ -320,7 +324,7 @@ int run_calibration(const CalibrationRequest& o) {
       std::fflush(stdout);
       long long failed = 0;
       try {
-        run_points(mine, jobs, threads);
+        run_sweep_points(mine, jobs, threads);
       } catch (const std::runtime_error& e) {
         std::printf("  MPI rank %d: %s\n", mpi.rank(), e.what());
         failed = 1;
@@ -330,7 +334,7 @@ int run_calibration(const CalibrationRequest& o) {
       if (ranks_failed > 0)
         throw std::runtime_error(std::to_string(ranks_failed) + " rank(s) had failed points; fix and rerun (finished points are kept)");
     } else {
-      run_points(pts, jobs, threads);
+      run_sweep_points(pts, jobs, threads);
     }
   }
 
@@ -456,8 +460,5 @@ int run_calibration(const CalibrationRequest& o) {
   return 0;
 }
 
-void run_sweep_points(const std::vector<SweepPoint>& pts, std::int64_t jobs, std::int64_t threads) {
-  run_points(pts, jobs, threads);
-}
 
 }  // namespace segflow::calibrate

@@ -232,20 +232,18 @@ void section_cost(std::ostringstream& o, const PageInputs& p) {
       << "error falls as 1/√(window length) only once the window is long compared with the force's correlation "
       << "time; the block std (the paper's measure) is the spread of 1 s block means.</p>\n";
   }
+  // the studies of what accuracy costs and what sets F_hat (the independence study stands in section 1)
+  const std::map<std::string, std::string> study_titles = {
+      {"cost", "DEM cost study: what each setting buys (bias against the dimension's most expensive setting)"},
+      {"box", "Box study: F̂_l in larger and deeper boxes, each from independent replicas (bias against the deepest bed)"},
+      {"stabilizer", "Stabilizer study: F̂_l with the stabilizer's gain changed, and in its mass-scaled form (bias "
+                     "against the scene's gain)"},
+      {"level", "What sets the level of F̂_l: one model or geometry choice changed at a time, each from independent "
+                "replicas (bias against the scene)"},
+      {"spring", "Spring study: F̂_l with the restoring spring's stiffness changed (bias against the scene's)"}};
   for (const Study& st : p.inputs->studies) {
-    if (st.kind == "cost") study_table(o, st, "DEM cost study: what each setting buys (bias against the dimension's most expensive setting)");
-    if (st.kind == "box")
-      study_table(o, st, "Box study: F̂_l in larger and deeper boxes, each from independent replicas (bias "
-                         "against the deepest bed)");
-    if (st.kind == "stabilizer")
-      study_table(o, st, "Stabilizer study: F̂_l with the stabilizer's gain changed, and in its mass-scaled form (bias "
-                         "against the scene's gain)");
-    if (st.kind == "level")
-      study_table(o, st, "What sets the level of F̂_l: one model or geometry choice changed at a time, each "
-                         "from independent replicas (bias against the scene)");
-    if (st.kind == "spring")
-      study_table(o, st, "Spring study: F̂_l with the restoring spring's stiffness changed (bias against the "
-                         "scene's)");
+    const auto title = study_titles.find(st.kind);
+    if (title != study_titles.end()) study_table(o, st, title->second);
   }
   for (const CostTable& t : d.continuum_cost) {
     const BenchTable* b = nullptr;

@@ -220,9 +220,11 @@ bool inside_calibration(const fs::path& file, const fs::path& root) {
   if (file.filename() != "dem_run.h5") return false;
   for (fs::path q = file.parent_path().parent_path(); !q.empty(); q = q.parent_path()) {
     std::error_code ec;
-    for (const char* summary :
-         {"calibration.h5", "study_cost.h5", "study_independence.h5", "study_box.h5", "study_spring.h5", "study_level.h5", "study_stabilizer.h5"})
-      if (fs::exists(q / summary, ec)) return true;
+    if (fs::exists(q / "calibration.h5", ec)) return true;
+    for (const fs::directory_entry& e : fs::directory_iterator(q, ec)) {  // study_<kind>.h5, any kind
+      const std::string n = e.path().filename().string();
+      if (n.rfind("study_", 0) == 0 && e.path().extension() == ".h5") return true;
+    }
     if (fs::equivalent(q, root, ec) || q == q.parent_path()) break;
   }
   return false;

@@ -32,6 +32,22 @@ const std::string kTiny = std::string(SEGFLOW_SOURCE_DIR) + "/tests/data/calibra
 
 fs::file_time_type mtime(const fs::path& p) { return fs::last_write_time(p); }
 
+// A finished run's dem_run.h5 as a sweep reads it: the forces, one error for every error
+// attribute, and the quality flag.
+void write_synthetic_run(const calibrate::SweepPoint& p, double F_l, double F_s, double error, bool quality_ok) {
+  fs::create_directories(p.dir);
+  io::H5Writer w(calibrate::point_result_file(p));
+  w.group("/results");
+  w.attribute("/results", "c_l", p.c_l);
+  w.attribute("/results", "F_hat_l", F_l);
+  w.attribute("/results", "F_hat_s", F_s);
+  for (const char* k : {"F_hat_l_se", "F_hat_s_se", "F_hat_l_block_std", "F_hat_s_block_std"}) w.attribute("/results", k, error);
+  for (const char* k : {"sum_rule_residual", "inertial_number", "solid_fraction", "wall_seconds"}) w.attribute("/results", k, 0.0);
+  w.group("/quality");
+  w.attribute("/quality", "all_ok", std::int64_t{quality_ok ? 1 : 0});
+  w.commit();
+}
+
 }  // namespace
 
 TEST_CASE("calibrate --fit-only on synthetic point files recovers the closure", "[calibrate]") {
@@ -45,17 +61,7 @@ TEST_CASE("calibrate --fit-only on synthetic point files recovers the closure", 
   std::mt19937_64 rng(7);
   std::normal_distribution<double> noise(0.0, 0.01);
   for (const auto& p : pts) {
-    fs::create_directories(p.dir);
-    io::H5Writer w(calibrate::point_result_file(p));
-    w.group("/results");
-    w.attribute("/results", "c_l", p.c_l);
-    w.attribute("/results", "F_hat_l", truth.F_l(p.c_l) + noise(rng));
-    w.attribute("/results", "F_hat_s", truth.F_s(p.c_l) + noise(rng));
-    for (const char* k : {"F_hat_l_se", "F_hat_s_se", "F_hat_l_block_std", "F_hat_s_block_std"}) w.attribute("/results", k, 0.01);
-    for (const char* k : {"sum_rule_residual", "inertial_number", "solid_fraction", "wall_seconds"}) w.attribute("/results", k, 0.0);
-    w.group("/quality");
-    w.attribute("/quality", "all_ok", std::int64_t{1});
-    w.commit();
+    write_synthetic_run(p, truth.F_l(p.c_l) + noise(rng), truth.F_s(p.c_l) + noise(rng), 0.01, true);
   }
   REQUIRE(run("calibrate " + kTiny + " --fit-only -o " + d.string() + " --set 'calibrate.concentrations=[0.1, 0.2, 0.35, 0.5, 0.65, 0.8, 0.9]'") == 0);
   const io::ClosureFile cf = io::read_closure_file((d / "closure.toml").string());
@@ -221,17 +227,7 @@ TEST_CASE("replicas: a point's sigma is the larger of its runs' scatter and thei
   const closures::Closure truth = closures::Closure::tanh(1.3, 0.4);
   for (const auto& p : pts) {
     const double offset = p.replica == 0 ? 0.02 : -0.02;  // a bed offset; each run claims 0.001
-    fs::create_directories(p.dir);
-    io::H5Writer w(calibrate::point_result_file(p));
-    w.group("/results");
-    w.attribute("/results", "c_l", p.c_l);
-    w.attribute("/results", "F_hat_l", truth.F_l(p.c_l) + offset);
-    w.attribute("/results", "F_hat_s", truth.F_s(p.c_l) - offset * p.c_l / (1.0 - p.c_l));
-    for (const char* k : {"F_hat_l_se", "F_hat_s_se", "F_hat_l_block_std", "F_hat_s_block_std"}) w.attribute("/results", k, 0.001);
-    for (const char* k : {"sum_rule_residual", "inertial_number", "solid_fraction", "wall_seconds"}) w.attribute("/results", k, 0.0);
-    w.group("/quality");
-    w.attribute("/quality", "all_ok", std::int64_t{1});
-    w.commit();
+    write_synthetic_run(p, truth.F_l(p.c_l) + offset, truth.F_s(p.c_l) - offset * p.c_l / (1.0 - p.c_l), 0.001, true);
   }
   REQUIRE(run("calibrate " + kTiny + " --fit-only -o " + d.string() + " --set '" + conc + "' --set calibrate.replicas=2") == 0);
   io::H5Reader r(d / "calibration.h5");
@@ -294,6 +290,8 @@ TEST_CASE("kappa and stiffness at once: exit 2, nothing written", "[calibrate][s
                        Catch::Contains("dem.restoring_spring.stiffness"));
   CHECK(run("calibrate " + kTiny + " -o " + (d / "out").string() +
             " --set dem.restoring_spring.stiffness=100 --set dem.restoring_spring.kappa=5") == 2);
+  // a stabilizer relaxation time the explicit step cannot resolve (dt = 7.5e-6 s) is bad input too
+  CHECK(run("dem " + kTiny + " -o " + (d / "out").string() + " --set dem.shear_stabilizer.relaxation_time=1e-7") == 2);
   CHECK_FALSE(fs::exists(d / "out"));
   fs::remove_all(d);
 }
@@ -308,18 +306,8 @@ TEST_CASE("a point asked for two replicas with only one passing its checks is le
   REQUIRE(pts.size() == 10);
   const closures::Closure truth = closures::Closure::tanh(1.3, 0.4);
   for (const auto& p : pts) {
-    fs::create_directories(p.dir);
-    io::H5Writer w(calibrate::point_result_file(p));
-    w.group("/results");
-    w.attribute("/results", "c_l", p.c_l);
-    w.attribute("/results", "F_hat_l", truth.F_l(p.c_l) + (p.replica == 0 ? 0.01 : -0.01));
-    w.attribute("/results", "F_hat_s", truth.F_s(p.c_l));
-    for (const char* k : {"F_hat_l_se", "F_hat_s_se", "F_hat_l_block_std", "F_hat_s_block_std"}) w.attribute("/results", k, 0.01);
-    for (const char* k : {"sum_rule_residual", "inertial_number", "solid_fraction", "wall_seconds"}) w.attribute("/results", k, 0.0);
-    w.group("/quality");
     // the second bed at c_l = 0.5 fails its checks
-    w.attribute("/quality", "all_ok", std::int64_t{p.c_l == 0.5 && p.replica == 1 ? 0 : 1});
-    w.commit();
+    write_synthetic_run(p, truth.F_l(p.c_l) + (p.replica == 0 ? 0.01 : -0.01), truth.F_s(p.c_l), 0.01, !(p.c_l == 0.5 && p.replica == 1));
   }
   REQUIRE(run("calibrate " + kTiny + " --fit-only -o " + d.string() + " --set '" + conc + "' --set calibrate.replicas=2") == 0);
   io::H5Reader r(d / "calibration.h5");
