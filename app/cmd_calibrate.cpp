@@ -19,7 +19,7 @@ void register_calibrate_commands(CLI::App& app, int& status) {
                   "each with calibrate.replicas "
                   "beds: cost (box, window, dt, t_c: accuracy vs wall time), independence (K_s, spring x4 either way,\n"
                   "depth +-30 %, gammadot x0.5, x2), box (larger area, deeper beds: sigma from replicas vs cost) or\n"
-                  "spring (its stiffness x1/4 ... x2: F_hat, <Delta>, relaxation) or level (tangential model,\n"
+                  "spring (its stiffness x1/4 ... x2: F_hat, <Delta>, relaxation) or level (tangential model, one stiffness,\n"
                   "bumpy walls, spread, box length and width, gammadot: what sets the level of F_hat) or stabilizer\n"
                   "(its gain x1/4 ... x16 and the mass-scaled form); the mixture: calibrate.study_concentration")
       ->check(CLI::IsMember({"cost", "independence", "box", "spring", "level", "stabilizer"}));

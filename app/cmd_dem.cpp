@@ -50,6 +50,7 @@ dem::ShearCellSpec dem_spec(const io::Scene& sc) {
   s.physics.restitution = sc.real("dem.material.restitution");
   s.physics.friction = sc.real("dem.material.friction");
   s.physics.tangential_spring = sc.string("dem.material.tangential") == "spring";
+  s.physics.one_stiffness = sc.string("dem.material.pair_stiffness") == "same_stiffness";
   s.physics.gravity = sc.real("dem.flow.gravity");
   s.physics.shear_rate = sc.real("dem.flow.shear_rate");
   if (sc.has("dem.shear_stabilizer.relaxation_time")) {
@@ -334,8 +335,9 @@ int run_dem(const SceneOptions& opt, const DemOptions& dopt) {
               cell.bed().c_l, b.c_l, sys.n_large(), sys.n_small(), sys.particles().size());
   std::printf("  material   d_l = %.4g m  d_s = %.4g m  spread +-%.0f%%  rho = %.0f kg/m^3\n", b.d_l,
               b.d_l / b.size_ratio, 100 * b.spread, b.density);
-  std::printf("  contacts   t_c = %.3g s  e = %.3g  mu = %.3g  %s  dt = t_c/%d = %.3g s  skin = %.3g m\n",
-              ph.collision_time, ph.restitution, ph.friction,
+  std::printf("  contacts   t_c = %.3g s%s  e = %.3g  mu = %.3g  %s  dt = t_c/%d = %.3g s  skin = %.3g m\n",
+              ph.collision_time, ph.one_stiffness ? " (lightest pair; one k_n for every pair)" : " (every pair)",
+              ph.restitution, ph.friction,
               ph.tangential_spring ? "k_t/k_n = 2/7" : "viscous tangential (k_t = 0)", sys.numerics().steps_per_collision, sys.dt(),
               sys.numerics().skin);
   std::printf("  box        L = %.4g m  W = %.4g m  depth ~ %.4g m   P_wall = %.4g Pa (H_w = %.3g m, phi = %.3g)\n",

@@ -141,6 +141,7 @@ std::vector<Variant> level_variants(const io::Scene& s) {
   std::vector<Variant> v;
   v.push_back({"scene", "as the scene", 1.0, {}, true});
   v.push_back({"tangential", "viscous tangential force (no spring)", 0.0, {"dem.material.tangential=viscous"}, false});
+  v.push_back({"stiffness", "one stiffness for every pair", 0.0, {"dem.material.pair_stiffness=same_stiffness"}, false});
   v.push_back({"walls", "bumpy walls", 1.0, {"dem.walls.type=bumpy"}, false});
   if (spread != 0.2)
     v.push_back({"spread", "diameter spread +-20 %", 0.2, {"dem.material.spread=0.2"}, false});

@@ -14,6 +14,13 @@
 //   or, with no tangential spring (the "viscous" model, LAMMPS gran/hooke without history):
 //   F_t   = -eta_t v_t,  |F_t| <= mu |F_n|   (k_t = 0: contacts slide, they never stick)
 //
+// One stiffness for every pair (the alternative to one collision time): k_n = m_ref (pi^2 +
+// ln^2 e)/t_c^2 with m_ref the smallest sphere pair's m_eff, and the dashpot that keeps e,
+// eta_n = -2 ln(e) sqrt(m_ref m_eff)/t_c (k_t = 2/7 k_n and eta_t = eta_n/2 as above). A pair's
+// collision time is then t_c sqrt(m_eff/m_ref) >= t_c, so dt = t_c/n_c still resolves every
+// contact. Per unit m_eff the constants below become a s^2 (springs) and b s (dashpots) with
+// s = sqrt(m_ref/m_eff); m_ref = 0 selects one collision time (s = 1).
+//
 // Every term is proportional to m_eff, so the law is evaluated per unit effective mass with
 // the constants a_n = k_n/m_eff, b_n = eta_n/m_eff, a_t, b_t of ContactLaw (computed once,
 // contact_law() below) and scaled by the pair's m_eff, stored in the neighbour list when
@@ -51,13 +58,16 @@ struct ContactLaw {
   double b_t = 0.0;   // eta_t / m_eff = b_n / 2                     [1/s]
   double inv_a_t = 0.0;
   double mu = 0.0;    // Coulomb friction coefficient                [-]
+  double m_ref = 0.0; // one stiffness for every pair: k_n = m_ref a_n; 0: one t_c  [kg]
   double dt = 0.0;    // time step                                   [s]
   double half_dt = 0.0;
 };
 
 // tangential_spring = false: the viscous model (k_t = 0). The history xi then carries no force
 // (a_t = 0, and 1/a_t is taken as 0 so a sliding contact resets it to 0 instead of dividing by 0).
-inline ContactLaw contact_law(double t_c, double e, double mu, double dt, bool tangential_spring = true) {
+// stiffness_mass > 0: one stiffness for every pair, k_n = stiffness_mass a_n (see above).
+inline ContactLaw contact_law(double t_c, double e, double mu, double dt, bool tangential_spring = true,
+                              double stiffness_mass = 0.0) {
   const double pi = 3.14159265358979323846;
   const double le = std::log(e);
   ContactLaw L;
@@ -67,6 +77,7 @@ inline ContactLaw contact_law(double t_c, double e, double mu, double dt, bool t
   L.b_t = 0.5 * L.b_n;
   L.inv_a_t = tangential_spring ? 1.0 / L.a_t : 0.0;
   L.mu = mu;
+  L.m_ref = stiffness_mass;
   L.dt = dt;
   L.half_dt = 0.5 * dt;
   return L;
@@ -120,7 +131,11 @@ SEGFLOW_HD ContactResult contact_force(const ContactLaw& L, Vec3 r, double d, do
   const Vec3 n = inv_d * r;
   const double delta = r_a + r_b - d;
   const double v_n = dot(full.v_ab, n);
-  const double f_n_unit = L.a_n * delta - L.b_n * v_n;
+  // Springs and dashpots of this pair per unit m_eff (s = 1 for one collision time).
+  const double s2 = L.m_ref > 0.0 ? L.m_ref / m_eff : 1.0;
+  const double s1 = L.m_ref > 0.0 ? std::sqrt(s2) : 1.0;
+  const double a_n = s2 * L.a_n, b_n = s1 * L.b_n, a_t = s2 * L.a_t, b_t = s1 * L.b_t;
+  const double f_n_unit = a_n * delta - b_n * v_n;
 
   // Tangential relative velocity of the contact points in the full-step frame (damping).
   const Vec3 v_c = full.v_ab + cross(n, full.W);
@@ -137,7 +152,7 @@ SEGFLOW_HD ContactResult contact_force(const ContactLaw& L, Vec3 r, double d, do
     s = s + L.dt * v_th;
     s = rotate_into_plane(s, n);
   }
-  Vec3 f_t = -L.a_t * s - L.b_t * v_t;
+  Vec3 f_t = -a_t * s - b_t * v_t;
   const double ft2 = norm2(f_t);
   const double cap = L.mu * std::fabs(f_n_unit);
   // Gross sliding: cap the force, and set the spring to what the capped force implies (selects,
@@ -146,7 +161,7 @@ SEGFLOW_HD ContactResult contact_force(const ContactLaw& L, Vec3 r, double d, do
   const double capped = cap / std::sqrt(ft2 > 0.0 ? ft2 : 1.0);
   const double scale = sliding ? capped : 1.0;
   f_t = scale * f_t;
-  const Vec3 s_slide = -L.inv_a_t * (f_t + L.b_t * v_t);
+  const Vec3 s_slide = -(L.inv_a_t / s2) * (f_t + b_t * v_t);
   s.x = sliding ? s_slide.x : s.x;  // per component: a struct select would block vectorization
   s.y = sliding ? s_slide.y : s.y;
   s.z = sliding ? s_slide.z : s.z;

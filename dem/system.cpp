@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <stdexcept>
 
 #include "dem/integrator.hpp"
@@ -56,8 +57,13 @@ System::System(Particles p, Box box, Effects effects, Physics phys, Numerics num
     throw std::invalid_argument("dt = t_c/" + std::to_string(num_.steps_per_collision) +
                                 " is larger than t_c/10: the contact would not be resolved");
   if (fx_.walls && !(phys_.lid_mass > 0.0)) throw std::invalid_argument("walls need a positive lid mass");
+  // One stiffness: the reference is the lightest sphere pair, m_ref = m_min / 2, whose collision
+  // time is t_c (every other pair's is longer).
+  double m_min = std::numeric_limits<double>::infinity();
+  for (double m : p_.mass) m_min = std::min(m_min, m);
+  const double stiffness_mass = phys_.one_stiffness && !p_.mass.empty() ? 0.5 * m_min : 0.0;
   law_ = contact_law(phys_.collision_time, phys_.restitution, phys_.friction,
-                     phys_.collision_time / num_.steps_per_collision, phys_.tangential_spring);
+                     phys_.collision_time / num_.steps_per_collision, phys_.tangential_spring, stiffness_mass);
   nl_.skin = num_.skin;
   threads_ = std::max(1, omp_get_max_threads());
   double mass_l = 0.0, mass_s = 0.0;

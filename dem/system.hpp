@@ -44,6 +44,7 @@ struct Physics {
   double restitution = 0.2;        // e                                        [-]
   double friction = 0.5;           // mu (particle-particle and particle-wall) [-]
   bool tangential_spring = true;   // Cundall-Strack spring with history; false: viscous only
+  bool one_stiffness = false;      // one k_n for every pair (t_c is the smallest pair's); false: one t_c
   double gravity = 9.81;           // g, along -z                              [m/s^2]
   double shear_rate = 10.0;        // gammadot while shearing                  [1/s]
   double K_s = 2e-2;               // shear stabilizer gain                    [N s/m]

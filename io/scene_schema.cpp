@@ -190,7 +190,7 @@ const Schema& scene_schema() {
            std::nullopt, true),
       real("dem.material.spread", "", "diameters uniform in [1 - spread, 1 + spread] x nominal", 0.1, 0.0, 0.5),
       real("dem.material.density", "kg/m^3", "particle density rho", 1000.0, 0.0, std::nullopt, true),
-      real("dem.material.collision_time", "s", "binary collision time t_c of every contact", 1.5e-4, 0.0,
+      real("dem.material.collision_time", "s", "binary collision time t_c of every contact (of the lightest sphere pair under same_stiffness)", 1.5e-4, 0.0,
            std::nullopt, true),
       real("dem.material.restitution", "", "normal restitution e of every contact", 0.2, 0.0, 1.0, true, false),
       real("dem.material.friction", "", "Coulomb friction mu (particle-particle and particle-wall)", 0.5, 0.0,
@@ -198,6 +198,10 @@ const Schema& scene_schema() {
       choice("dem.material.tangential", "tangential contact force: Cundall-Strack spring with history (k_t = 2/7 k_n) "
              "and dashpot, or the dashpot alone (viscous; contacts slide, never stick); both Coulomb-capped",
              "spring", {"spring", "viscous"}),
+      choice("dem.material.pair_stiffness", "normal stiffness of a pair: k_n proportional to m_eff, so every pair "
+             "collides in t_c (same_collision_time), or one k_n for every pair, that of the lightest sphere pair "
+             "colliding in t_c (same_stiffness; heavier pairs collide in t_c sqrt(m_eff / m_ref))",
+             "same_collision_time", {"same_collision_time", "same_stiffness"}),
       real("dem.box.length", "d_l", "periodic streamwise length L, in large diameters", 12.0, 0.0, std::nullopt, true),
       real("dem.box.width", "d_l", "periodic spanwise width W, in large diameters", 6.0, 0.0, std::nullopt, true),
       real("dem.box.depth", "d_l", "bed depth at solid fraction 0.6 (sets the particle numbers)", 12.0, 0.0,

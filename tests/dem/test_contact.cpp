@@ -21,7 +21,7 @@ struct Collision {
 double crossing(double t0, double d0, double t1, double d1) { return t0 + (t1 - t0) * d0 / (d0 - d1); }
 
 // Head-on collision of a large sphere (d_l) with a sphere of diameter d_l/R, touching at t = 0.
-Collision head_on(double R, int n_c) {
+Collision head_on(double R, int n_c, bool one_stiffness = false) {
   const double d_l = 0.004, v0 = 0.5;
   Particles p;
   p.add(0.05, 0.05, 0.05, d_l, 1000.0, kLarge);
@@ -30,7 +30,9 @@ Collision head_on(double R, int n_c) {
   p.vx[1] = -v0;
   Effects fx;
   fx.contacts = true;
-  System s(std::move(p), Box{0.1, 0.1}, fx, default_physics(), default_numerics(4e-4, n_c));
+  Physics ph = default_physics();
+  ph.one_stiffness = one_stiffness;
+  System s(std::move(p), Box{0.1, 0.1}, fx, ph, default_numerics(4e-4, n_c));
   const std::size_t a = index_of(s, 0), b = index_of(s, 1);
   double t_prev = 0.0, d_prev = 0.0;
   for (int k = 0; k < 100 * n_c; ++k) {
@@ -245,4 +247,57 @@ TEST_CASE("viscous tangential model: F_t = -eta_t v_t below the Coulomb cap, the
   const ContactResult c = contact_force(V, rv, r - delta, r, 0.0, fast, fast, Vec3{0.0, 0.0, 0.0}, m, xi, true);
   CHECK(std::fabs(c.force.x) == Approx(0.5 * c.f_n).epsilon(1e-12));
   CHECK(norm(xi) == 0.0);
+}
+
+// One stiffness for every pair: k_n is that of the lightest pair (m_ref = m_s/2 here) colliding in
+// t_c, so a pair of effective mass m_eff oscillates at w0^2 = k_n/m_eff and collides in
+// t_c sqrt(m_eff/m_ref), and its dashpot keeps the restitution e. Equal spheres (R = 1) are the
+// reference pair itself; at R = 2 and 3 the exact times are 4/3 t_c and sqrt(54/28) t_c.
+// Those collisions end between two steps, and the last step applies the (attractive, dashpot)
+// end-of-contact force for a whole dt: e converges at first order (measured at R = 2: 0.2156,
+// 0.2064, 0.2016, 0.2004 at n_c = 20, 50, 100, 400; R = 1 ends on a step and is second order).
+TEST_CASE("one stiffness for every pair: a pair collides in t_c sqrt(m_eff/m_ref) and rebounds with e", "[dem][contact]") {
+  const double t_c = 1.5e-4, e = 0.2;
+  for (double R : {1.0, 2.0, 3.0}) {
+    const double m_l = R * R * R, m_s = 1.0;  // masses in units of m_s (equal density)
+    const double m_eff = m_l * m_s / (m_l + m_s), m_ref = 0.5 * m_s;
+    const double expect = t_c * std::sqrt(m_eff / m_ref);
+    const Collision c50 = head_on(R, 50, true), c400 = head_on(R, 400, true);
+    INFO("R = " << R << ": t = " << c50.contact_time << " s (exact " << expect << "), e = " << c50.restitution
+                << " (n_c = 50), " << c400.restitution << " (n_c = 400)");
+    CHECK(c50.contact_time == Approx(expect).epsilon(0.002));
+    CHECK(c50.restitution == Approx(e).epsilon(0.05));
+    CHECK(c400.restitution == Approx(e).epsilon(0.005));
+  }
+  // The default law keeps one t_c at every R (the contrast that makes the test above mean something).
+  CHECK(head_on(3.0, 50).contact_time == Approx(t_c).epsilon(0.01));
+}
+
+TEST_CASE("one stiffness: the reference pair feels the one-t_c force, and a sliding contact's reset spring gives the cap", "[dem][contact]") {
+  const double t_c = 1.5e-4, e = 0.2, dt = t_c / 20, m_eff = 3e-5;
+  const ContactLaw T = contact_law(t_c, e, 0.5, dt, true), K = contact_law(t_c, e, 0.5, dt, true, m_eff);
+  const double r = 0.002, delta = 2e-6, d = 2.0 * r - delta;  // two equal spheres, b below a
+  const Vec3 rv{0.0, 0.0, d};
+  const ContactVelocity slow{Vec3{1e-4, 2e-5, -3e-3}, Vec3{0.0, 1e-3, 0.0}};
+  Vec3 xi_t{1e-7, -2e-7, 0.0}, xi_k = xi_t;
+  const ContactResult ct = contact_force(T, rv, d, r, r, slow, slow, slow.v_ab, m_eff, xi_t, true);
+  const ContactResult ck = contact_force(K, rv, d, r, r, slow, slow, slow.v_ab, m_eff, xi_k, true);
+  CHECK(norm(ck.force - ct.force) <= 1e-14 * norm(ct.force));
+  CHECK(norm(xi_k - xi_t) <= 1e-14 * norm(xi_t));
+  // A pair 4x heavier than the reference: springs x1/4, dashpots x1/2 per unit mass. Sliding fast,
+  // the force is capped at mu F_n, and the reset spring reproduces the capped force when the same
+  // contact is evaluated again without a history update.
+  const ContactLaw K4 = contact_law(t_c, e, 0.5, dt, true, 0.25 * m_eff);
+  const ContactVelocity fast{Vec3{5.0, 1.0, 0.0}, Vec3{0.0, 0.0, 0.0}};
+  Vec3 xi{1e-6, 0.0, 0.0};
+  const ContactResult c1 = contact_force(K4, rv, d, r, r, fast, fast, fast.v_ab, m_eff, xi, true);
+  const Vec3 n{0.0, 0.0, 1.0};
+  const Vec3 ft1 = c1.force - dot(c1.force, n) * n;
+  CHECK(norm(ft1) == Approx(0.5 * c1.f_n).epsilon(1e-12));
+  // the normal force per unit mass is a_n/4 delta - b_n/2 v_n
+  CHECK(c1.f_n == Approx(m_eff * (0.25 * K4.a_n * delta - 0.5 * K4.b_n * dot(fast.v_ab, n))).epsilon(1e-12));
+  Vec3 xi_again = xi;
+  const ContactResult c2 = contact_force(K4, rv, d, r, r, fast, fast, fast.v_ab, m_eff, xi_again, false);
+  const Vec3 ft2 = c2.force - dot(c2.force, n) * n;
+  CHECK(norm(ft2 - ft1) <= 1e-10 * norm(ft1));
 }
