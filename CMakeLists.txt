@@ -39,7 +39,7 @@ find_package(CLI11 2 REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 # Optional engines: detected, never required.
-# The DEM's CUDA backend (issue 7, dem/cuda/): SEGFLOW_CUDA = AUTO builds it when nvcc is found AND
+# The DEM's CUDA backend (dem/cuda/): SEGFLOW_CUDA = AUTO builds it when nvcc is found AND
 # nvidia-smi lists a GPU (so a machine with the toolkit but no GPU, like a CI runner or a laptop,
 # keeps the plain CPU build and its build time); ON requires nvcc (not a GPU: it cross-compiles);
 # OFF never builds it. Code for sm_90 (H100) plus compute_90 PTX, which newer GPUs JIT-compile;

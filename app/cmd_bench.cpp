@@ -1,4 +1,4 @@
-// `segflow bench dem [--json]`: the DEM throughput benchmark of issue 3. A fixed bed (R = 2,
+// `segflow bench dem [--json]`: the DEM throughput benchmark. A fixed bed (R = 2,
 // c_l = 0.5, L = 12 d_l, W = 6 d_l, ~12 d_l deep, ~4 400 particles, t_c = 0.15 ms,
 // dt = t_c/20, every shear-cell effect) is settled and sheared for a warm-up, then timed for a
 // fixed number of steps with 1 and 2 threads (each from the same warmed-up state).
@@ -30,7 +30,7 @@ struct BenchOptions {
   double scale = 1.0;   // multiplies L and W (4: four times the particles)
   std::vector<int> threads = {1, 2};
   std::string device = "cpu";
-  std::string bed = "issue";  // "issue": the issue-3 bed; "paper": the paper's 35 x 10 d_l box
+  std::string bed = "quick";  // "quick": the quick shear cell's box; "paper": the paper's 35 x 10 d_l box
   double size_ratio = 2.0;
   int cpu_steps = 0;          // with --device gpu: also time the CPU on the GPU-prepared state
 };
@@ -61,9 +61,9 @@ std::string cpu_name() {
   return "unknown CPU";
 }
 
-// The issue-3 bed (12 x 6 x 12 d_l, R = 2, ~4 400 particles; --scale multiplies L and W), or the
+// The quick shear cell's box (12 x 6 x 12 d_l, R = 2, ~4 400 particles; --scale multiplies L and W), or the
 // paper's box (Duan et al. 2022: 35 x 10 d_l, here 28 d_l deep): ~50 000 particles at R = 2 and
-// ~156 000 at R = 3, the sizes the CUDA backend is for (issue 7).
+// ~156 000 at R = 3, the sizes the CUDA backend is for.
 dem::ShearCellSpec bench_spec(const BenchOptions& o) {
   dem::ShearCellSpec s;
   const bool paper = o.bed == "paper";
@@ -209,7 +209,7 @@ void register_bench_dem(CLI::App& app, int& status) {
   CLI::App* bench = bench_group(app);
   static BenchOptions o;
   CLI::App* dem = bench->add_subcommand(
-      "dem", "DEM throughput: the issue-3 bed (R = 2, c_l = 0.5, 12 x 6 x 12 d_l, ~4 400 particles) on 1 and 2 threads,\n"
+      "dem", "DEM throughput: the quick shear cell's box (R = 2, c_l = 0.5, 12 x 6 x 12 d_l, ~4 400 particles) on 1 and 2 threads,\n"
       "or --bed paper / --device gpu (the CUDA backend)");
   dem->add_flag("--json", o.json, "print one JSON object");
   dem->add_option("--steps", o.steps, "timed steps per thread count")->capture_default_str()->check(CLI::Range(1, 100000000));
@@ -222,10 +222,10 @@ void register_bench_dem(CLI::App& app, int& status) {
       ->check(CLI::Range(0.0, 10.0));
   dem->add_option("--device", o.device, "cpu or gpu (the CUDA backend)")->capture_default_str()
       ->check(CLI::IsMember({"cpu", "gpu"}));
-  dem->add_option("--bed", o.bed, "issue (12 x 6 x 12 d_l, ~4 400 particles at R = 2) or paper (35 x 10 x 28 d_l: "
+  dem->add_option("--bed", o.bed, "quick (12 x 6 x 12 d_l, ~4 400 particles at R = 2) or paper (35 x 10 x 28 d_l: "
                                   "~50 000 at R = 2, ~156 000 at R = 3)")
       ->capture_default_str()
-      ->check(CLI::IsMember({"issue", "paper"}));
+      ->check(CLI::IsMember({"quick", "paper"}));
   dem->add_option("--size-ratio", o.size_ratio, "R = d_l / d_s of the bed")->capture_default_str();
   dem->add_option("--cpu-steps", o.cpu_steps,
                   "with --device gpu: also time the CPU (--threads) for this many steps from the GPU-prepared state")

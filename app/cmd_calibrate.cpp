@@ -13,6 +13,7 @@ void register_calibrate_commands(CLI::App& app, int& status) {
   add_scene_options(cmd, o.scene);
   cmd->add_option("--jobs", o.jobs, "points run at once (default: calibrate.jobs)")->check(CLI::Range(1, 256));
   cmd->add_flag("--fit-only", o.fit_only, "fit the finished points only (after a SLURM array, say)");
+  cmd->add_flag("--dry-run", o.dry_run, "validate the sweep and every point's DEM scene, list the runs; run and write nothing");
   cmd->add_option("--emit-slurm", o.emit_slurm, "write a SLURM job-array script (one task per point, then the fit)");
   cmd->add_option("--study", o.study,
                   "instead of the sweep, one mixture (calibrate.study_concentration, default c_l = 0.5) under changed settings,\n"

@@ -18,6 +18,7 @@
 #include "app/progress.hpp"
 #include "dem/checkpoint.hpp"
 #include "dem/cuda/backend.hpp"
+#include "dem/scene_spec.hpp"
 #include "dem/shear_cell.hpp"
 #include "io/atomic_file.hpp"
 #include "io/h5.hpp"
@@ -29,75 +30,6 @@ namespace segflow::app {
 namespace fs = std::filesystem;
 
 namespace {
-
-// Scene -> protocol. Lengths given in d_l or d_s in the scene become metres here.
-dem::ShearCellSpec dem_spec(const io::Scene& sc) {
-  dem::ShearCellSpec s;
-  const double R = sc.real("mixture.size_ratio");
-  if (R > 4.0) throw sc.error("mixture.size_ratio", "the DEM bed generation covers 1 <= R <= 4");
-  const double d_l = sc.real("dem.material.d_l"), d_s = d_l / R;
-  s.bed.d_l = d_l;
-  s.bed.size_ratio = R;
-  s.bed.spread = sc.real("dem.material.spread");
-  s.bed.density = sc.real("dem.material.density");
-  s.bed.c_l = sc.real("dem.c_l");
-  s.bed.length = sc.real("dem.box.length") * d_l;
-  s.bed.width = sc.real("dem.box.width") * d_l;
-  s.bed.depth = sc.real("dem.box.depth") * d_l;
-  s.bed.seed = static_cast<std::uint64_t>(sc.integer("dem.seed"));
-  s.effects = dem::Effects::from_names(sc.string_list("dem.effects"));
-  s.physics.collision_time = sc.real("dem.material.collision_time");
-  s.physics.restitution = sc.real("dem.material.restitution");
-  s.physics.friction = sc.real("dem.material.friction");
-  s.physics.tangential_spring = sc.string("dem.material.tangential") == "spring";
-  s.physics.one_stiffness = sc.string("dem.material.pair_stiffness") == "same_stiffness";
-  s.physics.gravity = sc.real("dem.flow.gravity");
-  s.physics.shear_rate = sc.real("dem.flow.shear_rate");
-  if (sc.has("dem.shear_stabilizer.relaxation_time")) {
-    s.physics.K_s = 0.0;
-    s.physics.K_s_per_mass = 1.0 / sc.real("dem.shear_stabilizer.relaxation_time");
-  } else {
-    s.physics.K_s = sc.real("dem.shear_stabilizer.gain");
-  }
-  if (sc.has("dem.restoring_spring.stiffness")) s.physics.K_r = sc.real("dem.restoring_spring.stiffness");
-  else s.spring_kappa = sc.real("dem.restoring_spring.kappa");
-  s.numerics.steps_per_collision = static_cast<int>(sc.integer("dem.numerics.steps_per_collision"));
-  s.numerics.skin = sc.real("dem.numerics.skin") * d_s;
-  s.overburden_depth = sc.real("dem.walls.overburden_depth") * d_l;
-  s.overburden_solid_fraction = sc.real("dem.walls.overburden_solid_fraction");
-  s.bumpy_walls = sc.string("dem.walls.type") == "bumpy";
-  s.bumpy_diameter = sc.real("dem.walls.bumpy_diameter") * d_l;
-  s.bumpy_coverage = sc.real("dem.walls.bumpy_coverage");
-  if (s.bumpy_walls && s.bumpy_diameter < (1.0 + s.bed.spread) * d_s)
-    throw sc.error("dem.walls.bumpy_diameter", "must be at least the largest small diameter (1 + spread) d_s = " +
-                                                   std::to_string((1.0 + s.bed.spread) / R) + " d_l");
-  s.settle_time = sc.real("dem.run.settle_time");
-  s.shear_time = sc.real("dem.run.shear_time");
-  s.average_start = sc.real("dem.run.average_start");
-  s.sample_interval = sc.real("dem.run.sample_interval");
-  s.block_time = sc.real("dem.run.block_time");
-  s.snapshot_interval = sc.real("dem.run.snapshot_interval");
-  s.profile_bin = sc.real("dem.run.profile_bin") * d_s;
-  s.core_margin = sc.real("dem.run.core_margin") * d_l;
-  if (s.average_start >= s.shear_time)
-    throw sc.error("dem.run.average_start", "must be below dem.run.shear_time (" + std::to_string(s.shear_time) + " s)");
-  if (s.sample_interval > s.shear_time - s.average_start)
-    throw sc.error("dem.run.sample_interval", "is longer than the averaging window");
-  if (s.bed.length < 2.0 * (1.0 + s.bed.spread) * d_l + 2.0 * s.numerics.skin ||
-      s.bed.width < 2.0 * (1.0 + s.bed.spread) * d_l + 2.0 * s.numerics.skin)
-    throw sc.error("dem.box.width", "the periodic box must be wider than two large diameters plus two skins");
-  // the stabilizer is integrated explicitly: its relaxation time must be resolved by the step
-  const double dt = s.physics.collision_time / s.numerics.steps_per_collision;
-  if (s.effects.shear_stabilizer && s.physics.K_s_per_mass > 0.0 && 1.0 / s.physics.K_s_per_mass < dt)
-    throw sc.error("dem.shear_stabilizer.relaxation_time", "must be at least the time step dt = t_c / n_c = " +
-                                                               std::to_string(dt) + " s");
-  if (s.effects.restoring_spring && std::isfinite(s.spring_kappa) && s.physics.gravity == 0.0)
-    throw sc.error("dem.restoring_spring.kappa", "sizes K_r by the bed's weight, which needs g > 0; without gravity "
-                                                 "give dem.restoring_spring.stiffness [N/m] instead");
-  if (s.effects.walls && s.physics.gravity == 0.0)
-    throw sc.error("dem.flow.gravity", "the lid load rho phi g H_w needs g > 0 when \"walls\" is listed");
-  return s;
-}
 
 std::string fmt_g(double v) {
   char b[32];
@@ -264,7 +196,9 @@ void write_results(const fs::path& h5, const fs::path& xdmf, const io::Scene& sc
   A("delta_tau_int_seconds", r.stats_delta.tau_int * cell.spec().sample_interval);  // the spring's relaxation
   A("neighbor_builds", static_cast<double>(sys.counters().neighbor_builds));
   A("wall_seconds", wall_seconds);
-  A("ns_per_particle_step", 1e9 * wall_seconds /
+  // the whole run's wall time (preparation, sampling and output included), not stepping alone
+  // as in `segflow bench dem`
+  A("wall_ns_per_particle_step", 1e9 * wall_seconds /
                                 (static_cast<double>(sys.counters().steps) * static_cast<double>(p.size())));
   w.attribute("/results", "n_large", static_cast<std::int64_t>(r.n_large));
   w.attribute("/results", "n_small", static_cast<std::int64_t>(r.n_small));
@@ -289,13 +223,14 @@ struct DemOptions {
   int threads = 0;
   std::string device;  // "cpu" or "gpu"; empty: the scene's dem.device
   bool resume = false;
+  bool dry_run = false;  // validate and print the plan; run and write nothing
   std::int64_t kill_after_step = 0;  // hidden, for the resume test: checkpoint after this step, then SIGKILL
 };
 
 int run_dem(const SceneOptions& opt, const DemOptions& dopt) {
   if (opt.scene_path.empty()) throw std::invalid_argument("segflow dem needs a scene file (e.g. cases/shear_cell_quick.toml)");
   const io::Scene scene = io::load_scene_file(opt.scene_path, io::scene_schema(), opt.overrides);
-  const dem::ShearCellSpec spec = dem_spec(scene);
+  const dem::ShearCellSpec spec = dem::shear_cell_spec(scene);
   if (dopt.threads > 0) omp_set_num_threads(dopt.threads);
   const fs::path dir = opt.output_dir.empty() ? fs::path(scene.string("output.dir")) : fs::path(opt.output_dir);
   const fs::path ckpt = dir / "dem_checkpoint.h5";
@@ -312,6 +247,22 @@ int run_dem(const SceneOptions& opt, const DemOptions& dopt) {
                                 " (one is written every dem.checkpoint_interval seconds of wall time; this scene "
                                 "has " + fmt_g(scene.real("dem.checkpoint_interval")) + ", and 0 writes none)");
 
+  if (dopt.dry_run) {
+    const dem::BedCounts n = dem::bed_counts(spec.bed);
+    const double dt = spec.physics.collision_time / spec.numerics.steps_per_collision;
+    const double steps = (spec.settle_time + spec.shear_time) / dt;
+    const double particles = static_cast<double>(n.n_large + n.n_small);
+    std::printf("segflow dem --dry-run: %s (valid)\n", opt.scene_path.c_str());
+    std::printf("  bed      R = %.3g  c_l = %.3g  N_l ~ %zu  N_s ~ %zu  in %.4g x %.4g m, ~%.4g m deep\n",
+                spec.bed.size_ratio, spec.bed.c_l, n.n_large, n.n_small, spec.bed.length, spec.bed.width, spec.bed.depth);
+    std::printf("  run      %.3g s preparation + %.3g s shear at dt = %.3g s: %.4g steps, %.4g particle-steps\n",
+                spec.settle_time, spec.shear_time, dt, steps, steps * particles);
+    std::string names;
+    for (const auto& e : spec.effects.names()) names += (names.empty() ? "" : ", ") + e;
+    std::printf("  effects  %s\n", names.c_str());
+    std::printf("  device   %s\n  output   %s (nothing was run or written)\n", device.c_str(), dir.string().c_str());
+    return kExitOk;
+  }
   const auto t_start = std::chrono::steady_clock::now();
   dem::ShearCell cell(spec);
   dem::System& sys = cell.system();
@@ -417,7 +368,8 @@ int run_dem(const SceneOptions& opt, const DemOptions& dopt) {
               r.F_hat_l_se, r.F_hat_l_block, r.stats_l.blocks, spec.block_time);
   std::printf("  F_hat_s = %.4f +- %.4f (tau_int)  +- %.4f (std of %zu block means of %.3g s)\n", r.F_hat_s,
               r.F_hat_s_se, r.F_hat_s_block, r.stats_s.blocks, spec.block_time);
-  std::printf("  sum rule |c_l F_hat_l + c_s F_hat_s - 1| <= %.3g (every sample)\n", r.sum_rule_residual);
+  std::printf("  bookkeeping |c_l F_hat_l + c_s F_hat_s - 1| <= %.3g (every sample; zero by construction)\n",
+              r.sum_rule_residual);
   std::printf("  inertial number I = %.4g (core sigma_zz = %.4g Pa)  solid fraction (core) = %.4f\n",
               r.inertial_number, r.core_pressure, r.solid_fraction);
   std::printf("  lid height %.5g m +- %.3g%%   core slope of u(z) = %.4f gammadot (R^2 = %.4f)\n", r.lid_mean,
@@ -425,7 +377,7 @@ int run_dem(const SceneOptions& opt, const DemOptions& dopt) {
   std::printf("  Delta at window start = %+.4f d_l; window Delta = %+.4f +- %.4f d_l\n", q.delta_at_start / b.d_l,
               r.stats_delta.mean / b.d_l, r.stats_delta.se / b.d_l);
   const std::string where = sys.accelerated() ? std::string("GPU") : std::to_string(sys.threads()) + " threads";
-  std::printf("  contacts per particle %.3f   neighbour rebuilds %lld   %.1f ns per particle-step (%.2f M/s, %s, %.1f s)\n",
+  std::printf("  contacts per particle %.3f   neighbour rebuilds %lld   %.1f ns of wall time per particle-step (%.2f M/s, %s, %.1f s)\n",
               r.contacts_per_particle, static_cast<long long>(sys.counters().neighbor_builds), 1e9 * wall / (steps * n),
               steps * n / wall / 1e6, where.c_str(), wall);
   if (!q.all_ok()) {
@@ -458,6 +410,7 @@ void register_dem_commands(CLI::App& app, int& status) {
                 "time); refused for a checkpoint of another scene");
   dem->add_option("--device", dopt.device, "cpu (OpenMP) or gpu (the CUDA backend); default: the scene's dem.device")
       ->check(CLI::IsMember({"cpu", "gpu"}));
+  dem->add_flag("--dry-run", dopt.dry_run, "validate the scene and print the plan (bed, steps, output); run and write nothing");
   dem->add_option("--debug-kill-after-step", dopt.kill_after_step)->group("");  // tests only
   dem->callback([&status] { status = run_guarded([] { return run_dem(opt, dopt); }); });
 }

@@ -75,7 +75,7 @@ int pipeline(const PipelineCli& o) {
 
   std::string closure_file;
   if (!o.no_dem) {
-    const int rc = run_stage("1/4 DEM calibration at R = 2 (quick box; see README for what it is worth)",
+    const int rc = run_stage("1/4 DEM calibration at R = 2 (quick box; see docs/calibration.md for what it is worth)",
                              {"calibrate", (cases / "calibrate_R2.toml").string(), "-o", (out / "calibrate").string(),
                               "--jobs", std::to_string(o.jobs)});
     if (rc == 0) closure_file = (out / "calibrate" / "closure.toml").string();

@@ -2,7 +2,7 @@
 # and shear rates with independent replicas, the studies of what accuracy costs, and the fits.
 add_library(segflow_calibrate STATIC replicas.cpp sweep.cpp study.cpp calibration.cpp mpi_session.cpp)
 target_include_directories(segflow_calibrate PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(segflow_calibrate PUBLIC segflow_closures segflow_io segflow_dem)
+target_link_libraries(segflow_calibrate PUBLIC segflow_closures segflow_io segflow_dem segflow_dem_scene)
 # MPI sweeps (`mpirun -np N segflow calibrate`) when Open MPI (or another MPI) is found.
 if(MPI_CXX_FOUND)
   target_link_libraries(segflow_calibrate PRIVATE MPI::MPI_CXX)

@@ -281,6 +281,7 @@ void warn_fit(const FitResult& f) {
 
 int run_calibration(const CalibrationRequest& o) {
   if (o.scene.scene_path.empty()) throw std::invalid_argument("segflow calibrate needs a scene file (e.g. cases/calibrate_R2.toml)");
+  if (!o.study.empty() && o.dry_run) throw std::invalid_argument("--dry-run plans a sweep; it does not combine with --study");
   if (!o.study.empty()) return run_study(o.study, o.scene, o.jobs);
   const io::Scene scene = io::load_scene(o.scene);
   const fs::path dir = io::output_dir(o.scene, scene);
@@ -291,6 +292,19 @@ int run_calibration(const CalibrationRequest& o) {
               o.scene.scene_path.c_str(), pts.size(), static_cast<long long>(scene.integer("calibrate.replicas")),
               static_cast<long long>(jobs), static_cast<long long>(threads));
 
+  if (o.dry_run) {
+    std::size_t done = 0;
+    for (std::size_t k = 0; k < pts.size(); ++k) {
+      const SweepPoint& p = pts[k];
+      const bool finished = read_point(p).has_value();
+      done += finished ? 1 : 0;
+      std::printf("  run %zu/%zu  R = %g  gammadot = %g  c_l = %g  seed %lld: %s\n", k + 1, pts.size(), p.size_ratio,
+                  p.shear_rate, p.c_l, static_cast<long long>(p.seed), finished ? "done before (same scene)" : "to run");
+    }
+    std::printf("segflow calibrate --dry-run: valid; %zu of %zu runs to do into %s (nothing was run or written)\n",
+                pts.size() - done, pts.size(), dir.string().c_str());
+    return 0;
+  }
   if (!o.emit_slurm.empty()) {
     std::ostringstream s;
     s << "#!/bin/bash\n# written by segflow calibrate --emit-slurm: one array task per DEM point, then the fit.\n"

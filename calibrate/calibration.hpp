@@ -17,6 +17,7 @@ struct CalibrationRequest {
   io::SceneOptions scene;
   std::int64_t jobs = 0;  // 0: the scene's calibrate.jobs
   bool fit_only = false;
+  bool dry_run = false;  // validate the sweep and every point's scene, print the runs; run and write nothing
   std::string emit_slurm;
   std::string study;  // cost, independence, box, spring, level or stabilizer: study.hpp
 };

@@ -193,7 +193,7 @@ std::vector<SweepPoint> points_for(const io::SceneOptions& base, const std::vect
                       o.overrides.end());
   o.overrides.insert(o.overrides.end(), sets.begin(), sets.end());
   o.overrides.push_back("calibrate.concentrations=[" + g6(io::load_scene(base).real("calibrate.study_concentration")) + "]");
-  std::vector<SweepPoint> pts = sweep_points(o, dir);
+  std::vector<SweepPoint> pts = sweep_points(o, dir, /*validate_dem=*/false);
   for (const SweepPoint& p : pts)
     if (p.size_ratio != pts.front().size_ratio || p.shear_rate != pts.front().shear_rate)
       throw std::invalid_argument("--study runs one mixture: the scene's calibrate.size_ratios and calibrate.shear_rates "

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "dem/scene_spec.hpp"
 #include "io/h5.hpp"
 #include "io/scene_schema.hpp"
 
@@ -64,7 +65,7 @@ std::string fmt(double v) {
 
 }  // namespace
 
-std::vector<SweepPoint> sweep_points(const io::SceneOptions& opt, const fs::path& out_dir) {
+std::vector<SweepPoint> sweep_points(const io::SceneOptions& opt, const fs::path& out_dir, bool validate_dem) {
   const io::Scene base = io::load_scene(opt);
   const auto& cs = base.real_list("calibrate.concentrations");
   std::vector<double> Rs = base.real_list("calibrate.size_ratios");
@@ -85,6 +86,7 @@ std::vector<SweepPoint> sweep_points(const io::SceneOptions& opt, const fs::path
           o.overrides.push_back("dem.c_l=" + fmt(c));
           o.overrides.push_back("dem.seed=" + std::to_string(seed0 + k));
           const io::Scene s = io::load_scene(o);
+          if (validate_dem) (void)dem::shear_cell_spec(s);  // before any run starts
           SweepPoint p;
           p.size_ratio = R;
           p.shear_rate = gd;

@@ -28,8 +28,11 @@ struct SweepPoint {
   std::filesystem::path dir;
 };
 
-// Throws io::SceneError for a bad sweep specification (naming the key).
-std::vector<SweepPoint> sweep_points(const io::SceneOptions& opt, const std::filesystem::path& out_dir);
+// Throws io::SceneError for a bad sweep specification (naming the key), and, with validate_dem,
+// for a point whose DEM settings `segflow dem` would refuse (dem/scene_spec.hpp). A study passes
+// false: a setting the DEM refuses is one failed row of its table, not the end of the study.
+std::vector<SweepPoint> sweep_points(const io::SceneOptions& opt, const std::filesystem::path& out_dir,
+                                     bool validate_dem = true);
 
 // What a finished run's dem_run.h5 says.
 struct PointResult {

@@ -1,4 +1,4 @@
-# dem: the sheared bidisperse bed and the virtual-spring force meter (issue 3). The kernels
+# dem: the sheared bidisperse bed and the virtual-spring force meter. The kernels
 # (hd.hpp, vec3.hpp, contact.hpp, effects.hpp, integrator.hpp) are header-only and depend on
 # <cmath> only, so a CUDA backend can include them; the loops and the measurement are here.
 add_library(segflow_dem STATIC particles.cpp neighbor.cpp glued_wall.cpp system.cpp measure.cpp shear_cell.cpp)
@@ -11,6 +11,11 @@ target_compile_options(segflow_dem PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-fno-math-e
 
 # Checkpoints (checkpoint.hpp): the file layer of a resumable run. Its own target because it
 # writes HDF5 through segflow_io, and the DEM core depends on nothing of ours.
+# The scene's [dem] keys as a shear-cell protocol (needs io's Scene).
+add_library(segflow_dem_scene STATIC scene_spec.cpp)
+target_link_libraries(segflow_dem_scene PUBLIC segflow_dem segflow_io)
+segflow_target_defaults(segflow_dem_scene)
+
 add_library(segflow_dem_checkpoint STATIC checkpoint.cpp)
 target_link_libraries(segflow_dem_checkpoint PUBLIC segflow_dem segflow_io)
 segflow_target_defaults(segflow_dem_checkpoint)

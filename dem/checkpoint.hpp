@@ -1,4 +1,4 @@
-// Checkpoints of a shear-cell run (issue 3): everything a killed `segflow dem` needs to continue
+// Checkpoints of a shear-cell run: everything a killed `segflow dem` needs to continue
 // as if it had never stopped. With the same thread count the resumed run is bit-identical to the
 // uninterrupted one (tested), because the file holds the whole state, not a summary of it:
 //  - the particles (every structure-of-arrays member: positions, velocities, forces, torques,

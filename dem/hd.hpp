@@ -1,4 +1,4 @@
-// One host/device marker for every kernel shared by the CPU loops and a future CUDA backend.
+// One host/device marker for every kernel shared by the CPU loops and the CUDA backend.
 // Under nvcc the functions become __host__ __device__; g++ sees plain inline functions.
 // This header, vec3.hpp and the kernel headers depend on <cmath> only (architecture.md, style 1).
 #pragma once

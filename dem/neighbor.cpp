@@ -192,19 +192,6 @@ void build_neighbor_list(Particles& p, const Box& box, NeighborList& nl) {
   ++nl.builds;
 }
 
-bool needs_rebuild(const Particles& p, const Box& box, double skin) {
-  const double L = box.length, W = box.width, hL = 0.5 * L, hW = 0.5 * W;
-  const double lim2 = 0.25 * skin * skin;
-  const std::size_t n = p.size();
-  for (std::size_t k = 0; k < n; ++k) {
-    const double dx = min_image(p.x[k] - p.x0[k], L, hL);
-    const double dy = min_image(p.y[k] - p.y0[k], W, hW);
-    const double dz = p.z[k] - p.z0[k];
-    if (dx * dx + dy * dy + dz * dz > lim2) return true;
-  }
-  return false;
-}
-
 std::vector<std::pair<std::int32_t, std::int32_t>> brute_force_pairs(const Particles& p, const Box& box,
                                                                       double extra) {
   std::vector<std::pair<std::int32_t, std::int32_t>> out;

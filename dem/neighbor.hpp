@@ -1,9 +1,9 @@
 // Neighbour search: cell list + half Verlet list with a skin (periodic in x and y, bounded in z).
 //
 // A pair (a, b) is listed when |x_a - x_b| < r_a + r_b + skin (minimum image in x, y). The
-// list stays valid while no particle has moved more than skin/2 since the build (two such
-// particles close by at most skin); System rebuilds it when that displacement criterion
-// fails. Every build sorts the particles by cell (z slowest) so neighbours sit close in
+// list stays valid while no pair has closed by more than the skin since the build; System
+// decides when to rebuild (its Verlet criterion with the imposed shear's affine displacement
+// taken out, System::kick_drift). Every build sorts the particles by cell (z slowest) so neighbours sit close in
 // memory, and carries the tangential springs of the open contacts over, keyed by the pair of
 // particle ids (sorting changes indices, never ids).
 #pragma once
@@ -35,8 +35,6 @@ struct NeighborList {
 // when a periodic extent is below twice the largest cutoff (a pair would see two images).
 void build_neighbor_list(Particles& p, const Box& box, NeighborList& nl);
 
-// The largest displacement since the last build exceeds skin/2: the list must be rebuilt.
-bool needs_rebuild(const Particles& p, const Box& box, double skin);
 
 // Test helpers: id pairs (lo, hi) at centre distance below r_a + r_b + extra, by an O(N^2)
 // search over minimum images; and the id pairs the list holds within the same distance.

@@ -79,17 +79,29 @@ double large_volume_fraction(const Particles& p) {
   return v > 0.0 ? vl / v : 0.0;
 }
 
-BedInfo generate_bed(const BedSpec& s, Particles& p) {
-  if (s.size_ratio < 1.0) throw std::invalid_argument("size ratio must be >= 1");
-  if (s.c_l < 0.0 || s.c_l > 1.0) throw std::invalid_argument("c_l must be in [0, 1]");
+BedCounts bed_counts(const BedSpec& s) {
   const double d_s = s.d_l / s.size_ratio;
   // E[u^3] for u uniform in [1-a, 1+a]: ((1+a)^4 - (1-a)^4) / (8a) = 1 + a^2.
   const double mean_cube = 1.0 + s.spread * s.spread;
   const double v_solid = 0.6 * s.length * s.width * s.depth;
   const double v_l = kPi / 6.0 * s.d_l * s.d_l * s.d_l * mean_cube;
   const double v_s = kPi / 6.0 * d_s * d_s * d_s * mean_cube;
-  const auto n_l = static_cast<std::size_t>(std::llround(s.c_l * v_solid / v_l));
-  const auto n_s = static_cast<std::size_t>(std::llround((1.0 - s.c_l) * v_solid / v_s));
+  // counted in double first: a huge box must give a huge count, not an overflowed one
+  const double nl = std::round(s.c_l * v_solid / v_l), ns = std::round((1.0 - s.c_l) * v_solid / v_s);
+  const double cap = 1e18;
+  BedCounts n;
+  n.n_large = static_cast<std::size_t>(std::isfinite(nl) ? std::min(nl, cap) : cap);
+  n.n_small = static_cast<std::size_t>(std::isfinite(ns) ? std::min(ns, cap) : cap);
+  return n;
+}
+
+BedInfo generate_bed(const BedSpec& s, Particles& p) {
+  if (s.size_ratio < 1.0) throw std::invalid_argument("size ratio must be >= 1");
+  if (s.c_l < 0.0 || s.c_l > 1.0) throw std::invalid_argument("c_l must be in [0, 1]");
+  const double d_s = s.d_l / s.size_ratio;
+  const BedCounts counts = bed_counts(s);
+  const std::size_t n_l = counts.n_large, n_s = counts.n_small;
+  const double v_solid = 0.6 * s.length * s.width * s.depth;
   const double h = v_solid / (s.insert_fraction * s.length * s.width);
 
   std::mt19937_64 rng(s.seed);

@@ -72,6 +72,13 @@ struct BedInfo {
   double insert_height = 0.0;  // top of the insertion region [m]
 };
 
+// How many particles of each species a bed spec asks for: the solid volume 0.6 L W depth split
+// by c_l, over the mean sphere volume of each species (diameters uniform within the spread).
+struct BedCounts {
+  std::size_t n_large = 0, n_small = 0;
+};
+BedCounts bed_counts(const BedSpec& spec);
+
 // Random sequential insertion without overlaps at low solid fraction in [0,L)x[0,W)x[0,h],
 // large particles first, seeded and reproducible (same seed, same bed, bit for bit).
 BedInfo generate_bed(const BedSpec& spec, Particles& p);

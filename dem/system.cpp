@@ -52,11 +52,11 @@ std::vector<std::string> Effects::names() const {
 }
 
 System::System(Particles p, Box box, Effects effects, Physics phys, Numerics num)
-    : p_(std::move(p)), box_(box), fx_(effects), phys_(phys), num_(num) {
+    : p_(std::move(p)), box_(box), effects_(effects), phys_(phys), num_(num) {
   if (num_.steps_per_collision < 10)
     throw std::invalid_argument("dt = t_c/" + std::to_string(num_.steps_per_collision) +
                                 " is larger than t_c/10: the contact would not be resolved");
-  if (fx_.walls && !(phys_.lid_mass > 0.0)) throw std::invalid_argument("walls need a positive lid mass");
+  if (effects_.walls && !(phys_.lid_mass > 0.0)) throw std::invalid_argument("walls need a positive lid mass");
   // One stiffness: the reference is the lightest sphere pair, m_ref = m_min / 2, whose collision
   // time is t_c (every other pair's is longer).
   double m_min = std::numeric_limits<double>::infinity();
@@ -103,7 +103,7 @@ void System::refresh() {
   for (std::size_t k = 0; k < p_.size(); ++k) (p_.species[k] == kLarge ? zl : zs) += p_.z[k] * p_.volume[k];
   Z_l_ = vol_l_ > 0.0 ? zl / vol_l_ : 0.0;
   Z_s_ = vol_s_ > 0.0 ? zs / vol_s_ : 0.0;
-  if (fx_.contacts) {
+  if (effects_.contacts) {
     const auto t0 = Clock::now();
     build_neighbor_list(p_, box_, nl_);
     ++counters_.neighbor_builds;
@@ -269,7 +269,7 @@ void System::kick_drift() {
   }
   Z_l_ = vol_l_ > 0.0 ? zl / vol_l_ : 0.0;
   Z_s_ = vol_s_ > 0.0 ? zs / vol_s_ : 0.0;
-  if (fx_.walls) {
+  if (effects_.walls) {
     const double a = (lid_fz_ - phys_.P_wall * lid_area()) / phys_.lid_mass;
     lid_vz_ += h * a;
     lid_pvz_ = lid_vz_ + h * a;
@@ -278,7 +278,7 @@ void System::kick_drift() {
     lid_x_ += dt * current_shear_rate() * lid_z_;
     lid_x_ -= box_.length * std::floor(lid_x_ / box_.length);
   }
-  rebuild_due_ = fx_.contacts && (current_shear_rate() != build_shear_ || a_max <= 0.0 || moved_too_far);
+  rebuild_due_ = effects_.contacts && (current_shear_rate() != build_shear_ || a_max <= 0.0 || moved_too_far);
 }
 
 void System::final_kick() {
@@ -288,12 +288,12 @@ void System::final_kick() {
                      p.inv_mass.data(), p.inv_inertia.data()};
   const double h = law_.half_dt;
   parallel_blocks(p.size(), [&](std::size_t, std::size_t k0, std::size_t k1) { final_kick_block(A, h, k0, k1); });
-  if (fx_.walls) lid_vz_ += h * (lid_fz_ - phys_.P_wall * lid_area()) / phys_.lid_mass;
+  if (effects_.walls) lid_vz_ += h * (lid_fz_ - phys_.P_wall * lid_area()) / phys_.lid_mass;
 }
 
 void System::body_and_walls(bool update_history) {
   const std::size_t n = p_.size();
-  const bool grav = fx_.gravity, stab = fx_.shear_stabilizer, spring = fx_.restoring_spring, walls = fx_.walls;
+  const bool grav = effects_.gravity, stab = effects_.shear_stabilizer, spring = effects_.restoring_spring, walls = effects_.walls;
   if (spring) {
     spring_ = restoring_spring(phys_.K_r, Z_l_, Z_s_, static_cast<double>(n_l_), static_cast<double>(n_s_));
     ++counters_.restoring_spring;
@@ -360,7 +360,7 @@ namespace {
 //   3. scatter (scalar, list order): add the forces and torques to a and b, store the springs.
 // Interleaving gather and scatter with the arithmetic, as a plain loop does, leaves the
 // contact law in scalar code; the batch lets the compiler use every lane of the vector unit
-// (measured in the README's DEM benchmark). One thread still adds in list order, so it
+// (measured by the DEM benchmark, docs/performance.md). One thread still adds in list order, so it
 // reproduces itself bit for bit.
 struct PairBatch {
   static constexpr int kCapacity = 128;  // ~20 KB: the batch stays in L1 between the passes
@@ -527,7 +527,7 @@ void System::compute_forces(bool update_history) {
   auto t0 = Clock::now();
   body_and_walls(update_history);
   timers_.effects += seconds_since(t0);
-  if (fx_.contacts) {
+  if (effects_.contacts) {
     t0 = Clock::now();
     pair_contacts(update_history);
     timers_.contacts += seconds_since(t0);
@@ -535,7 +535,7 @@ void System::compute_forces(bool update_history) {
 }
 
 void System::set_glued_walls(GluedWalls g) {
-  if (!fx_.walls) throw std::invalid_argument("bumpy walls need the \"walls\" effect");
+  if (!effects_.walls) throw std::invalid_argument("bumpy walls need the \"walls\" effect");
   if (accel_.p) throw std::logic_error("set_glued_walls: detach the accelerator first");
   if (g.slot_j.size() != p_.size() * GluedWalls::kSlots || g.L != box_.length || g.W != box_.width)
     throw std::invalid_argument("glued walls made for another bed or box");

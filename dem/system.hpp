@@ -95,7 +95,7 @@ class System {
   const NeighborList& neighbors() const { sync_all(); return nl_; }
   NeighborList& neighbors_mutable() { sync_all(); return nl_; }
   const Box& box() const { return box_; }
-  const Effects& effects() const { return fx_; }
+  const Effects& effects() const { return effects_; }
   const Physics& physics() const { return phys_; }
   Physics& physics_mutable() { return phys_; }
   const Numerics& numerics() const { return num_; }
@@ -172,7 +172,7 @@ class System {
 
   Particles p_;
   Box box_;
-  Effects fx_;
+  Effects effects_;
   Physics phys_;
   Numerics num_;
   ContactLaw law_;

@@ -199,6 +199,24 @@ bool H5Reader::exists(const std::string& path) const {
 
 namespace {
 
+// The element count a dataset's dataspace claims, refused when it cannot be true: every element
+// takes at least one byte of the file, so a count above the file's size is a corrupt header (and
+// reading it would allocate and fill that much memory).
+std::size_t checked_count(hid_t file, hid_t space, const std::string& fname, const std::string& path) {
+  const int rank = H5Sget_simple_extent_ndims(space);
+  if (rank < 0) throw H5Error(fname + ": cannot read the shape of " + path);
+  std::vector<hsize_t> sh(static_cast<std::size_t>(rank));
+  H5Sget_simple_extent_dims(space, sh.data(), nullptr);
+  hsize_t file_bytes = 0;
+  if (H5Fget_filesize(file, &file_bytes) < 0) throw H5Error(fname + ": cannot read its size");
+  long double n = 1.0L;
+  for (hsize_t d : sh) n *= static_cast<long double>(d);
+  if (n > static_cast<long double>(file_bytes))
+    throw H5Error(fname + ": dataset " + path + " claims " + std::to_string(static_cast<double>(n)) +
+                  " elements in a file of " + std::to_string(file_bytes) + " bytes (a corrupt file)");
+  return static_cast<std::size_t>(n);
+}
+
 template <class T>
 std::vector<T> read_numeric(hid_t file, const std::string& fname, const std::string& path, hid_t mem_type,
                             H5T_class_t cls, std::vector<std::size_t>* dims) {
@@ -207,12 +225,9 @@ std::vector<T> read_numeric(hid_t file, const std::string& fname, const std::str
   Handle ftype(H5Dget_type(ds.get()), H5Tclose);
   if (H5Tget_class(ftype.get()) != cls) throw H5Error(fname + ": dataset " + path + " has an unexpected type");
   Handle space(H5Dget_space(ds.get()), H5Sclose);
-  const int rank = H5Sget_simple_extent_ndims(space.get());
-  if (rank < 0) throw H5Error(fname + ": cannot read the shape of " + path);
-  std::vector<hsize_t> sh(static_cast<std::size_t>(rank));
+  const std::size_t n = checked_count(file, space.get(), fname, path);
+  std::vector<hsize_t> sh(static_cast<std::size_t>(H5Sget_simple_extent_ndims(space.get())));
   H5Sget_simple_extent_dims(space.get(), sh.data(), nullptr);
-  std::size_t n = 1;
-  for (hsize_t d : sh) n *= static_cast<std::size_t>(d);
   std::vector<T> out(n);
   if (n > 0) check(H5Dread(ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()),
                    fname + ": cannot read " + path);
@@ -234,13 +249,19 @@ std::vector<std::string> H5Reader::strings(const std::string& path) const {
   Handle ds(H5Dopen2(file_, path.c_str(), H5P_DEFAULT), H5Dclose);
   if (!ds.ok()) throw H5Error(file_name_ + ": no dataset " + path);
   Handle space(H5Dget_space(ds.get()), H5Sclose);
-  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+  const std::size_t n = checked_count(file_, space.get(), file_name_, path);
   Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
   H5Tset_size(type.get(), H5T_VARIABLE);
   H5Tset_cset(type.get(), H5T_CSET_UTF8);
-  std::vector<char*> ptrs(static_cast<std::size_t>(n), nullptr);
+  std::vector<char*> ptrs(n, nullptr);
   std::vector<std::string> out;
   if (n > 0) {
+    // The strings live in the file: together they cannot be longer than it (a corrupt heap
+    // reference would otherwise have the library allocate and clear that much).
+    hsize_t text_bytes = 0, file_bytes = 0;
+    if (H5Dvlen_get_buf_size(ds.get(), type.get(), space.get(), &text_bytes) < 0 ||
+        H5Fget_filesize(file_, &file_bytes) < 0 || text_bytes > file_bytes)
+      throw H5Error(file_name_ + ": the strings of " + path + " do not fit in the file (a corrupt file)");
     check(H5Dread(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data()), file_name_ + ": cannot read " + path);
     for (char* p : ptrs) out.emplace_back(p ? p : "");
     H5Dvlen_reclaim(type.get(), space.get(), H5P_DEFAULT, ptrs.data());

@@ -133,7 +133,7 @@ const Schema& scene_schema() {
       real("calibrate.study_concentration", "", "the mixture's c_l of segflow calibrate --study", 0.5, 0.0, 1.0, true, true),
       integer("calibrate.jobs", "points run at once on this machine", 1, 1, 256),
       integer("calibrate.threads_per_point", "OpenMP threads of each point's DEM run", 1, 1, 256),
-      // ---- continuum ---- (issue 5: advection-diffusion-segregation, physics.md 4)
+      // ---- continuum ---- (advection-diffusion-segregation, physics.md 4)
       choice("continuum.kinematics", "prescribed flow: DEM-like shear layer, periodic chute, 2D chute, 2D heap",
              "shear_layer", {"shear_layer", "chute_periodic", "chute_2d", "heap_2d"}),
       list("continuum.terms", "terms of the transport equation that are evaluated", {"segregation", "diffusion"},
@@ -177,7 +177,7 @@ const Schema& scene_schema() {
       real("continuum.solver.steady_tol", "", "steady when every cell is this close to its steady c (|dc/dt| / its "
            "relaxation rate)", 1e-8, 0.0, 1.0, true),
       boolean("continuum.solver.positivity_constraints", "enforce c >= 0 exactly (costs ~atol in mass)", false),
-      // ---- dem ---- (issue 3: the sheared bed and the virtual-spring force meter, physics.md 1)
+      // ---- dem ---- (the sheared bed and the virtual-spring force meter, physics.md 1)
       list("dem.effects", "what the DEM simulates; an absent effect costs nothing",
            {"gravity", "contacts", "walls", "shear_stabilizer", "restoring_spring"},
            {"gravity", "contacts", "walls", "shear_stabilizer", "restoring_spring"}),

@@ -1,5 +1,5 @@
 # report: segflow's HDF5 results -> numbers (here, C++) -> figures (plot_report.py, matplotlib;
-# it only draws) -> one self-contained index.html (issue 6).
+# it only draws) -> one self-contained index.html.
 add_library(segflow_report STATIC inputs.cpp sections.cpp html.cpp report.cpp)
 target_include_directories(segflow_report PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(segflow_report PUBLIC segflow_io segflow_closures PRIVATE tomlplusplus::tomlplusplus)

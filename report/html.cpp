@@ -227,8 +227,16 @@ void section_cost(std::ostringstream& o, const PageInputs& p) {
   figures_of(o, p, "cost");
   if (!d.dem_cost.empty()) {
     double total = 0.0;
-    for (const MeasuredPoint& mp : d.dem_cost) total += mp.wall_seconds;
-    o << "<p>DEM: " << d.dem_cost.size() << " runs, " << num(total, "%.0f") << " s of wall time in all. The standard "
+    std::size_t failing = 0;
+    for (const MeasuredPoint& mp : d.dem_cost) {
+      total += mp.wall_seconds;
+      failing += mp.quality_ok ? 0 : 1;
+    }
+    o << "<p>DEM: " << d.dem_cost.size() << " runs, " << num(total, "%.0f") << " s of wall time in all";
+    if (failing > 0)
+      o << "; <span class=\"warn\">" << failing << " failed a quality check</span> (grey crosses: their error is "
+        << "not a measurement)";
+    o << ". The standard "
       << "error falls as 1/√(window length) only once the window is long compared with the force's correlation "
       << "time; the block std (the paper's measure) is the spread of 1 s block means.</p>\n";
   }

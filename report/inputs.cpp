@@ -1,6 +1,11 @@
 #include "report/inputs.hpp"
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <set>
 #include <stdexcept>
@@ -152,6 +157,7 @@ DemRun read_dem_run(const io::H5Reader& r, const std::string& file) {
   d.F_s = r.attribute_double("/results", "F_hat_s");
   d.F_s_se = r.attribute_double("/results", "F_hat_s_se");
   d.wall_seconds = r.attribute_double("/results", "wall_seconds");
+  d.quality_ok = r.has_attribute("/quality", "all_ok") && r.attribute_int("/quality", "all_ok") != 0;
   return d;
 }
 
@@ -210,6 +216,46 @@ void read_one(const fs::path& path, const std::string& shown, Inputs& in) {
   }
 }
 
+// Reads the file once in a child process first. The HDF5 library itself can crash or loop on a
+// corrupt file (a damaged object header); the child takes that fall, and the report skips the
+// file with a notice instead of dying. Returns false (and records why) when the child did not
+// finish cleanly; a file the child read (or refused with an error) is then read here for real.
+bool survives_reading(const fs::path& path, const std::string& shown, Inputs& in) {
+  std::fflush(nullptr);
+  const pid_t pid = fork();
+  if (pid < 0) return true;  // no child to be had: read directly
+  if (pid == 0) {
+    try {
+      Inputs scratch;
+      read_one(path, shown, scratch);
+    } catch (...) {
+    }
+    _exit(0);
+  }
+  constexpr int kLimitMs = 20000;
+  int status = 0;
+  for (int waited = 0;; waited += 10) {
+    const pid_t r = waitpid(pid, &status, WNOHANG);
+    if (r == pid) break;
+    if (r < 0) return true;
+    if (waited >= kLimitMs) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      in.notices.push_back(shown + ": reading it did not finish in " + std::to_string(kLimitMs / 1000) +
+                           " s (a corrupt file?); skipped");
+      return false;
+    }
+    usleep(10000);
+  }
+  if (WIFSIGNALED(status) || (WIFEXITED(status) && WEXITSTATUS(status) != 0)) {
+    in.notices.push_back(shown + ": the HDF5 library failed reading it (" +
+                         (WIFSIGNALED(status) ? "signal " + std::to_string(WTERMSIG(status)) : std::string("abort")) +
+                         ": a corrupt file); skipped");
+    return false;
+  }
+  return true;
+}
+
 bool skipped_name(const fs::path& p) {
   const std::string n = p.filename().string();
   return n == "report_data.h5" || n.find("checkpoint") != std::string::npos || n.rfind('.', 0) == 0;
@@ -256,7 +302,8 @@ Inputs read_inputs(const std::vector<fs::path>& paths) {
     }
   }
   if (files.empty()) in.notices.push_back("no HDF5 files found in the inputs given");
-  for (const auto& [path, shown] : files) read_one(path, shown, in);
+  for (const auto& [path, shown] : files)
+    if (survives_reading(path, shown, in)) read_one(path, shown, in);
   return in;
 }
 

@@ -62,6 +62,7 @@ struct BenchTable {
 struct DemRun {
   std::string file;
   double c_l = 0, F_l = 0, F_l_se = 0, F_s = 0, F_s_se = 0, wall_seconds = 0;
+  bool quality_ok = false;  // /quality/all_ok; a file without it counts as failing
 };
 
 // study_<kind>.h5 (segflow calibrate --study cost|independence): one point under changed settings.

@@ -263,9 +263,12 @@ def fig_segindex(h, out, name):
 def fig_cost_dem(h, out, name):
     g = h["cost"]["dem"]
     wall, sig, blk, c = (g[k][()] for k in ("wall_seconds", "sigma_l", "block_std_l", "c_l"))
+    ok = g["quality_ok"][()].astype(bool) if len(wall) else np.array([], bool)
     fig, ax = plt.subplots(figsize=(WIDTH * 0.7, 3.8))
-    ax.plot(wall, sig, "o", color=LARGE, label=r"$\sigma$ of $\hat F_l$ (replicas and autocorrelation)")
-    ax.plot(wall, blk, "s", color=OKABE["orange"], mfc="white", label="std of 1 s block means")
+    ax.plot(wall[ok], sig[ok], "o", color=LARGE, label=r"$\sigma$ of $\hat F_l$ (replicas and autocorrelation)")
+    ax.plot(wall[ok], blk[ok], "s", color=OKABE["orange"], mfc="white", label="std of 1 s block means")
+    if (~ok).any():
+        ax.plot(wall[~ok], sig[~ok], "x", color="0.5", label=r"$\sigma$ of a run that failed a quality check")
     for w, e, cc in zip(wall, sig, c):
         ax.annotate("$c_l$=%.2g" % cc, (w, e), textcoords="offset points", xytext=(4, 4), fontsize=8)
     ax.set_xscale("log")

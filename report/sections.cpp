@@ -273,7 +273,7 @@ ReportData compute_report(const Inputs& in) {
     mp.F_s = r.F_s;
     mp.sigma_s = r.F_s_se;
     mp.wall_seconds = r.wall_seconds;
-    mp.quality_ok = true;
+    mp.quality_ok = r.quality_ok;
     d.dem_cost.push_back(mp);
   }
   for (const BenchTable& b : in.benches) {

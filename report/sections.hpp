@@ -2,7 +2,7 @@
 // model curves, the inputs for the measured points); the plotting layer only draws what
 // write_report_data() stores, and the HTML tables print the same numbers.
 //
-// Sections (issue 6): 1 F_hat vs c, 2 pressure fractions, 3 c_crit vs R, 4 segregation flux G(c),
+// Sections: 1 F_hat vs c, 2 pressure fractions, 3 c_crit vs R, 4 segregation flux G(c),
 // 5 continuum predictions per closure, 6 what accuracy costs, 7 provenance.
 #pragma once
 

@@ -16,14 +16,15 @@ if(MPI_CXX_FOUND)
 endif()
 add_dependencies(segflow_tests segflow)
 segflow_target_defaults(segflow_tests)
-catch_discover_tests(segflow_tests)
+# A build without MPI reports the mpirun test as skipped, never as passed.
+catch_discover_tests(segflow_tests PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED: segflow was built without MPI")
 
 add_executable(segflow_continuum_tests continuum/test_continuum.cpp continuum/test_hard_cases.cpp)
 target_link_libraries(segflow_continuum_tests PRIVATE segflow_test_main segflow_continuum segflow_closures Catch2::Catch2)
 segflow_target_defaults(segflow_continuum_tests)
 catch_discover_tests(segflow_continuum_tests)
 
-# DEM tests (issue 3): their own executable so the DEM builds and runs apart from the rest.
+# DEM tests: their own executable so the DEM builds and runs apart from the rest.
 add_executable(segflow_dem_tests
   dem/test_contact.cpp dem/test_integrator.cpp dem/test_neighbor.cpp dem/test_effects.cpp dem/test_physics.cpp
   dem/test_checkpoint.cpp dem/test_statistics.cpp dem/test_backend.cpp dem/test_bumpy.cpp)
@@ -34,8 +35,20 @@ target_compile_definitions(segflow_dem_tests PRIVATE
 add_dependencies(segflow_dem_tests segflow)
 segflow_target_defaults(segflow_dem_tests)
 catch_discover_tests(segflow_dem_tests TEST_SPEC "~[physics]~[gpu]")
-# The CUDA backend on the device (issue 7): reported as skipped where no GPU is present.
+# The CUDA backend on the device: reported as skipped where no GPU is present.
 catch_discover_tests(segflow_dem_tests TEST_SPEC "[gpu]" PROPERTIES LABELS gpu TIMEOUT 600
                      SKIP_REGULAR_EXPRESSION "SKIPPED: no CUDA device")
 # The end-to-end shear cell (a few minutes on 2 cores): label "physics" so CI can schedule it.
 catch_discover_tests(segflow_dem_tests TEST_SPEC "[physics]" PROPERTIES LABELS physics TIMEOUT 600)
+
+# Bad input, fuzzed: 1 000 seeded mutants of the scenes, closure files, fit CSV and report inputs
+# through the commands that read them; any crash, hang, exit other than 0/2 or file left by an exit 2
+# fails it (tests/fuzz/fuzz_inputs.py prints the failing mutants). SEGFLOW_FUZZ_SEED picks the set.
+find_program(SEGFLOW_FUZZ_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+set(SEGFLOW_FUZZ_SEED 1 CACHE STRING "seed of the input fuzzer's mutants")
+if(SEGFLOW_FUZZ_PYTHON)
+  add_test(NAME fuzz_inputs
+           COMMAND ${SEGFLOW_FUZZ_PYTHON} ${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz_inputs.py --segflow $<TARGET_FILE:segflow>
+                   --mutants 1000 --seed ${SEGFLOW_FUZZ_SEED} --keep ${CMAKE_CURRENT_BINARY_DIR}/fuzz_failures)
+  set_tests_properties(fuzz_inputs PROPERTIES LABELS fuzz TIMEOUT 1800)
+endif()

@@ -1,4 +1,4 @@
-// The CUDA backend (issue 7): DeviceEngine (engine.hpp) over CudaExec (exec_cuda.cuh).
+// The CUDA backend: DeviceEngine (engine.hpp) over CudaExec (exec_cuda.cuh).
 #include <cuda_runtime.h>
 
 #include <stdexcept>

@@ -90,7 +90,7 @@ class DeviceEngine final : public Accelerator {
     const Particles& p = s.p_;
     n_ = p.size();
     box_ = s.box_;
-    fx_ = s.fx_;
+    effects_ = s.effects_;
     law_ = s.law_;
     skin_ = s.nl_.skin;
     cut_max_ = s.cut_max_;
@@ -138,7 +138,7 @@ class DeviceEngine final : public Accelerator {
     const NeighborList& nl = s.nl_;
     std::vector<std::int32_t> ostart(n_ + 1, 0), opartner, rows(n_);
     std::vector<double> oxi;
-    if (fx_.contacts && nl.start.size() == n_ + 1) {
+    if (effects_.contacts && nl.start.size() == n_ + 1) {
       for (std::size_t a = 0; a < n_; ++a)
         for (std::int32_t e = nl.start[a]; e < nl.start[a + 1]; ++e) {
           ++ostart[a + 1];
@@ -171,7 +171,7 @@ class DeviceEngine final : public Accelerator {
     ex_.to_device(row_of_id_.p, rows.data(), n_);
     have_old_ = !opartner.empty();
     set_view();
-    if (fx_.contacts) build(/*history_from_list=*/false);
+    if (effects_.contacts) build(/*history_from_list=*/false);
     build_time_ = s.time_;
     build_shear_ = s.current_shear_rate();
   }
@@ -196,7 +196,7 @@ class DeviceEngine final : public Accelerator {
       nl.m_eff.clear();
       nl.xi.clear();
     }
-    if (with_list && fx_.contacts) {
+    if (with_list && effects_.contacts) {
       std::vector<std::int32_t> st(n_ + 1), jj(entries_);
       std::vector<double> me(entries_), xx(3 * entries_);
       ex_.to_host(st.data(), start_.p, n_ + 1);
@@ -226,7 +226,7 @@ class DeviceEngine final : public Accelerator {
     const std::int64_t steps = s.counters_.steps;  // the System counts its own steps
     s.counters_ = counters_;
     s.counters_.steps = steps;
-    s.counters_.touching = fx_.contacts ? touching() : 0;
+    s.counters_.touching = effects_.contacts ? touching() : 0;
     s.build_time_ = build_time_;
     s.build_shear_ = build_shear_;
     s.rebuild_due_ = false;
@@ -295,7 +295,7 @@ class DeviceEngine final : public Accelerator {
         Sum3{0.0, 0.0, 0.0}, [] SEGFLOW_LAMBDA(Sum3 a, Sum3 b) { return Sum3{a.a + b.a, a.b + b.b, 0.0}; });
     Z_l_ = vol_l_ > 0.0 ? zs.a / vol_l_ : 0.0;
     Z_s_ = vol_s_ > 0.0 ? zs.b / vol_s_ : 0.0;
-    if (fx_.contacts) {
+    if (effects_.contacts) {
       build(true);
       ++counters_.neighbor_builds;
       build_time_ = time_;
@@ -351,19 +351,19 @@ class DeviceEngine final : public Accelerator {
     // From here the scalar code of System::kick_drift().
     Z_l_ = vol_l_ > 0.0 ? red.a / vol_l_ : 0.0;
     Z_s_ = vol_s_ > 0.0 ? red.b / vol_s_ : 0.0;
-    if (fx_.walls) {
+    if (effects_.walls) {
       const double a = (lid_fz_ - ph.P_wall * box_.length * box_.width) / ph.lid_mass;
       lid_vz_ += h * a;
       lid_pvz_ = lid_vz_ + h * a;
       lid_z_ += dt * lid_vz_;
     }
     const double amax = std::sqrt(red.c);
-    rebuild_due_ = fx_.contacts && (gd != build_shear_ || 2.0 * amax + build_shear_ * t_since * (cut_max_ + 2.0 * amax) > skin_);
+    rebuild_due_ = effects_.contacts && (gd != build_shear_ || 2.0 * amax + build_shear_ * t_since * (cut_max_ + 2.0 * amax) > skin_);
   }
 
   void forces(double gd, const Physics& ph, bool update_history, bool final_kick) {
-    const bool grav = fx_.gravity, stab = fx_.shear_stabilizer, spring = fx_.restoring_spring, walls = fx_.walls,
-               pairs = fx_.contacts;
+    const bool grav = effects_.gravity, stab = effects_.shear_stabilizer, spring = effects_.restoring_spring, walls = effects_.walls,
+               pairs = effects_.contacts;
     if (spring) {
       spring_ = restoring_spring(ph.K_r, Z_l_, Z_s_, n_l_, n_s_);
       ++counters_.restoring_spring;
@@ -662,7 +662,7 @@ class DeviceEngine final : public Accelerator {
   Exec ex_;
   std::size_t n_ = 0, entries_ = 0;
   Box box_;
-  Effects fx_;
+  Effects effects_;
   ContactLaw law_;
   double skin_ = 0.0, cut_max_ = 0.0, n_l_ = 0.0, n_s_ = 0.0, vol_l_ = 0.0, vol_s_ = 0.0;
   double time_ = 0.0, lid_z_ = 0.0, lid_vz_ = 0.0, lid_pvz_ = 0.0, lid_fz_ = 0.0, Z_l_ = 0.0, Z_s_ = 0.0;

@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 
 #include <catch2/catch.hpp>
+#include <iostream>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -181,7 +182,9 @@ TEST_CASE("the cost study: one run per distinct setting, biases against each dim
 
 TEST_CASE("mpirun -np 2 over a tiny sweep gives the serial run's result set", "[calibrate][mpi]") {
 #ifndef SEGFLOW_MPIEXEC
-  WARN("segflow was built without MPI: the mpirun test is skipped");
+  // CTest reports this test as skipped (SKIP_REGULAR_EXPRESSION in tests/CMakeLists.txt), not passed.
+  std::cout << "SKIPPED: segflow was built without MPI" << std::endl;
+  WARN("SKIPPED: segflow was built without MPI");
 #else
   const fs::path d = fresh_dir("calibrate_mpi");
   REQUIRE(run("calibrate " + kTiny + " -o " + (d / "serial").string()) == 0);

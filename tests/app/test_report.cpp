@@ -191,6 +191,24 @@ TEST_CASE("report with missing, partial or corrupt inputs shows what there is, w
     }
     CHECK(html.find("fig_continuum_0.png") != std::string::npos);
   }
+  SECTION("a standalone DEM run that failed its quality checks is reported as failing") {
+    // Two runs, identical but for /quality/all_ok: the report must tell them apart.
+    for (const char* name : {"good", "bad"}) {
+      fs::create_directories(d / "dem" / name);
+      segflow::io::H5Writer w(d / "dem" / name / "dem_run.h5");
+      w.group("/results");
+      for (const char* key : {"c_l", "F_hat_l", "F_hat_l_se", "F_hat_s", "F_hat_s_se", "wall_seconds"})
+        w.attribute("/results", key, 0.5);
+      w.write("/series/F_hat_l", std::vector<double>{1.4, 1.5, 1.6}, "1");
+      w.group("/quality");
+      w.attribute("/quality", "all_ok", static_cast<std::int64_t>(std::string(name) == "good" ? 1 : 0));
+      w.commit();
+    }
+    REQUIRE(run("report " + (d / "dem").string() + " -o " + (d / "r7").string()) == 0);
+    const std::string html = slurp(d / "r7" / "index.html");
+    CHECK(html.find("DEM: 2 runs") != std::string::npos);
+    CHECK(html.find("1 failed a quality check") != std::string::npos);
+  }
   SECTION("an empty folder gives a report that says so") {
     fs::create_directories(d / "empty");
     REQUIRE(run("report " + (d / "empty").string() + " -o " + (d / "r3").string()) == 0);

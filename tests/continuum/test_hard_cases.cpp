@@ -1,4 +1,4 @@
-// Hard cases stay bounded, conservative, NaN-free and inside a step budget (issue 5): extreme
+// Hard cases stay bounded, conservative, NaN-free and inside a step budget: extreme
 // Peclet numbers, pure initial layers, near-pure mixtures, size ratios at both ends, vanishing
 // shear rate (the heap tail), and tolerances from loose to tight.
 #include <catch2/catch.hpp>

@@ -1,5 +1,5 @@
 // The CUDA backend's engine (dem/cuda/engine.hpp) against the CPU System, on the same random
-// bidisperse packing (issue 7): forces and torques within 1e-12 relative, and trajectories over
+// bidisperse packing: forces and torques within 1e-12 relative, and trajectories over
 // 1 000 steps that separate no faster than the CPU's own rounding-level perturbation does.
 // "[dem][backend]" runs the engine through its host execution policy (serial loops; every CPU
 // machine runs it); "[gpu]" runs the same checks on the device, and SKIPS with a message when the

@@ -159,15 +159,18 @@ ShearCellSpec bumpy_spec() {
 
 }  // namespace
 
-TEST_CASE("a sheared bed between bumpy walls: stable, confined, top layer at the lid's speed", "[dem][bumpy]") {
-  ShearCell c(bumpy_spec());
+TEST_CASE("a sheared bed between bumpy walls: stable, confined, the lid drags the top layer", "[dem][bumpy]") {
+  // No stabilizer: the lid's glued spheres alone must set the bed in motion.
+  ShearCellSpec spec = bumpy_spec();
+  spec.effects.shear_stabilizer = false;
+  ShearCell c(spec);
   c.prepare();
   c.shear();
   const System& s = c.system();
   REQUIRE(s.finite());
   const Particles& p = s.particles();
   const double H = s.lid_z(), U = s.physics().shear_rate * H, d_l = c.spec().bed.d_l;
-  double u_top = 0.0, n_top = 0.0;
+  double u_top = 0.0, n_top = 0.0, u_bottom = 0.0, n_bottom = 0.0;
   for (std::size_t k = 0; k < p.size(); ++k) {
     CHECK(p.z[k] > 0.0);
     CHECK(p.z[k] < H);
@@ -175,13 +178,19 @@ TEST_CASE("a sheared bed between bumpy walls: stable, confined, top layer at the
       u_top += p.vx[k];
       n_top += 1.0;
     }
+    if (p.z[k] < 1.5 * d_l) {
+      u_bottom += p.vx[k];
+      n_bottom += 1.0;
+    }
   }
   REQUIRE(n_top > 0.0);
-  // The top layer keeps up with the lid: at least 80% of the imposed u at its height. (The
-  // stabilizer imposes that profile too, so this checks the lid's spheres do not hold the top
-  // layer back, not that they drag it.)
-  INFO("top-layer u = " << u_top / n_top << " m/s, U = " << U << " m/s");
-  CHECK(u_top / n_top > 0.8 * (H - 0.75 * d_l) / H * U);
+  REQUIRE(n_bottom > 0.0);
+  u_top /= n_top;
+  u_bottom /= n_bottom;
+  INFO("top-layer u = " << u_top << " m/s, bottom-layer u = " << u_bottom << " m/s, U = " << U << " m/s");
+  // measured: u_top = 0.71 U, u_bottom = 0.03 U after 0.2 s of shear
+  CHECK(u_top > 0.5 * U);
+  CHECK(u_bottom < 0.25 * U);
   CHECK(s.lid_force() > 0.0);
   // The glued contacts carry tangential springs across steps.
   bool spring = false;

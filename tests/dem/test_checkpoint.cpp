@@ -1,4 +1,4 @@
-// Checkpoint and resume (issue 3): with one thread, a run checkpointed half-way and continued in
+// Checkpoint and resume: with one thread, a run checkpointed half-way and continued in
 // a fresh ShearCell equals the uninterrupted run bit for bit (particles, neighbour list with
 // contact history, lid, clock, every measurement); a checkpoint of another scene is refused; and
 // the command line's kill-and-resume gives the uninterrupted run's results.

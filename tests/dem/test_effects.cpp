@@ -1,6 +1,5 @@
-// Effects: the restoring spring is internal and keeps the species mixed; absent effects are
-// never called; unstable steps are refused; overlapping and frictional polydisperse beds stay
-// bounded.
+// Effects: the restoring spring applies its law and keeps the species mixed; absent effects apply
+// no force; unstable steps are refused; overlapping and frictional polydisperse beds stay bounded.
 #include <catch2/catch.hpp>
 #include <cmath>
 
@@ -26,59 +25,110 @@ ShearCellSpec small_cell(double R, double L_dl, double depth_dl) {
 }
 }  // namespace
 
-TEST_CASE("restoring spring: N_l F_l + N_s F_s = 0 every step, species heights within 0.1 d_l", "[dem][effects]") {
+TEST_CASE("restoring spring alone: the forces on the particles are -K_r Delta / N_l and +K_r Delta / N_s", "[dem][effects]") {
+  // A bed listing only the spring: whatever the particles feel is the spring. Delta is computed
+  // here from the positions and volumes (physics.md 1.3), not taken from the System.
+  BedSpec b;
+  b.length = b.width = 0.016;
+  b.depth = 0.012;
+  Particles p;
+  generate_bed(b, p);
+  for (std::size_t k = 0; k < p.size(); ++k)
+    if (p.species[k] == kLarge) p.z[k] += 0.002;  // a bed segregated by hand, Delta ~ +2 mm
+  Effects fx;
+  fx.restoring_spring = true;
+  Physics ph = default_physics();
+  ph.K_r = 50.0;
+  System s(std::move(p), Box{b.length, b.width}, fx, ph, default_numerics());
+  const Particles& q = s.particles();
+  double zl = 0, vl = 0, zs = 0, vs = 0, n_l = 0, n_s = 0;
+  for (std::size_t k = 0; k < q.size(); ++k) {
+    if (q.species[k] == kLarge) { zl += q.z[k] * q.volume[k]; vl += q.volume[k]; n_l += 1; }
+    else { zs += q.z[k] * q.volume[k]; vs += q.volume[k]; n_s += 1; }
+  }
+  REQUIRE(n_l > 0);
+  REQUIRE(n_s > 0);
+  const double delta = zl / vl - zs / vs;
+  REQUIRE(delta > 0.001);
+  double sum_z = 0.0, worst = 0.0;
+  for (std::size_t k = 0; k < q.size(); ++k) {
+    const double want = q.species[k] == kLarge ? -ph.K_r * delta / n_l : ph.K_r * delta / n_s;
+    worst = std::max(worst, std::fabs(q.fz[k] - want) / std::fabs(want));
+    CHECK(q.fx[k] == 0.0);
+    CHECK(q.fy[k] == 0.0);
+    sum_z += q.fz[k];
+  }
+  CHECK(worst < 1e-12);
+  CHECK(std::fabs(sum_z) < 1e-12 * ph.K_r * delta);  // an internal force: the bed's momentum is kept
+}
+
+TEST_CASE("restoring spring in the shear cell: the species heights stay within 0.1 d_l", "[dem][effects]") {
   ShearCellSpec spec = small_cell(2.0, 5.0, 5.0);
   ShearCell cell(spec);
   System& s = cell.system();
-  const double Nl = static_cast<double>(s.n_large()), Ns = static_cast<double>(s.n_small());
-  REQUIRE(Nl > 0);
-  REQUIRE(Ns > 0);
-  double worst = 0.0;
-  const auto steps = static_cast<int>(0.3 / s.dt());
-  for (int k = 0; k < steps; ++k) {
-    s.step();
-    const SpringForces& f = s.spring();
-    // Direct check on the particles: the spring's share of the forces sums to zero.
-    const double scale = spec.physics.K_r * std::fabs(f.delta);
-    worst = std::max(worst, std::fabs(Nl * f.large + Ns * f.small) / (scale > 0 ? scale : 1.0));
-  }
-  CHECK(worst < 1e-13);
+  s.run(static_cast<int>(0.3 / s.dt()));
   // The bed settled and was compressed by the lid with the spring on: still mixed.
   INFO("Delta = " << s.spring().delta / spec.bed.d_l << " d_l");
   CHECK(std::fabs(s.spring().delta) < 0.1 * spec.bed.d_l);
-  CHECK(std::fabs(s.species_height(kLarge) - s.species_height(kSmall) - s.spring().delta) < 1e-15);
 }
 
-TEST_CASE("absent effects are never called", "[dem][effects]") {
+TEST_CASE("absent effects apply no force: gravity alone is -m g on every particle, with contacts the bed's total is -M g", "[dem][effects]") {
   BedSpec b;
   b.length = b.width = 0.016;
   b.depth = 0.008;
-  Particles p;
-  generate_bed(b, p);
-  Effects fx;
-  fx.gravity = fx.contacts = true;
-  System s(std::move(p), Box{b.length, b.width}, fx, default_physics(), default_numerics());
-  s.run(100);
-  const Counters& c = s.counters();
-  CHECK(c.gravity == 101);  // 100 steps + the initial force evaluation
-  CHECK(c.contacts == 101);
-  CHECK(c.walls == 0);
-  CHECK(c.shear_stabilizer == 0);
-  CHECK(c.restoring_spring == 0);
-  // The same bed with everything listed calls every effect once per force evaluation.
-  Particles q;
-  generate_bed(b, q);
   Physics ph = default_physics();
-  ph.K_r = 100.0;
+  ph.K_r = 100.0;  // set, so a spring, stabilizer or wall that ran although absent would show
   ph.K_s = 1e-2;
   ph.P_wall = 100.0;
   ph.lid_mass = 0.01;
-  System all(std::move(q), Box{b.length, b.width}, Effects::from_names(effect_names()), ph, default_numerics());
-  const std::int64_t before = all.counters().walls;
-  all.run(100);
-  CHECK(all.counters().walls - before == 100);
-  CHECK(all.counters().shear_stabilizer - before == 100);
-  CHECK(all.counters().restoring_spring - before == 100);
+  SECTION("gravity alone") {
+    Particles p;
+    generate_bed(b, p);
+    for (std::size_t k = 0; k < p.size(); ++k) p.vx[k] = 0.01;  // a stabilizer would pull this back
+    Effects fx;
+    fx.gravity = true;
+    System s(std::move(p), Box{b.length, b.width}, fx, ph, default_numerics());
+    for (int step = 0; step < 50; ++step) {
+      s.step();
+      const Particles& q = s.particles();
+      double worst = 0.0, other = 0.0;
+      for (std::size_t k = 0; k < q.size(); ++k) {
+        worst = std::max(worst, std::fabs(q.fz[k] + q.mass[k] * ph.gravity) / (q.mass[k] * ph.gravity));
+        other = std::max({other, std::fabs(q.fx[k]), std::fabs(q.fy[k]), std::fabs(q.tx[k]), std::fabs(q.ty[k]),
+                          std::fabs(q.tz[k])});
+      }
+      REQUIRE(worst < 1e-14);
+      REQUIRE(other == 0.0);
+    }
+  }
+  SECTION("gravity and contacts: the contacts are internal") {
+    Particles p;
+    generate_bed(b, p);
+    for (std::size_t k = 0; k < p.size(); ++k) {  // neighbours moving apart and together: collisions
+      p.vz[k] = k % 2 ? 0.2 : -0.2;
+      p.vx[k] = k % 3 ? 0.1 : -0.2;
+    }
+    Effects fx;
+    fx.gravity = fx.contacts = true;
+    System s(std::move(p), Box{b.length, b.width}, fx, ph, default_numerics());
+    double M = 0.0;
+    for (double m : s.particles().mass) M += m;
+    std::int64_t touching = 0;
+    for (int step = 0; step < 2000; ++step) {
+      s.step();
+      const Particles& q = s.particles();
+      double sx = 0, sy = 0, sz = 0, scale = 0;
+      for (std::size_t k = 0; k < q.size(); ++k) {
+        sx += q.fx[k]; sy += q.fy[k]; sz += q.fz[k];
+        scale += std::fabs(q.fz[k] + q.mass[k] * ph.gravity);
+      }
+      touching += s.counters().touching;
+      REQUIRE(std::fabs(sz + M * ph.gravity) <= 1e-12 * (M * ph.gravity + scale));
+      REQUIRE(std::fabs(sx) <= 1e-12 * (M * ph.gravity + scale));
+      REQUIRE(std::fabs(sy) <= 1e-12 * (M * ph.gravity + scale));
+    }
+    CHECK(touching > 0);  // the contacts did act
+  }
 }
 
 TEST_CASE("a time step above t_c/10 is refused", "[dem][effects]") {

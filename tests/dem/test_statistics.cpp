@@ -1,4 +1,4 @@
-// Statistical checks of the DEM (issue 3):
+// Statistical checks of the DEM:
 //  - wall symmetry: a mixed bed between the flat floor and the flat lid, spring off, no shear,
 //    has no geometric offset between the species' mean heights (|Delta| within its noise);
 //  - two threads agree statistically with one on a short sheared run.

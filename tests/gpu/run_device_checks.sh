@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The CUDA backend's device checks (issue 7), in one run on a GPU machine (one H100: < 6 minutes
+# The CUDA backend's device checks, in one run on a GPU machine (one H100: < 6 minutes
 # expected; every step has a 540 s guard). Run from anywhere; writes logs, JSON and a summary to
 # $OUT (default ./gpu_checks_out):
 #   1. configure + build with -DSEGFLOW_CUDA=ON (build-gpu/, all cores). Where that machine lacks

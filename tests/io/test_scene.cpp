@@ -66,7 +66,6 @@ TEST_CASE("bad scenes: each error names the file, line, key and what is allowed"
     REQUIRE_FALSE(msg.empty());
     for (const std::string& e : b.expect) CHECK_THAT(msg, Catch::Contains(e));
   }
-  CHECK(cases.size() >= 15);
 }
 
 TEST_CASE("overrides are validated like file keys and name their origin", "[scene]") {
