@@ -1,5 +1,6 @@
 #include "report/inputs.hpp"
 
+#include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -225,6 +226,13 @@ bool survives_reading(const fs::path& path, const std::string& shown, Inputs& in
   const pid_t pid = fork();
   if (pid < 0) return true;  // no child to be had: read directly
   if (pid == 0) {
+    // the child's messages (HDF5's error stack, a sanitizer's report of the library's fall) are
+    // not the report's: its exit status says all the parent needs
+    const int null_fd = open("/dev/null", O_WRONLY);
+    if (null_fd >= 0) {
+      dup2(null_fd, 1);
+      dup2(null_fd, 2);
+    }
     try {
       Inputs scratch;
       read_one(path, shown, scratch);
