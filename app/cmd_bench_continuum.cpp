@@ -81,7 +81,7 @@ Row make_row(const char* scene, const Variant& v, int nx, int nz, double rtol, c
 }
 
 Solve solve_steady(const FlowSpec& spec, const Closure& cl, const Numerics& num, int repeats) {
-  Model m(build_physics(spec, cl), cl, num.reconstruction);
+  Operator m(build_physics(spec, cl), cl, num.reconstruction);
   RunPlan plan;
   plan.until_steady = true;
   plan.t_max = 1e4 * characteristic_time(m) + 1e3;

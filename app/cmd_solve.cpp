@@ -41,7 +41,7 @@ std::vector<double> node_coordinates(const Grid& g) {
   return xz;
 }
 
-void write_fields(const fs::path& h5, const io::Scene& scene, const Model& m, const closures::Closure& cl,
+void write_fields(const fs::path& h5, const io::Scene& scene, const Operator& m, const closures::Closure& cl,
                   const Solved& s, const ContinuumSetup& setup) {
   const Grid& g = m.physics().grid;
   const std::size_t nx = static_cast<std::size_t>(g.nx), nz = static_cast<std::size_t>(g.nz);
@@ -134,10 +134,10 @@ int solve(SceneOptions opt, const std::vector<std::string>& models, const std::s
               setup.plan.until_steady ? "march to steady state" : "transient");
 
   std::vector<Solved> done;
-  std::vector<std::unique_ptr<Model>> models_built;
+  std::vector<std::unique_ptr<Operator>> models_built;
   for (const closures::Closure& cl : cs.closures) {
-    models_built.push_back(std::make_unique<Model>(build_physics(setup.flow, cl), cl, setup.numerics.reconstruction));
-    const Model& m = *models_built.back();
+    models_built.push_back(std::make_unique<Operator>(build_physics(setup.flow, cl), cl, setup.numerics.reconstruction));
+    const Operator& m = *models_built.back();
     const auto c0 = initial_field(m.physics().grid, setup.initial, setup.flow.c_mean);
     ProgressLine progress(std::string("  ") + cl.name());
     const double tmax = setup.plan.until_steady ? setup.plan.t_max : setup.plan.output_times.back();

@@ -121,7 +121,7 @@ struct LinePreconditioner {
   int nx = 0, nz = 0;
   std::vector<double> lo, di, up, west;  // saved J_z and upstream coupling
   std::vector<double> cprime, inv_den;  // factors of I - gamma J_z
-  void assemble(const Model& m, const double* y, const std::vector<Term>& terms) {
+  void assemble(const Operator& m, const double* y, const std::vector<Term>& terms) {
     const std::size_t n = static_cast<std::size_t>(m.size());
     lo.assign(n, 0.0);
     di.assign(n, 0.0);
@@ -165,7 +165,7 @@ struct LinePreconditioner {
 // ---- what the SUNDIALS callbacks see ------------------------------------------------------------
 
 struct Context {
-  const Model* model;
+  const Operator* model;
   std::vector<Term> explicit_terms, implicit_terms, all_terms;
   const SparsePattern* pattern = nullptr;
   bool one_d = true;
@@ -351,7 +351,7 @@ struct Owned {
 // rate |J_kk| (first-order Jacobian diagonal): a concentration, comparable across cells that relax
 // at very different rates (the heap tail relaxes a thousand times slower than its head). Cells
 // that do not evolve at all (J_kk = 0 and dc/dt = 0) are skipped.
-double steady_distance(const Model& model, const double* c, const std::vector<double>& f) {
+double steady_distance(const Operator& model, const double* c, const std::vector<double>& f) {
   const std::size_t n = f.size();
   std::vector<double> lo(n, 0.0), di(n, 0.0), up(n, 0.0);
   ColumnTridiagonalSink sink(model.physics().grid.nz, lo, di, up);
@@ -367,7 +367,7 @@ double steady_distance(const Model& model, const double* c, const std::vector<do
 
 }  // namespace
 
-double characteristic_time(const Model& model) {
+double characteristic_time(const Operator& model) {
   const Physics& p = model.physics();
   const Grid& g = p.grid;
   double t = std::numeric_limits<double>::infinity();
@@ -386,7 +386,7 @@ double characteristic_time(const Model& model) {
   return std::isfinite(t) ? t : 1.0;
 }
 
-Trajectory integrate(const Model& model, const Numerics& num, std::vector<double> c0, const RunPlan& plan,
+Trajectory integrate(const Operator& model, const Numerics& num, std::vector<double> c0, const RunPlan& plan,
                      const Progress& progress) {
   const auto wall0 = std::chrono::steady_clock::now();
   const Grid& g = model.physics().grid;

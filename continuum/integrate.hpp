@@ -47,10 +47,10 @@ struct RunPlan {
 using Progress = std::function<void(double t, double t_end, double steady_distance)>;
 
 // Throws std::runtime_error (naming the SUNDIALS flag) when the integrator fails.
-Trajectory integrate(const Model& model, const Numerics& numerics, std::vector<double> c0, const RunPlan& plan,
+Trajectory integrate(const Operator& model, const Numerics& numerics, std::vector<double> c0, const RunPlan& plan,
                      const Progress& progress = {});
 
 // The shortest physical time scale of the listed terms [s] (segregation, diffusion, advection).
-double characteristic_time(const Model& model);
+double characteristic_time(const Operator& model);
 
 }  // namespace segflow::continuum

@@ -46,7 +46,7 @@ Integrator integrator_from_name(const std::string& s) {
   throw std::invalid_argument("unknown integrator '" + s + "' (allowed: bdf, imex, erk)");
 }
 
-Model::Model(Physics physics, const closures::Closure& closure, Reconstruction reconstruction)
+Operator::Operator(Physics physics, const closures::Closure& closure, Reconstruction reconstruction)
     : phys_(std::move(physics)), flux_(closure), recon_(reconstruction) {
   for (Term x : {Term::advection, Term::segregation, Term::diffusion})
     if (phys_.has(x)) listed_.push_back(x);
@@ -64,9 +64,9 @@ Model::Model(Physics physics, const closures::Closure& closure, Reconstruction r
   need(phys_.D_x, nxf, "D_x");
 }
 
-std::vector<Term> Model::listed_terms() const { return listed_; }
+std::vector<Term> Operator::listed_terms() const { return listed_; }
 
-double Model::limited(double back, double fwd) const {
+double Operator::limited(double back, double fwd) const {
   if (back * fwd <= 0.0) return 0.0;
   switch (recon_) {
     case Reconstruction::upwind: return 0.0;
@@ -95,7 +95,7 @@ double bounded_end_slope(double c_end, double c_next) {
 }  // namespace
 
 // Slopes of one column (limited in the interior, bounded one-sided at the two ends).
-void Model::column_slopes(const double* c, int i) const {
+void Operator::column_slopes(const double* c, int i) const {
   const Grid& g = phys_.grid;
   const double* col = c + g.index(i, 0);
   const int n = g.nz;
@@ -108,7 +108,7 @@ void Model::column_slopes(const double* c, int i) const {
   slope_[static_cast<std::size_t>(n - 1)] = -bounded_end_slope(col[n - 1], col[n - 2]);
 }
 
-void Model::row_slopes(const double* c, int j) const {
+void Operator::row_slopes(const double* c, int j) const {
   const Grid& g = phys_.grid;
   const int n = g.nx;
   auto at = [&](int i) { return c[g.index(i, j)]; };
@@ -121,7 +121,7 @@ void Model::row_slopes(const double* c, int j) const {
   slope_[static_cast<std::size_t>(n - 1)] = -bounded_end_slope(at(n - 1), at(n - 2));
 }
 
-void Model::rhs(const double* c, double* dcdt, const std::vector<Term>& which) const {
+void Operator::rhs(const double* c, double* dcdt, const std::vector<Term>& which) const {
   std::fill(dcdt, dcdt + size(), 0.0);
   const std::vector<Term>& terms = which.empty() ? listed_ : which;  // no copy: this is the RHS
   for (Term t : terms) {
@@ -135,7 +135,7 @@ void Model::rhs(const double* c, double* dcdt, const std::vector<Term>& which) c
   }
 }
 
-void Model::jacobian(const double* c, JacobianSink& sink, const std::vector<Term>& which) const {
+void Operator::jacobian(const double* c, JacobianSink& sink, const std::vector<Term>& which) const {
   const std::vector<Term>& terms = which.empty() ? listed_ : which;  // no copy: this is the RHS
   for (Term t : terms) {
     if (!phys_.has(t)) continue;
@@ -148,7 +148,7 @@ void Model::jacobian(const double* c, JacobianSink& sink, const std::vector<Term
   }
 }
 
-void Model::add_segregation(const double* c, double* dcdt) const {
+void Operator::add_segregation(const double* c, double* dcdt) const {
   const Grid& g = phys_.grid;
   const double inv_dz = 1.0 / g.dz();
   for (int i = 0; i < g.nx; ++i) {
@@ -167,7 +167,7 @@ void Model::add_segregation(const double* c, double* dcdt) const {
   }
 }
 
-void Model::jac_segregation(const double* c, JacobianSink& sink) const {
+void Operator::jac_segregation(const double* c, JacobianSink& sink) const {
   const Grid& g = phys_.grid;
   const double inv_dz = 1.0 / g.dz();
   for (int i = 0; i < g.nx; ++i) {
@@ -183,7 +183,7 @@ void Model::jac_segregation(const double* c, JacobianSink& sink) const {
   }
 }
 
-void Model::add_diffusion(const double* c, double* dcdt) const {
+void Operator::add_diffusion(const double* c, double* dcdt) const {
   const Grid& g = phys_.grid;
   const double inv_dz2 = 1.0 / (g.dz() * g.dz());
   for (int i = 0; i < g.nx; ++i) {
@@ -207,7 +207,7 @@ void Model::add_diffusion(const double* c, double* dcdt) const {
     }
 }
 
-void Model::jac_diffusion(JacobianSink& sink) const {
+void Operator::jac_diffusion(JacobianSink& sink) const {
   const Grid& g = phys_.grid;
   const double inv_dz2 = 1.0 / (g.dz() * g.dz());
   for (int i = 0; i < g.nx; ++i) {
@@ -234,7 +234,7 @@ void Model::jac_diffusion(JacobianSink& sink) const {
     }
 }
 
-void Model::add_advection(const double* c, double* dcdt) const {
+void Operator::add_advection(const double* c, double* dcdt) const {
   const Grid& g = phys_.grid;
   const double inv_dz = 1.0 / g.dz();
   if (!phys_.w_z.empty()) {
@@ -280,7 +280,7 @@ void Model::add_advection(const double* c, double* dcdt) const {
   }
 }
 
-void Model::jac_advection(JacobianSink& sink) const {
+void Operator::jac_advection(JacobianSink& sink) const {
   const Grid& g = phys_.grid;
   const double inv_dz = 1.0 / g.dz();
   if (!phys_.w_z.empty()) {
@@ -314,14 +314,14 @@ void Model::jac_advection(JacobianSink& sink) const {
     }
 }
 
-double Model::mass(const double* c) const {
+double Operator::mass(const double* c) const {
   const Grid& g = phys_.grid;
   double s = 0.0;
   for (int k = 0; k < g.cells(); ++k) s += c[k];
   return s * g.dz() * (g.nx > 1 ? g.dx() : 1.0);
 }
 
-double Model::boundary_inflow_rate(const double* c) const {
+double Operator::boundary_inflow_rate(const double* c) const {
   const Grid& g = phys_.grid;
   double rate = 0.0;
   const double cell_dx = g.nx > 1 ? g.dx() : 1.0;

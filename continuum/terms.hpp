@@ -25,9 +25,11 @@ class JacobianSink {
   virtual void add(int row, int col, double value) = 0;
 };
 
-class Model {
+// The discretised right-hand side of one scene with one closure: dc/dt = L(c), the sum of the
+// listed terms, and its Jacobian (a closure's kind is closures::Model; this is the operator).
+class Operator {
  public:
-  Model(Physics physics, const closures::Closure& closure, Reconstruction reconstruction);
+  Operator(Physics physics, const closures::Closure& closure, Reconstruction reconstruction);
 
   const Physics& physics() const { return phys_; }
   const SegregationFlux& flux() const { return flux_; }

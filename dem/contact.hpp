@@ -70,17 +70,17 @@ inline ContactLaw contact_law(double t_c, double e, double mu, double dt, bool t
                               double stiffness_mass = 0.0) {
   const double pi = 3.14159265358979323846;
   const double le = std::log(e);
-  ContactLaw L;
-  L.a_n = (pi * pi + le * le) / (t_c * t_c);
-  L.b_n = -2.0 * le / t_c;
-  L.a_t = tangential_spring ? 2.0 / 7.0 * L.a_n : 0.0;
-  L.b_t = 0.5 * L.b_n;
-  L.inv_a_t = tangential_spring ? 1.0 / L.a_t : 0.0;
-  L.mu = mu;
-  L.m_ref = stiffness_mass;
-  L.dt = dt;
-  L.half_dt = 0.5 * dt;
-  return L;
+  ContactLaw law;
+  law.a_n = (pi * pi + le * le) / (t_c * t_c);
+  law.b_n = -2.0 * le / t_c;
+  law.a_t = tangential_spring ? 2.0 / 7.0 * law.a_n : 0.0;
+  law.b_t = 0.5 * law.b_n;
+  law.inv_a_t = tangential_spring ? 1.0 / law.a_t : 0.0;
+  law.mu = mu;
+  law.m_ref = stiffness_mass;
+  law.dt = dt;
+  law.half_dt = 0.5 * dt;
+  return law;
 }
 
 // Projects v onto the plane normal to the unit vector n and rescales it to its old length
@@ -124,7 +124,7 @@ struct ContactVelocity {
 // contact's tangential spring (a relative to b), updated in place when update_history is true.
 // frame_v moves r back to the half step: v_ab for two spheres; for a flat wall only the normal
 // part of v_ab (a sphere sliding along a wall does not tilt the wall's normal).
-SEGFLOW_HD ContactResult contact_force(const ContactLaw& L, Vec3 r, double d, double r_a, double r_b,
+SEGFLOW_HD ContactResult contact_force(const ContactLaw& law, Vec3 r, double d, double r_a, double r_b,
                                        ContactVelocity half, ContactVelocity full, Vec3 frame_v, double m_eff,
                                        Vec3& xi, bool update_history) {
   const double inv_d = 1.0 / d;
@@ -132,9 +132,9 @@ SEGFLOW_HD ContactResult contact_force(const ContactLaw& L, Vec3 r, double d, do
   const double delta = r_a + r_b - d;
   const double v_n = dot(full.v_ab, n);
   // Springs and dashpots of this pair per unit m_eff (s = 1 for one collision time).
-  const double s2 = L.m_ref > 0.0 ? L.m_ref / m_eff : 1.0;
-  const double s1 = L.m_ref > 0.0 ? std::sqrt(s2) : 1.0;
-  const double a_n = s2 * L.a_n, b_n = s1 * L.b_n, a_t = s2 * L.a_t, b_t = s1 * L.b_t;
+  const double s2 = law.m_ref > 0.0 ? law.m_ref / m_eff : 1.0;
+  const double s1 = law.m_ref > 0.0 ? std::sqrt(s2) : 1.0;
+  const double a_n = s2 * law.a_n, b_n = s1 * law.b_n, a_t = s2 * law.a_t, b_t = s1 * law.b_t;
   const double f_n_unit = a_n * delta - b_n * v_n;
 
   // Tangential relative velocity of the contact points in the full-step frame (damping).
@@ -144,24 +144,24 @@ SEGFLOW_HD ContactResult contact_force(const ContactLaw& L, Vec3 r, double d, do
   Vec3 s = xi;
   if (update_history) {
     // Half-step frame: x(n+1/2) = x(n+1) - dt/2 v(n+1/2).
-    const Vec3 r_h = r - L.half_dt * frame_v;
+    const Vec3 r_h = r - law.half_dt * frame_v;
     const Vec3 n_h = (1.0 / norm(r_h)) * r_h;
     const Vec3 v_ch = half.v_ab + cross(n_h, half.W);
     const Vec3 v_th = v_ch - dot(v_ch, n_h) * n_h;
     s = rotate_into_plane(s, n_h);
-    s = s + L.dt * v_th;
+    s = s + law.dt * v_th;
     s = rotate_into_plane(s, n);
   }
   Vec3 f_t = -a_t * s - b_t * v_t;
   const double ft2 = norm2(f_t);
-  const double cap = L.mu * std::fabs(f_n_unit);
+  const double cap = law.mu * std::fabs(f_n_unit);
   // Gross sliding: cap the force, and set the spring to what the capped force implies (selects,
   // as in rotate_into_plane; a sticking contact keeps f_t and s exactly).
   const bool sliding = ft2 > cap * cap;
   const double capped = cap / std::sqrt(ft2 > 0.0 ? ft2 : 1.0);
   const double scale = sliding ? capped : 1.0;
   f_t = scale * f_t;
-  const Vec3 s_slide = -(L.inv_a_t / s2) * (f_t + b_t * v_t);
+  const Vec3 s_slide = -(law.inv_a_t / s2) * (f_t + b_t * v_t);
   s.x = sliding ? s_slide.x : s.x;  // per component: a struct select would block vectorization
   s.y = sliding ? s_slide.y : s.y;
   s.z = sliding ? s_slide.z : s.z;
@@ -184,12 +184,12 @@ SEGFLOW_HD ContactResult contact_force(const ContactLaw& L, Vec3 r, double d, do
 struct SphereMotion {
   Vec3 v, w, pv, pw;
 };
-SEGFLOW_HD ContactResult sphere_contact(const ContactLaw& L, Vec3 r, double d, double r_a, double r_b,
+SEGFLOW_HD ContactResult sphere_contact(const ContactLaw& law, Vec3 r, double d, double r_a, double r_b,
                                         const SphereMotion& a, const SphereMotion& b, double m_eff, Vec3& xi,
                                         bool update_history) {
   const ContactVelocity half{a.v - b.v, r_a * a.w + r_b * b.w};
   const ContactVelocity full{a.pv - b.pv, r_a * a.pw + r_b * b.pw};
-  return contact_force(L, r, d, r_a, r_b, half, full, half.v_ab, m_eff, xi, update_history);
+  return contact_force(law, r, d, r_a, r_b, half, full, half.v_ab, m_eff, xi, update_history);
 }
 
 }  // namespace segflow::dem

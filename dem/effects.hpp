@@ -53,7 +53,7 @@ SEGFLOW_HD SpringForces restoring_spring(double K_r, double Z_l, double Z_s, dou
 // v_k - v_wall at the half step and predicted at the full step, with omega_k likewise.
 // xi: the particle's tangential spring with that wall. Returns false when not touching (and
 // clears xi: the contact opened).
-SEGFLOW_HD bool wall_contact(const ContactLaw& L, double z, double z_wall, double r, Vec3 v_half, Vec3 w_half,
+SEGFLOW_HD bool wall_contact(const ContactLaw& law, double z, double z_wall, double r, Vec3 v_half, Vec3 w_half,
                              Vec3 v_full, Vec3 w_full, double mass, Vec3& xi, bool update_history,
                              ContactResult& out) {
   const double gap = z - z_wall;  // signed distance of the centre from the wall plane
@@ -63,7 +63,7 @@ SEGFLOW_HD bool wall_contact(const ContactLaw& L, double z, double z_wall, doubl
     return false;
   }
   const Vec3 rv{0.0, 0.0, gap};
-  out = contact_force(L, rv, d, r, 0.0, ContactVelocity{v_half, r * w_half}, ContactVelocity{v_full, r * w_full},
+  out = contact_force(law, rv, d, r, 0.0, ContactVelocity{v_half, r * w_half}, ContactVelocity{v_full, r * w_full},
                       Vec3{0.0, 0.0, v_half.z}, mass, xi, update_history);
   return true;
 }
@@ -119,14 +119,14 @@ SEGFLOW_HD bool near_walls(const BodyForces& B, double r, double z) { return z <
 
 // Both walls' contacts on one particle, added to f and t; the wall springs are the particle's
 // own (updated when asked, cleared when a contact is open). Returns the z force on the lid.
-SEGFLOW_HD double wall_forces(const ContactLaw& L, const BodyForces& B, double mass, double r, double z, Vec3 v,
+SEGFLOW_HD double wall_forces(const ContactLaw& law, const BodyForces& B, double mass, double r, double z, Vec3 v,
                               Vec3 w, Vec3 pv, Vec3 pw, double& xib_x, double& xib_y, double& xit_x, double& xit_y,
                               bool update_history, Vec3& f, Vec3& t) {
   double lid_fz = 0.0;
   ContactResult c;
   if (z < r) {
     Vec3 xi{xib_x, xib_y, 0.0};
-    if (wall_contact(L, z, 0.0, r, v, w, pv, pw, mass, xi, update_history, c)) {
+    if (wall_contact(law, z, 0.0, r, v, w, pv, pw, mass, xi, update_history, c)) {
       f = f + c.force;
       t = t + c.torque_a;
     }
@@ -137,7 +137,7 @@ SEGFLOW_HD double wall_forces(const ContactLaw& L, const BodyForces& B, double m
   }
   if (z + r > B.lid_z) {
     Vec3 xi{xit_x, xit_y, 0.0};
-    if (wall_contact(L, z, B.lid_z, r, v - B.lid_v, w, pv - B.lid_pv, pw, mass, xi, update_history, c)) {
+    if (wall_contact(law, z, B.lid_z, r, v - B.lid_v, w, pv - B.lid_pv, pw, mass, xi, update_history, c)) {
       f = f + c.force;
       t = t + c.torque_a;
       lid_fz -= c.force.z;
@@ -152,12 +152,12 @@ SEGFLOW_HD double wall_forces(const ContactLaw& L, const BodyForces& B, double m
 
 // Body effects and walls together (the CUDA engine's per-particle pass; the CPU runs the two
 // parts as separate loops so the body part vectorizes).
-SEGFLOW_HD ParticleForce body_and_wall_forces(const ContactLaw& L, const BodyForces& B, bool large, double mass,
+SEGFLOW_HD ParticleForce body_and_wall_forces(const ContactLaw& law, const BodyForces& B, bool large, double mass,
                                               double r, double z, Vec3 v, Vec3 w, Vec3 pv, Vec3 pw, double& xib_x,
                                               double& xib_y, double& xit_x, double& xit_y, bool update_history) {
   Vec3 f = body_forces(B, large, mass, z, pv.x), t{0.0, 0.0, 0.0};
   double lid_fz = 0.0;
-  if (B.walls) lid_fz = wall_forces(L, B, mass, r, z, v, w, pv, pw, xib_x, xib_y, xit_x, xit_y, update_history, f, t);
+  if (B.walls) lid_fz = wall_forces(law, B, mass, r, z, v, w, pv, pw, xib_x, xib_y, xit_x, xit_y, update_history, f, t);
   return ParticleForce{f, t, lid_fz};
 }
 

@@ -114,7 +114,7 @@ GluedWalls random_glued_walls(double L, double W, double diameter, double covera
   return glued_walls_at(L, W, R, walls[0], walls[1], particles, r_max);
 }
 
-double glued_forces(GluedWalls& G, const ContactLaw& L, std::int32_t id, Vec3 x, double r, double mass,
+double glued_forces(GluedWalls& G, const ContactLaw& law, std::int32_t id, Vec3 x, double r, double mass,
                     const SphereMotion& m, const LidFrame& lid, bool update_history, Vec3& f, Vec3& t) {
   const std::size_t base = static_cast<std::size_t>(id) * GluedWalls::kSlots;
   std::int32_t* old_j = G.slot_j.data() + base;
@@ -153,7 +153,7 @@ double glued_forces(GluedWalls& G, const ContactLaw& L, std::int32_t id, Vec3 x,
               break;
             }
           const ContactResult res =
-              contact_force(L, rv, std::sqrt(d2), r, G.radius, half, full, half.v_ab, mass, xi, update_history);
+              contact_force(law, rv, std::sqrt(d2), r, G.radius, half, full, half.v_ab, mass, xi, update_history);
           f = f + res.force;
           t = t + res.torque_a;
           if (top) lid_fz -= res.force.z;

@@ -70,7 +70,7 @@ inline bool near_glued(const GluedWalls& G, double r, double z, double lid_z) {
 // The glued-sphere contacts of particle `id` (position, radius, mass, motion): adds force and
 // torque to f and t and returns the z force on the lid. With update_history the particle's
 // springs are advanced and its slots rewritten (an open contact forgets its spring).
-double glued_forces(GluedWalls& G, const ContactLaw& L, std::int32_t id, Vec3 x, double r, double mass,
+double glued_forces(GluedWalls& G, const ContactLaw& law, std::int32_t id, Vec3 x, double r, double mass,
                     const SphereMotion& m, const LidFrame& lid, bool update_history, Vec3& f, Vec3& t);
 
 // Clears the springs of a particle that is out of reach of both walls.

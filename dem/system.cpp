@@ -306,7 +306,7 @@ void System::body_and_walls(bool update_history) {
   const double gd = current_shear_rate();
   const BodyForces B =
       make_body_forces(grav, stab, spring, walls, phys_.gravity, phys_.K_s, phys_.K_s_per_mass, gd, spring_, lid_z_, lid_vz_, lid_pvz_);
-  const ContactLaw L = law_;
+  const ContactLaw law = law_;
   Particles& P = p_;
   const BodyArrays A{P.fx.data(), P.fy.data(), P.fz.data(), P.tx.data(), P.ty.data(), P.tz.data(),
                      P.mass.data(), P.z.data(), P.pvx.data(), P.species.data()};
@@ -330,10 +330,10 @@ void System::body_and_walls(bool update_history) {
           Vec3 f{P.fx[k], P.fy[k], P.fz[k]}, tq{0.0, 0.0, 0.0};
           const SphereMotion m{Vec3{P.vx[k], P.vy[k], P.vz[k]}, Vec3{P.wx[k], P.wy[k], P.wz[k]},
                                Vec3{P.pvx[k], P.pvy[k], P.pvz[k]}, Vec3{P.pwx[k], P.pwy[k], P.pwz[k]}};
-          lid_f += wall_forces(L, B, P.mass[k], P.radius[k], P.z[k], m.v, m.w, m.pv, m.pw, P.xib_x[k], P.xib_y[k],
+          lid_f += wall_forces(law, B, P.mass[k], P.radius[k], P.z[k], m.v, m.w, m.pv, m.pw, P.xib_x[k], P.xib_y[k],
                                P.xit_x[k], P.xit_y[k], update_history, f, tq);
           if (glued_reach)
-            lid_f += glued_forces(glued_, L, P.id[k], Vec3{P.x[k], P.y[k], P.z[k]}, P.radius[k], P.mass[k], m, lid,
+            lid_f += glued_forces(glued_, law, P.id[k], Vec3{P.x[k], P.y[k], P.z[k]}, P.radius[k], P.mass[k], m, lid,
                                   update_history, f, tq);
           P.fx[k] = f.x; P.fy[k] = f.y; P.fz[k] = f.z;
           P.tx[k] = tq.x; P.ty[k] = tq.y; P.tz[k] = tq.z;

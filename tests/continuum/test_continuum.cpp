@@ -33,7 +33,7 @@ double max_error(const std::vector<double>& a, const std::vector<double>& b) {
   return e;
 }
 
-Trajectory to_steady(const Model& m, double c_mean, Numerics num = {}) {
+Trajectory to_steady(const Operator& m, double c_mean, Numerics num = {}) {
   RunPlan plan;
   plan.until_steady = true;
   plan.t_max = 1e4 * characteristic_time(m);
@@ -58,7 +58,7 @@ Observed logistic_convergence(double H, Reconstruction rec, std::vector<int> gri
   const LogisticProfile exact(h, D / (K * B), 0.5);
   Observed o;
   for (int n : grids) {
-    Model m(column(n, h, K, D), lin, rec);
+    Operator m(column(n, h, K, D), lin, rec);
     const Trajectory tr = to_steady(m, 0.5);
     REQUIRE(tr.steady);
     std::vector<double> ref(static_cast<std::size_t>(n));
@@ -106,7 +106,7 @@ TEST_CASE("non-linear closures: steady profiles converge to the quadrature refer
   for (const Closure& cl : {Closure::tanh(lim.F_l0, lim.F_s0), Closure::quadratic_matching(lim)}) {
     std::vector<double> errs;
     for (int n : {50, 100, 200}) {
-      Model m(column(n, h, K, D), cl, Reconstruction::vanleer);
+      Operator m(column(n, h, K, D), cl, Reconstruction::vanleer);
       const Trajectory tr = to_steady(m, 0.4);
       REQUIRE(tr.steady);
       errs.push_back(max_error(tr.fields.back(), steady_reference(cl, h, K, D, 0.4, n)));
@@ -131,7 +131,7 @@ namespace {
 // vanishes when the two shocks meet. Its width is measured at several times and extrapolated.
 double measured_meeting_time(const Closure& cl, double c0, int n) {
   const double h = 0.05, K = 1e-3;
-  Model m(column(n, h, K, 0.0, {Term::segregation}), cl, Reconstruction::vanleer);
+  Operator m(column(n, h, K, 0.0, {Term::segregation}), cl, Reconstruction::vanleer);
   const double t_star = shock_meeting_time(cl, h, K, c0);
   RunPlan plan;
   for (double f : {0.2, 0.3, 0.4, 0.5, 0.6, 0.7}) plan.output_times.push_back(f * t_star);
@@ -172,7 +172,7 @@ TEST_CASE("mass is conserved to 1e-12 and 0 <= c <= 1 (to atol) at every output,
   const auto lim = closures::builtin_intruder_limits(2.0);
   for (Integrator in : {Integrator::bdf, Integrator::imex, Integrator::erk})
     for (InitialState s : {InitialState::uniform, InitialState::large_bottom}) {
-      Model m(column(100, 0.05, 1e-3, 5e-6), Closure::tanh(lim.F_l0, lim.F_s0), Reconstruction::vanleer);
+      Operator m(column(100, 0.05, 1e-3, 5e-6), Closure::tanh(lim.F_l0, lim.F_s0), Reconstruction::vanleer);
       Numerics num;
       num.integrator = in;
       RunPlan plan;
@@ -193,7 +193,7 @@ TEST_CASE("BDF, IMEX and ERK agree to the requested tolerance on a smooth case",
   const auto lim = closures::builtin_intruder_limits(1.5);
   std::vector<std::vector<double>> finals;
   for (Integrator in : {Integrator::bdf, Integrator::imex, Integrator::erk}) {
-    Model m(column(60, 0.05, 1e-3, 2e-5), Closure::tanh(lim.F_l0, lim.F_s0), Reconstruction::vanleer);
+    Operator m(column(60, 0.05, 1e-3, 2e-5), Closure::tanh(lim.F_l0, lim.F_s0), Reconstruction::vanleer);
     Numerics num;
     num.integrator = in;
     num.rtol = 1e-8;
@@ -207,7 +207,7 @@ TEST_CASE("BDF, IMEX and ERK agree to the requested tolerance on a smooth case",
 }
 
 TEST_CASE("terms a scene does not list are never evaluated", "[continuum]") {
-  Model m(column(40, 0.05, 1e-3, 5e-6, {Term::segregation}), Closure::linear(0.3), Reconstruction::vanleer);
+  Operator m(column(40, 0.05, 1e-3, 5e-6, {Term::segregation}), Closure::linear(0.3), Reconstruction::vanleer);
   RunPlan plan;
   plan.output_times = {10.0};
   integrate(m, Numerics{}, std::vector<double>(40, 0.5), plan);
@@ -215,7 +215,7 @@ TEST_CASE("terms a scene does not list are never evaluated", "[continuum]") {
   CHECK(m.counters().rhs[static_cast<int>(Term::diffusion)] == 0);
   CHECK(m.counters().rhs[static_cast<int>(Term::advection)] == 0);
   CHECK(m.counters().jac[static_cast<int>(Term::diffusion)] == 0);
-  Model d(column(40, 0.05, 1e-3, 5e-6, {Term::diffusion}), Closure::linear(0.3), Reconstruction::vanleer);
+  Operator d(column(40, 0.05, 1e-3, 5e-6, {Term::diffusion}), Closure::linear(0.3), Reconstruction::vanleer);
   Numerics imex;
   imex.integrator = Integrator::imex;
   integrate(d, imex, std::vector<double>(40, 0.5), plan);
@@ -225,7 +225,7 @@ TEST_CASE("terms a scene does not list are never evaluated", "[continuum]") {
 
 TEST_CASE("with positivity constraints c >= 0 holds exactly, at a small cost in mass", "[continuum]") {
   const auto lim = closures::builtin_intruder_limits(2.0);
-  Model m(column(100, 0.05, 1e-3, 5e-7), Closure::tanh(lim.F_l0, lim.F_s0), Reconstruction::vanleer);
+  Operator m(column(100, 0.05, 1e-3, 5e-7), Closure::tanh(lim.F_l0, lim.F_s0), Reconstruction::vanleer);
   Numerics num;
   num.positivity_constraints = true;
   RunPlan plan;

@@ -39,7 +39,7 @@ FlowSpec column(double h_over_lambda) {
 
 void check_case(const HardCase& hc) {
   INFO(hc.name);
-  Model m(build_physics(hc.spec, hc.closure), hc.closure, Reconstruction::vanleer);
+  Operator m(build_physics(hc.spec, hc.closure), hc.closure, Reconstruction::vanleer);
   Numerics num;
   num.integrator = hc.integrator;
   num.rtol = hc.rtol;
