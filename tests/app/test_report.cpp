@@ -209,6 +209,22 @@ TEST_CASE("report with missing, partial or corrupt inputs shows what there is, w
     CHECK(html.find("DEM: 2 runs") != std::string::npos);
     CHECK(html.find("1 failed a quality check") != std::string::npos);
   }
+  SECTION("files on which libhdf5 itself crashes or loops are skipped by name (fuzzer finds)") {
+    // tests/data/corrupt_h5: a fields file with a damaged object header (libhdf5 1.10 segfaults in
+    // H5Aopen) and a study file with a damaged heap (libhdf5 loops in its metadata cache)
+    const fs::path in = d / "corrupt";
+    fs::create_directories(in);
+    for (const char* name : {"crashes_libhdf5.h5", "loops_libhdf5.h5"})
+      fs::copy_file(fs::path(SEGFLOW_SOURCE_DIR) / "tests" / "data" / "corrupt_h5" / name, in / name);
+    REQUIRE(run("report " + in.string() + " -o " + (d / "r8").string(), "SEGFLOW_PYTHON=/nonexistent/python3") == 0);
+    const std::string html = slurp(d / "r8" / "index.html");
+    for (const char* name : {"crashes_libhdf5.h5", "loops_libhdf5.h5"}) {  // the words depend on the library's fall
+      INFO(name);
+      const auto at = html.find(std::string(name) + ": ");
+      REQUIRE(at != std::string::npos);
+      CHECK(html.find("skipped", at) != std::string::npos);
+    }
+  }
   SECTION("an empty folder gives a report that says so") {
     fs::create_directories(d / "empty");
     REQUIRE(run("report " + (d / "empty").string() + " -o " + (d / "r3").string()) == 0);
