@@ -39,9 +39,10 @@ bool run_control_key(const std::string& line, const std::string& table) {
   return false;
 }
 
-// The part of the resolved scene that a DEM run reads: [mixture] and the [dem...] tables. Other
-// tables (closures, continuum, calibrate, output), and keys added to them in later versions, do
-// not change a point and must not invalidate it.
+// The part of the resolved scene that a DEM run reads: [mixture] and the [dem...] tables, as
+// key = value without the help comments the resolver writes after "  # ". Other tables (closures,
+// continuum, calibrate, output), keys added to them in later versions and reworded help do not
+// change a point and must not invalidate it.
 std::string physics_text(const std::string& resolved) {
   std::istringstream in(resolved);
   std::ostringstream out;
@@ -52,7 +53,7 @@ std::string physics_text(const std::string& resolved) {
       table = line;
       keep = line == "[mixture]" || line.rfind("[dem", 0) == 0;
     }
-    if (keep && !run_control_key(line, table)) out << line << "\n";
+    if (keep && !run_control_key(line, table)) out << line.substr(0, line.find("  # ")) << "\n";
   }
   return out.str();
 }
@@ -94,7 +95,7 @@ std::vector<SweepPoint> sweep_points(const io::SceneOptions& opt, const fs::path
           p.replica = k;
           p.seed = seed0 + k;
           p.scene_text = s.resolved_toml();
-          p.hash = fnv1a(physics_text(p.scene_text));
+          p.hash = point_hash(p.scene_text);
           p.dir = out_dir / "points" /
                   ("R" + fmt(R) + "_gd" + fmt(gd) + "_c" + fmt(c) + "_seed" + std::to_string(p.seed) + "_" +
                    p.hash.substr(0, 12));
@@ -102,6 +103,8 @@ std::vector<SweepPoint> sweep_points(const io::SceneOptions& opt, const fs::path
         }
   return pts;
 }
+
+std::string point_hash(const std::string& resolved_scene) { return fnv1a(physics_text(resolved_scene)); }
 
 fs::path point_result_file(const SweepPoint& p) { return p.dir / "dem_run.h5"; }
 

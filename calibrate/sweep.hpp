@@ -28,6 +28,11 @@ struct SweepPoint {
   std::filesystem::path dir;
 };
 
+// A point's identity: the hash of the [mixture] and [dem] values of its resolved scene (help
+// comments, run-control keys and other tables left out), so a finished run is reused exactly
+// when a rerun would compute the same.
+std::string point_hash(const std::string& resolved_scene);
+
 // Throws io::SceneError for a bad sweep specification (naming the key), and, with validate_dem,
 // for a point whose DEM settings `segflow dem` would refuse (dem/scene_spec.hpp). A study passes
 // false: a setting the DEM refuses is one failed row of its table, not the end of the study.

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <regex>
 #include <set>
 
 #include "calibrate/sweep.hpp"
@@ -113,6 +114,14 @@ TEST_CASE("calibrate resumes: finished points are skipped, a changed parameter r
   for (std::size_t k = 0; k < 2; ++k) CHECK(calibrate::sweep_points(opt, d)[k].hash != pts[k].hash);
   opt.overrides = {"calibrate.jobs=1", "output.dir=elsewhere", "continuum.depth=0.1", "closure.points=11"};
   for (std::size_t k = 0; k < 2; ++k) CHECK(calibrate::sweep_points(opt, d)[k].hash == pts[k].hash);
+  // Reworded help comments keep the identity; a changed [dem] value does not.
+  const std::string text = pts[0].scene_text;
+  const std::string reworded = std::regex_replace(text, std::regex("  # [^\n]*"), "  # reworded help");
+  REQUIRE(reworded != text);
+  CHECK(calibrate::point_hash(reworded) == pts[0].hash);
+  const std::string other = std::regex_replace(text, std::regex("\nseed = 1  #"), "\nseed = 7  #");
+  REQUIRE(other != text);
+  CHECK(calibrate::point_hash(other) != pts[0].hash);
   fs::remove_all(d);
 }
 
