@@ -10,7 +10,7 @@ namespace segflow::dem {
 
 namespace {
 
-constexpr const char* kFormat = "segflow dem checkpoint 2";  // 2: the lid travel and bumpy-wall springs
+constexpr const char* kFormat = "segflow dem checkpoint 3";  // 3: effect counters count visits
 
 std::vector<std::int64_t> widen(const std::vector<std::int32_t>& v) { return {v.begin(), v.end()}; }
 std::vector<std::int64_t> widen(const std::vector<std::uint8_t>& v) { return {v.begin(), v.end()}; }
@@ -45,11 +45,11 @@ struct CheckpointAccess {
   template <class F>
   static void system_reals(System& s, F&& f) {
     f("time", s.time_);
-    f("lid_z", s.lid_z_);
-    f("lid_vz", s.lid_vz_);
-    f("lid_pvz", s.lid_pvz_);
-    f("lid_fz", s.lid_fz_);
-    f("lid_x", s.lid_x_);
+    f("lid_z", s.lid_.z);
+    f("lid_vz", s.lid_.vz);
+    f("lid_pvz", s.lid_.pvz);
+    f("lid_fz", s.lid_.fz);
+    f("lid_x", s.lid_.x);
     f("vol_l", s.vol_l_);
     f("vol_s", s.vol_s_);
     f("mbar_l", s.mbar_l_);
@@ -70,11 +70,11 @@ struct CheckpointAccess {
   }
   template <class F>
   static void system_integers(System& s, F&& f) {
-    f("gravity_calls", s.counters_.gravity);
-    f("contacts_calls", s.counters_.contacts);
-    f("walls_calls", s.counters_.walls);
-    f("shear_stabilizer_calls", s.counters_.shear_stabilizer);
-    f("restoring_spring_calls", s.counters_.restoring_spring);
+    f("gravity_visits", s.counters_.gravity);
+    f("contacts_visits", s.counters_.contacts);
+    f("walls_visits", s.counters_.walls);
+    f("shear_stabilizer_visits", s.counters_.shear_stabilizer);
+    f("restoring_spring_visits", s.counters_.restoring_spring);
     f("steps", s.counters_.steps);
     f("neighbor_builds", s.counters_.neighbor_builds);
     f("touching", s.counters_.touching);

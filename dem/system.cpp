@@ -6,9 +6,11 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <iterator>
 #include <limits>
 #include <stdexcept>
 
+#include "dem/effect_list.hpp"
 #include "dem/integrator.hpp"
 
 namespace segflow::dem {
@@ -22,32 +24,32 @@ constexpr int kMaxThreads = 256;  // per-thread partial sums live on the stack: 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 }  // namespace
 
+namespace {
+// The Effects member of each entry of kEffectNames, in its order.
+constexpr bool Effects::*kEffectFlags[] = {&Effects::gravity, &Effects::contacts, &Effects::walls,
+                                           &Effects::shear_stabilizer, &Effects::restoring_spring};
+static_assert(std::size(kEffectFlags) == kEffectNames.size(), "one flag per effect name");
+}  // namespace
+
 const std::vector<std::string>& effect_names() {
-  static const std::vector<std::string> names = {"gravity", "contacts", "walls", "shear_stabilizer",
-                                                 "restoring_spring"};
+  static const std::vector<std::string> names(kEffectNames.begin(), kEffectNames.end());
   return names;
 }
 
 Effects Effects::from_names(const std::vector<std::string>& names) {
   Effects e;
   for (const std::string& n : names) {
-    if (n == "gravity") e.gravity = true;
-    else if (n == "contacts") e.contacts = true;
-    else if (n == "walls") e.walls = true;
-    else if (n == "shear_stabilizer") e.shear_stabilizer = true;
-    else if (n == "restoring_spring") e.restoring_spring = true;
-    else throw std::invalid_argument("unknown DEM effect \"" + n + "\"");
+    const auto it = std::find(kEffectNames.begin(), kEffectNames.end(), n);
+    if (it == kEffectNames.end()) throw std::invalid_argument("unknown DEM effect \"" + n + "\"");
+    e.*kEffectFlags[it - kEffectNames.begin()] = true;
   }
   return e;
 }
 
 std::vector<std::string> Effects::names() const {
   std::vector<std::string> out;
-  if (gravity) out.push_back("gravity");
-  if (contacts) out.push_back("contacts");
-  if (walls) out.push_back("walls");
-  if (shear_stabilizer) out.push_back("shear_stabilizer");
-  if (restoring_spring) out.push_back("restoring_spring");
+  for (std::size_t i = 0; i < kEffectNames.size(); ++i)
+    if (this->*kEffectFlags[i]) out.emplace_back(kEffectNames[i]);
   return out;
 }
 
@@ -85,7 +87,7 @@ System::System(Particles p, Box box, Effects effects, Physics phys, Numerics num
   cut_max_ = 2.0 * rmax + num_.skin;
   mbar_l_ = n_l_ ? mass_l / static_cast<double>(n_l_) : 0.0;
   mbar_s_ = n_s_ ? mass_s / static_cast<double>(n_s_) : 0.0;
-  lid_z_ = top * (1.0 + 1e-9);
+  lid_.z = top * (1.0 + 1e-9);
   refresh();
 }
 
@@ -98,7 +100,7 @@ void System::refresh() {
   // Outside changes: the predicted velocities are the current ones.
   p_.pvx = p_.vx; p_.pvy = p_.vy; p_.pvz = p_.vz;
   p_.pwx = p_.wx; p_.pwy = p_.wy; p_.pwz = p_.wz;
-  lid_pvz_ = lid_vz_;
+  lid_.pvz = lid_.vz;
   double zl = 0.0, zs = 0.0;
   for (std::size_t k = 0; k < p_.size(); ++k) (p_.species[k] == kLarge ? zl : zs) += p_.z[k] * p_.volume[k];
   Z_l_ = vol_l_ > 0.0 ? zl / vol_l_ : 0.0;
@@ -215,23 +217,50 @@ SEGFLOW_VECTOR_CLONES void final_kick_block(const KickArrays& A, double h, std::
   }
 }
 
-struct BodyArrays {
+// The body effects, one loop each over particles [k0, k1), adding to the force the clearing pass
+// set to zero. Each counts the particles it visits inside its own loop, so a counter reads what
+// ran, not what the scene asked for.
+struct ForceArrays {
   double *fx, *fy, *fz, *tx, *ty, *tz;
-  const double *mass, *z, *pvx;
-  const std::uint8_t* species;
 };
-// The body effects on particles [k0, k1): sets the force and clears the torque (the walls and
-// the pairs add to them).
-SEGFLOW_VECTOR_CLONES void body_forces_block(const BodyArrays& A, const BodyForces& B_in, std::size_t k0,
-                                           std::size_t k1) {
-  const BodyArrays P = A;
-  const BodyForces B = B_in;
+SEGFLOW_VECTOR_CLONES void clear_forces_block(const ForceArrays& A, std::size_t k0, std::size_t k1) {
+  const ForceArrays P = A;
 #pragma GCC ivdep
   for (std::size_t k = k0; k < k1; ++k) {
-    const Vec3 f = body_forces(B, P.species[k] == kLarge, P.mass[k], P.z[k], P.pvx[k]);
-    P.fx[k] = f.x; P.fy[k] = f.y; P.fz[k] = f.z;
+    P.fx[k] = 0.0; P.fy[k] = 0.0; P.fz[k] = 0.0;
     P.tx[k] = 0.0; P.ty[k] = 0.0; P.tz[k] = 0.0;
   }
+}
+SEGFLOW_VECTOR_CLONES std::int64_t gravity_block(double* __restrict fz, const double* __restrict mass, double g,
+                                                 std::size_t k0, std::size_t k1) {
+  std::int64_t visits = 0;
+  for (std::size_t k = k0; k < k1; ++k) {
+    fz[k] += gravity_force_z(mass[k], g);
+    ++visits;
+  }
+  return visits;
+}
+// K_s,k = K_s + m_k / tau_s (effects.hpp): one gain for all, or mass-scaled, or both.
+SEGFLOW_VECTOR_CLONES std::int64_t shear_stabilizer_block(double* __restrict fx, const double* __restrict mass,
+                                                          const double* __restrict z, const double* __restrict pvx,
+                                                          double K_s, double K_s_per_mass, double shear_rate,
+                                                          std::size_t k0, std::size_t k1) {
+  std::int64_t visits = 0;
+  for (std::size_t k = k0; k < k1; ++k) {
+    fx[k] += shear_stabilizer_force_x(K_s + K_s_per_mass * mass[k], shear_rate, pvx[k], z[k]);
+    ++visits;
+  }
+  return visits;
+}
+SEGFLOW_VECTOR_CLONES std::int64_t restoring_spring_block(double* __restrict fz,
+                                                          const std::uint8_t* __restrict species,
+                                                          const SpringForces sp, std::size_t k0, std::size_t k1) {
+  std::int64_t visits = 0;
+  for (std::size_t k = k0; k < k1; ++k) {
+    fz[k] += species[k] == kLarge ? sp.large : sp.small;
+    ++visits;
+  }
+  return visits;
 }
 
 }  // namespace
@@ -246,15 +275,10 @@ void System::kick_drift() {
                           p.volume.data(), p.x0.data(), p.y0.data(), p.z0.data(), p.species.data()};
   const double h = law_.half_dt, dt = law_.dt;
   const double t_since = time_ + dt - build_time_;
-  // Verlet criterion with the affine shear taken out. A pair's separation changes by at most
-  // 2 a + s (cut + 2 a), a: the largest non-affine displacement, s = |gammadot| (t - t_build):
-  // the shear moves two particles apart by s |z_a - z_b|, and a pair that can come into contact
-  // has |z_a - z_b| < cut + 2 a. The list stays valid while that is below the skin, that is
-  // while a < a_max = (skin - s cut) / (2 + 2 s). Without shear this is the usual max
-  // displacement > skin/2. In a stabilised shear it rebuilds several times less often than the
-  // plain criterion (top particles move 0.5 m/s).
-  const double s = std::fabs(build_shear_) * t_since;
-  const double a_max = (nl_.skin - s * cut_max_) / (2.0 + 2.0 * s);
+  // The list's lifetime (step_rules.hpp): the non-affine displacement is measured with the
+  // imposed shear's own displacement gammadot z0 (t - t_build) taken out. In a stabilised shear
+  // this rebuilds several times less often than the plain skin/2 rule (top particles move 0.5 m/s).
+  const double a_max = verlet_displacement_limit(nl_.skin, cut_max_, build_shear_, t_since);
   const KickDriftStep S{h, dt, box_.length, box_.width, build_shear_ * t_since, a_max > 0.0 ? a_max * a_max : -1.0};
   DriftTotals part[kMaxThreads];
   const int team = parallel_blocks(n, [&](std::size_t t, std::size_t k0, std::size_t k1) {
@@ -269,16 +293,8 @@ void System::kick_drift() {
   }
   Z_l_ = vol_l_ > 0.0 ? zl / vol_l_ : 0.0;
   Z_s_ = vol_s_ > 0.0 ? zs / vol_s_ : 0.0;
-  if (effects_.walls) {
-    const double a = (lid_fz_ - phys_.P_wall * lid_area()) / phys_.lid_mass;
-    lid_vz_ += h * a;
-    lid_pvz_ = lid_vz_ + h * a;
-    lid_z_ += dt * lid_vz_;
-    // The lid's x travel at U = gammadot H (where its glued spheres are).
-    lid_x_ += dt * current_shear_rate() * lid_z_;
-    lid_x_ -= box_.length * std::floor(lid_x_ / box_.length);
-  }
-  rebuild_due_ = effects_.contacts && (current_shear_rate() != build_shear_ || a_max <= 0.0 || moved_too_far);
+  if (effects_.walls) lid_kick_drift(lid_, lid_load(), h, dt, current_shear_rate(), box_.length);
+  rebuild_due_ = effects_.contacts && verlet_list_expired(a_max, moved_too_far, current_shear_rate(), build_shear_);
 }
 
 void System::final_kick() {
@@ -288,67 +304,72 @@ void System::final_kick() {
                      p.inv_mass.data(), p.inv_inertia.data()};
   const double h = law_.half_dt;
   parallel_blocks(p.size(), [&](std::size_t, std::size_t k0, std::size_t k1) { final_kick_block(A, h, k0, k1); });
-  if (effects_.walls) lid_vz_ += h * (lid_fz_ - phys_.P_wall * lid_area()) / phys_.lid_mass;
+  if (effects_.walls) lid_final_kick(lid_, lid_load(), h);
 }
 
 void System::body_and_walls(bool update_history) {
   const std::size_t n = p_.size();
   const bool grav = effects_.gravity, stab = effects_.shear_stabilizer, spring = effects_.restoring_spring, walls = effects_.walls;
-  if (spring) {
-    spring_ = restoring_spring(phys_.K_r, Z_l_, Z_s_, static_cast<double>(n_l_), static_cast<double>(n_s_));
-    ++counters_.restoring_spring;
-  } else {
-    spring_ = SpringForces{0.0, 0.0, Z_l_ - Z_s_};
-  }
-  if (grav) ++counters_.gravity;
-  if (stab) ++counters_.shear_stabilizer;
-  if (walls) ++counters_.walls;
+  spring_ = spring ? restoring_spring(phys_.K_r, Z_l_, Z_s_, static_cast<double>(n_l_), static_cast<double>(n_s_))
+                   : SpringForces{0.0, 0.0, Z_l_ - Z_s_};
   const double gd = current_shear_rate();
   const BodyForces B =
-      make_body_forces(grav, stab, spring, walls, phys_.gravity, phys_.K_s, phys_.K_s_per_mass, gd, spring_, lid_z_, lid_vz_, lid_pvz_);
+      make_body_forces(grav, stab, spring, walls, phys_.gravity, phys_.K_s, phys_.K_s_per_mass, gd, spring_, lid_.z, lid_.vz, lid_.pvz);
   const ContactLaw law = law_;
   Particles& P = p_;
-  const BodyArrays A{P.fx.data(), P.fy.data(), P.fz.data(), P.tx.data(), P.ty.data(), P.tz.data(),
-                     P.mass.data(), P.z.data(), P.pvx.data(), P.species.data()};
-  double lid_part[kMaxThreads];
-  std::exception_ptr error[kMaxThreads];  // an exception must not leave an OpenMP region
-  const bool bumpy = walls && !glued_.empty();
-  const LidFrame lid{lid_z_, lid_x_, B.lid_v, B.lid_pv};
-  const int team = parallel_blocks(n, [&](std::size_t t, std::size_t k0, std::size_t k1) {
-    body_forces_block(A, B, k0, k1);
+  const ForceArrays F{P.fx.data(), P.fy.data(), P.fz.data(), P.tx.data(), P.ty.data(), P.tz.data()};
+  struct Part {
     double lid_f = 0.0;
-    error[t] = nullptr;
-    if (walls) {
-      try {
-        for (std::size_t k = k0; k < k1; ++k) {
-          const bool glued_reach = bumpy && near_glued(glued_, P.radius[k], P.z[k], lid_z_);
-          if (!glued_reach && !near_walls(B, P.radius[k], P.z[k])) {
-            P.xib_x[k] = P.xib_y[k] = P.xit_x[k] = P.xit_y[k] = 0.0;  // no wall contact: no wall spring
-            if (bumpy && update_history) forget_glued(glued_, P.id[k]);
-            continue;
-          }
-          Vec3 f{P.fx[k], P.fy[k], P.fz[k]}, tq{0.0, 0.0, 0.0};
-          const SphereMotion m{Vec3{P.vx[k], P.vy[k], P.vz[k]}, Vec3{P.wx[k], P.wy[k], P.wz[k]},
-                               Vec3{P.pvx[k], P.pvy[k], P.pvz[k]}, Vec3{P.pwx[k], P.pwy[k], P.pwz[k]}};
-          lid_f += wall_forces(law, B, P.mass[k], P.radius[k], P.z[k], m.v, m.w, m.pv, m.pw, P.xib_x[k], P.xib_y[k],
-                               P.xit_x[k], P.xit_y[k], update_history, f, tq);
-          if (glued_reach)
-            lid_f += glued_forces(glued_, law, P.id[k], Vec3{P.x[k], P.y[k], P.z[k]}, P.radius[k], P.mass[k], m, lid,
-                                  update_history, f, tq);
-          P.fx[k] = f.x; P.fy[k] = f.y; P.fz[k] = f.z;
-          P.tx[k] = tq.x; P.ty[k] = tq.y; P.tz[k] = tq.z;
+    std::int64_t gravity = 0, shear_stabilizer = 0, restoring_spring = 0, walls = 0;
+    std::exception_ptr error;  // an exception must not leave an OpenMP region
+  };
+  Part part[kMaxThreads];
+  const bool bumpy = walls && !glued_.empty();
+  const LidFrame lid{lid_.z, lid_.x, B.lid_v, B.lid_pv};
+  const int team = parallel_blocks(n, [&](std::size_t t, std::size_t k0, std::size_t k1) {
+    Part& my = part[t];
+    my = Part{};
+    clear_forces_block(F, k0, k1);
+    if (grav) my.gravity = gravity_block(F.fz, P.mass.data(), B.g, k0, k1);
+    if (stab)
+      my.shear_stabilizer =
+          shear_stabilizer_block(F.fx, P.mass.data(), P.z.data(), P.pvx.data(), B.K_s, B.K_s_per_mass, gd, k0, k1);
+    if (spring) my.restoring_spring = restoring_spring_block(F.fz, P.species.data(), spring_, k0, k1);
+    if (!walls) return;
+    try {
+      for (std::size_t k = k0; k < k1; ++k) {
+        ++my.walls;
+        const bool glued_reach = bumpy && near_glued(glued_, P.radius[k], P.z[k], lid_.z);
+        if (!glued_reach && !near_walls(B, P.radius[k], P.z[k])) {
+          P.xib_x[k] = P.xib_y[k] = P.xit_x[k] = P.xit_y[k] = 0.0;  // no wall contact: no wall spring
+          if (bumpy && update_history) forget_glued(glued_, P.id[k]);
+          continue;
         }
-      } catch (...) {
-        error[t] = std::current_exception();
+        Vec3 f{P.fx[k], P.fy[k], P.fz[k]}, tq{0.0, 0.0, 0.0};
+        const SphereMotion m{Vec3{P.vx[k], P.vy[k], P.vz[k]}, Vec3{P.wx[k], P.wy[k], P.wz[k]},
+                             Vec3{P.pvx[k], P.pvy[k], P.pvz[k]}, Vec3{P.pwx[k], P.pwy[k], P.pwz[k]}};
+        my.lid_f += wall_forces(law, B, P.mass[k], P.radius[k], P.z[k], m.v, m.w, m.pv, m.pw, P.xib_x[k], P.xib_y[k],
+                                P.xit_x[k], P.xit_y[k], update_history, f, tq);
+        if (glued_reach)
+          my.lid_f += glued_forces(glued_, law, P.id[k], Vec3{P.x[k], P.y[k], P.z[k]}, P.radius[k], P.mass[k], m, lid,
+                                   update_history, f, tq);
+        P.fx[k] = f.x; P.fy[k] = f.y; P.fz[k] = f.z;
+        P.tx[k] = tq.x; P.ty[k] = tq.y; P.tz[k] = tq.z;
       }
+    } catch (...) {
+      my.error = std::current_exception();
     }
-    lid_part[t] = lid_f;
   });
-  for (int t = 0; t < team; ++t)
-    if (error[t]) std::rethrow_exception(error[t]);
   double lid_f = 0.0;
-  for (int t = 0; t < team; ++t) lid_f += lid_part[t];
-  lid_fz_ = lid_f;
+  for (int t = 0; t < team; ++t) {
+    if (part[t].error) std::rethrow_exception(part[t].error);
+    lid_f += part[t].lid_f;
+    counters_.gravity += part[t].gravity;
+    counters_.shear_stabilizer += part[t].shear_stabilizer;
+    counters_.restoring_spring += part[t].restoring_spring;
+    counters_.walls += part[t].walls;
+  }
+  lid_.fz = lid_f;
 }
 
 namespace {
@@ -424,7 +445,6 @@ SEGFLOW_VECTOR_CLONES void evaluate_batch_frozen_history(PairBatch& B, const Mot
 // at the block edges, and a fixed thread count reproduces itself.
 void System::pair_contacts(bool update_history) {
   const std::size_t n = p_.size();
-  ++counters_.contacts;
   const int T = n >= kParallelMin ? std::min(threads_, kMaxThreads) : 1;
   if (spills_.size() < static_cast<std::size_t>(T)) spills_.resize(static_cast<std::size_t>(T));
   const double L = box_.length, W = box_.width, hL = 0.5 * L, hW = 0.5 * W;
@@ -443,8 +463,8 @@ void System::pair_contacts(bool update_history) {
   double* Tx = p_.tx.data(); double* Ty = p_.ty.data(); double* Tz = p_.tz.data();
   const MotionArrays M{vx, vy, vz, wx, wy, wz, pvx, pvy, pvz, pwx, pwy, pwz, rad};
   std::size_t spill_begin[kMaxThreads], spill_size[kMaxThreads];
-  std::int64_t touching = 0;
-#pragma omp parallel num_threads(T) reduction(+ : touching)
+  std::int64_t touching = 0, examined = 0;
+#pragma omp parallel num_threads(T) reduction(+ : touching, examined)
   {
     const auto nt = static_cast<std::size_t>(omp_get_num_threads());
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
@@ -489,6 +509,7 @@ void System::pair_contacts(bool update_history) {
       // Particle a's state in registers (the batch stores could alias it otherwise).
       const double xa = x[a], ya = y[a], za = z[a], ra = rad[a];
       const std::int32_t e1 = start[a + 1];
+      examined += e1 - start[a];
       for (std::int32_t e = start[a]; e < e1; ++e) {
         const auto b = static_cast<std::size_t>(nj[e]);
         const double dx = min_image(xa - x[b], L, hL);
@@ -521,6 +542,7 @@ void System::pair_contacts(bool update_history) {
     }
   }
   counters_.touching = touching;
+  counters_.contacts += examined;
 }
 
 void System::compute_forces(bool update_history) {

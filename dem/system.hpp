@@ -6,8 +6,8 @@
 //   1. kick v, omega by dt/2 with F(t); drift x by dt; wrap x, y; species heights Z_l, Z_s;
 //      largest displacement since the last neighbour build
 //   2. rebuild + re-sort the neighbour list if that displacement exceeds skin/2
-//   3. F(t+dt): body effects and walls per particle (this pass also clears the accumulators),
-//      then the pair contacts over the half list
+//   3. F(t+dt): clear the accumulators, then each listed body effect and the walls, one loop
+//      each, then the pair contacts over the half list
 //   4. kick v, omega by dt/2 with F(t+dt); the lid likewise with its net force
 // With OpenMP every loop is split into one contiguous block of particles per thread; pair forces
 // on partners beyond a thread's block go to its spill buffer, added in thread order, and sums
@@ -27,6 +27,7 @@
 #include "dem/glued_wall.hpp"
 #include "dem/neighbor.hpp"
 #include "dem/particles.hpp"
+#include "dem/step_rules.hpp"
 
 namespace segflow::dem {
 
@@ -60,8 +61,11 @@ struct Numerics {
   double skin = 4e-4;            // Verlet skin                                [m]
 };
 
-// Per-effect call counters (one call = one pass of that effect over the particles) and the
-// time spent in each part of a step.
+// What each effect's own loop visited, counted inside that loop (system.cpp): particles for the
+// body effects and the walls, neighbour-list entries for the contacts. An absent effect's loop
+// never runs, so its count stays zero. The CUDA engine fuses every effect into one kernel over
+// all particles and adds n per pass of each listed effect (and the list's entries for contacts).
+// Also the time spent in each part of a step.
 struct Counters {
   std::int64_t gravity = 0, contacts = 0, walls = 0, shear_stabilizer = 0, restoring_spring = 0;
   std::int64_t steps = 0;
@@ -112,17 +116,18 @@ class System {
   }
 
   // Lid state.
-  double lid_z() const { sync(); return lid_z_; }
-  double lid_vz() const { sync(); return lid_vz_; }
-  void set_lid(double z, double vz) { sync(); lid_z_ = z; lid_vz_ = vz; }
-  double lid_force() const { sync(); return lid_fz_; }  // z force of the particles on the lid [N]
-  double lid_travel() const { sync(); return lid_x_; }  // the lid's x travel, wrapped into [0, L) [m]
+  double lid_z() const { sync(); return lid_.z; }
+  double lid_vz() const { sync(); return lid_.vz; }
+  void set_lid(double z, double vz) { sync(); lid_.z = z; lid_.vz = vz; }
+  double lid_force() const { sync(); return lid_.fz; }  // z force of the particles on the lid [N]
+  double lid_travel() const { sync(); return lid_.x; }  // the lid's x travel, wrapped into [0, L) [m]
 
   // Bumpy walls (glued_wall.hpp): spheres glued to the floor and the lid; needs the walls
   // effect. Call refresh() after. Not available on an accelerator (attach() refuses).
   void set_glued_walls(GluedWalls g);
   const GluedWalls& glued_walls() const { return glued_; }
   double lid_area() const { return box_.length * box_.width; }
+  LidLoad lid_load() const { return LidLoad{phys_.P_wall * lid_area(), phys_.lid_mass}; }
 
   // Species bookkeeping and the spring at the current positions.
   std::size_t n_large() const { return n_l_; }
@@ -183,7 +188,7 @@ class System {
   std::vector<std::vector<double>> spills_;  // per-thread pair forces on the next blocks' particles
   bool shearing_ = false;
   double time_ = 0.0;
-  double lid_z_ = 0.0, lid_vz_ = 0.0, lid_pvz_ = 0.0, lid_fz_ = 0.0, lid_x_ = 0.0;
+  Lid lid_;
   GluedWalls glued_;
   std::size_t n_l_ = 0, n_s_ = 0;
   double vol_l_ = 0.0, vol_s_ = 0.0, mbar_l_ = 0.0, mbar_s_ = 0.0;

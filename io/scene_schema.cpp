@@ -1,5 +1,7 @@
 #include "io/scene_schema.hpp"
 
+#include "dem/effect_list.hpp"
+
 namespace segflow::io {
 
 namespace {
@@ -58,6 +60,8 @@ KeySpec boolean(std::string path, std::string help, bool def) {
   k.default_value = def;
   return k;
 }
+
+std::vector<std::string> dem_effect_names() { return {dem::kEffectNames.begin(), dem::kEffectNames.end()}; }
 
 KeySpec list(std::string path, std::string help, std::vector<std::string> def, std::vector<std::string> choices) {
   KeySpec k;
@@ -178,9 +182,8 @@ const Schema& scene_schema() {
            "relaxation rate)", 1e-8, 0.0, 1.0, true),
       boolean("continuum.solver.positivity_constraints", "enforce c >= 0 exactly (costs ~atol in mass)", false),
       // ---- dem ---- (the sheared bed and the virtual-spring force meter, physics.md 1)
-      list("dem.effects", "what the DEM simulates; an absent effect costs nothing",
-           {"gravity", "contacts", "walls", "shear_stabilizer", "restoring_spring"},
-           {"gravity", "contacts", "walls", "shear_stabilizer", "restoring_spring"}),
+      list("dem.effects", "what the DEM simulates; an absent effect costs nothing", dem_effect_names(),
+           dem_effect_names()),
       integer("dem.seed", "seed of the random bed (same seed, same bed)", 1, 0, 2147483647),
       real("dem.checkpoint_interval", "s", "wall time between checkpoints for --resume (0: none)", 300.0, 0.0,
            std::nullopt),

@@ -5,7 +5,7 @@
 // in Particles::double_arrays() order) plus species and id. One step mirrors System::step():
 //   1. kick-drift kernel (integrator.hpp), then one reduction for the species heights Z_l, Z_s
 //      and the largest non-affine displacement; the lid and the Verlet criterion on the host
-//      (the same scalar code as the CPU, a few doubles copied back);
+//      (step_rules.hpp, the functions the CPU calls; a few doubles copied back);
 //   2. if due, the neighbour build on the device: cell keys, stable sort by key (Thrust's radix
 //      sort, which is CUB's), particles permuted into cell order, cell starts by binary search,
 //      a FULL list (both directions of every pair, counted, scanned, filled), so that
@@ -30,6 +30,7 @@
 #include "dem/contact.hpp"
 #include "dem/effects.hpp"
 #include "dem/integrator.hpp"
+#include "dem/step_rules.hpp"
 #include "dem/system.hpp"
 
 namespace segflow::dem {
@@ -99,10 +100,8 @@ class DeviceEngine final : public Accelerator {
     vol_l_ = s.vol_l_;
     vol_s_ = s.vol_s_;
     time_ = s.time_;
-    lid_z_ = s.lid_z_;
-    lid_vz_ = s.lid_vz_;
-    lid_pvz_ = s.lid_pvz_;
-    lid_fz_ = s.lid_fz_;
+    lid_ = s.lid_;
+    lid_load_ = s.lid_load();
     Z_l_ = s.Z_l_;
     Z_s_ = s.Z_s_;
     spring_ = s.spring_;
@@ -216,10 +215,7 @@ class DeviceEngine final : public Accelerator {
     }
     nl.builds = nl_builds_;
     s.time_ = time_;
-    s.lid_z_ = lid_z_;
-    s.lid_vz_ = lid_vz_;
-    s.lid_pvz_ = lid_pvz_;
-    s.lid_fz_ = lid_fz_;
+    s.lid_ = lid_;
     s.Z_l_ = Z_l_;
     s.Z_s_ = Z_s_;
     s.spring_ = spring_;
@@ -267,7 +263,8 @@ class DeviceEngine final : public Accelerator {
   void step(const System& s) override {
     const double gd = s.current_shear_rate();
     const Physics& ph = s.phys_;
-    kick_drift(gd, ph);
+    lid_load_ = s.lid_load();
+    kick_drift(gd);
     if (rebuild_due_) {
       build(true);
       ++counters_.neighbor_builds;
@@ -286,7 +283,8 @@ class DeviceEngine final : public Accelerator {
       v.pvx[k] = v.vx[k]; v.pvy[k] = v.vy[k]; v.pvz[k] = v.vz[k];
       v.pwx[k] = v.wx[k]; v.pwy[k] = v.wy[k]; v.pwz[k] = v.wz[k];
     });
-    lid_pvz_ = lid_vz_;
+    lid_.pvz = lid_.vz;
+    lid_load_ = s.lid_load();
     const Sum3 zs = ex_.transform_reduce(
         n_, [=] SEGFLOW_LAMBDA(std::size_t k) {
           const double zv = v.z[k] * v.volume[k];
@@ -305,7 +303,7 @@ class DeviceEngine final : public Accelerator {
   }
 
   // The kernels; public because CUDA's extended lambdas may not live in private member functions.
-  void kick_drift(double gd, const Physics& ph) {
+  void kick_drift(double gd) {
     const DeviceView v = view_;
     const double h = law_.half_dt, dt = law_.dt, L = box_.length, W = box_.width, hL = 0.5 * L, hW = 0.5 * W;
     const double t_since = time_ + dt - build_time_;
@@ -348,17 +346,12 @@ class DeviceEngine final : public Accelerator {
     const Sum3 red = ex_.transform_reduce(
         n_, [=] SEGFLOW_LAMBDA(std::size_t k) { return Sum3{r0[k], r1[k], r2[k]}; }, Sum3{0.0, 0.0, 0.0},
         [] SEGFLOW_LAMBDA(Sum3 a, Sum3 b) { return Sum3{a.a + b.a, a.b + b.b, a.c > b.c ? a.c : b.c}; });
-    // From here the scalar code of System::kick_drift().
+    // From here the scalar rules every backend shares (step_rules.hpp).
     Z_l_ = vol_l_ > 0.0 ? red.a / vol_l_ : 0.0;
     Z_s_ = vol_s_ > 0.0 ? red.b / vol_s_ : 0.0;
-    if (effects_.walls) {
-      const double a = (lid_fz_ - ph.P_wall * box_.length * box_.width) / ph.lid_mass;
-      lid_vz_ += h * a;
-      lid_pvz_ = lid_vz_ + h * a;
-      lid_z_ += dt * lid_vz_;
-    }
-    const double amax = std::sqrt(red.c);
-    rebuild_due_ = effects_.contacts && (gd != build_shear_ || 2.0 * amax + build_shear_ * t_since * (cut_max_ + 2.0 * amax) > skin_);
+    if (effects_.walls) lid_kick_drift(lid_, lid_load_, h, dt, gd, L);
+    const double a_max = verlet_displacement_limit(skin_, cut_max_, build_shear_, t_since);
+    rebuild_due_ = effects_.contacts && verlet_list_expired(a_max, red.c > a_max * a_max, gd, build_shear_);
   }
 
   void forces(double gd, const Physics& ph, bool update_history, bool final_kick) {
@@ -366,18 +359,20 @@ class DeviceEngine final : public Accelerator {
                pairs = effects_.contacts;
     if (spring) {
       spring_ = restoring_spring(ph.K_r, Z_l_, Z_s_, n_l_, n_s_);
-      ++counters_.restoring_spring;
     } else {
       spring_ = SpringForces{0.0, 0.0, Z_l_ - Z_s_};
     }
-    if (grav) ++counters_.gravity;
-    if (stab) ++counters_.shear_stabilizer;
-    if (walls) ++counters_.walls;
-    if (pairs) ++counters_.contacts;
+    // One fused kernel visits every particle for every listed effect (Counters, system.hpp).
+    const auto visits = static_cast<std::int64_t>(n_);
+    if (grav) counters_.gravity += visits;
+    if (stab) counters_.shear_stabilizer += visits;
+    if (spring) counters_.restoring_spring += visits;
+    if (walls) counters_.walls += visits;
+    if (pairs) counters_.contacts += static_cast<std::int64_t>(entries_);
     const DeviceView v = view_;
     const ContactLaw law = law_;
     const BodyForces B =
-        make_body_forces(grav, stab, spring, walls, ph.gravity, ph.K_s, ph.K_s_per_mass, gd, spring_, lid_z_, lid_vz_, lid_pvz_);
+        make_body_forces(grav, stab, spring, walls, ph.gravity, ph.K_s, ph.K_s_per_mass, gd, spring_, lid_.z, lid_.vz, lid_.pvz);
     const double L = box_.length, W = box_.width, hL = 0.5 * L, hW = 0.5 * W, h = law_.half_dt;
     double* lidf = red0_.p;
     ex_.for_each(n_, [=] SEGFLOW_LAMBDA(std::size_t k) {
@@ -427,12 +422,12 @@ class DeviceEngine final : public Accelerator {
         kick(v.wz[k], v.tz[k], ii, h);
       });
     if (walls) {
-      lid_fz_ = ex_.transform_reduce(
+      lid_.fz = ex_.transform_reduce(
           n_, [=] SEGFLOW_LAMBDA(std::size_t k) { return lidf[k]; }, 0.0,
           [] SEGFLOW_LAMBDA(double a, double b) { return a + b; });
-      if (final_kick) lid_vz_ += h * (lid_fz_ - ph.P_wall * box_.length * box_.width) / ph.lid_mass;
+      if (final_kick) lid_final_kick(lid_, lid_load_, h);
     } else {
-      lid_fz_ = 0.0;
+      lid_.fz = 0.0;
     }
   }
 
@@ -665,7 +660,9 @@ class DeviceEngine final : public Accelerator {
   Effects effects_;
   ContactLaw law_;
   double skin_ = 0.0, cut_max_ = 0.0, n_l_ = 0.0, n_s_ = 0.0, vol_l_ = 0.0, vol_s_ = 0.0;
-  double time_ = 0.0, lid_z_ = 0.0, lid_vz_ = 0.0, lid_pvz_ = 0.0, lid_fz_ = 0.0, Z_l_ = 0.0, Z_s_ = 0.0;
+  double time_ = 0.0, Z_l_ = 0.0, Z_s_ = 0.0;
+  Lid lid_;
+  LidLoad lid_load_{0.0, 1.0};
   SpringForces spring_{0.0, 0.0, 0.0};
   Counters counters_;
   std::int64_t nl_builds_ = 0;

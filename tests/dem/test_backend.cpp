@@ -136,6 +136,13 @@ void trajectories_agree(const Factory& make) {
   CHECK(std::fabs(dev.kinetic_energy() / cpu.kinetic_energy() - 1.0) < 1e-6);
   // The device rebuilt its list on the way (history carried by pair keys across those builds).
   CHECK(dev.counters().neighbor_builds > start.counters().neighbor_builds);
+  // The lid travelled along x at U = gammadot H on both (the glued spheres' frame), by the same
+  // distance: its travel is summed in the same order on every backend.
+  const double L = cpu.box().length;
+  const double travelled = cpu.lid_travel() - start.lid_travel();
+  INFO("lid travel: CPU " << cpu.lid_travel() << " m, device " << dev.lid_travel() << " m, from " << start.lid_travel());
+  CHECK(std::fabs(travelled - L * std::round(travelled / L)) > 1e-4);
+  CHECK(dev.lid_travel() == Approx(cpu.lid_travel()).epsilon(1e-9));
 }
 
 bool have_device() {

@@ -2,6 +2,8 @@
 // no force; unstable steps are refused; overlapping and frictional polydisperse beds stay bounded.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "dem/shear_cell.hpp"
 #include "dem/system.hpp"
@@ -128,6 +130,44 @@ TEST_CASE("absent effects apply no force: gravity alone is -m g on every particl
       REQUIRE(std::fabs(sy) <= 1e-12 * (M * ph.gravity + scale));
     }
     CHECK(touching > 0);  // the contacts did act
+  }
+}
+
+TEST_CASE("each effect counts what its own loop visited: an absent effect's loop never runs", "[dem][effects]") {
+  // The counters are incremented inside each effect's loop (system.cpp), not by the driver from
+  // the scene's flags: a loop that ran for an absent effect, or skipped a listed one, shows here.
+  // Expected counts are built from what this test sees: particles per force evaluation (the
+  // constructor's, then one per step) and the neighbour-list entries each evaluation walked.
+  BedSpec b;
+  b.length = b.width = 0.016;
+  b.depth = 0.008;
+  Physics ph = default_physics();
+  ph.P_wall = 100.0;
+  ph.lid_mass = 0.01;
+  const auto visits = [](const Counters& c) {
+    return std::vector<std::int64_t>{c.gravity, c.contacts, c.walls, c.shear_stabilizer, c.restoring_spring};
+  };
+  for (const std::vector<std::string>& listed :
+       {std::vector<std::string>{"gravity"}, std::vector<std::string>{"contacts", "shear_stabilizer"},
+        std::vector<std::string>{"gravity", "contacts", "walls", "restoring_spring"}, effect_names()}) {
+    Particles p;
+    generate_bed(b, p);
+    const auto n = static_cast<std::int64_t>(p.size());
+    System s(std::move(p), Box{b.length, b.width}, Effects::from_names(listed), ph, default_numerics());
+    s.set_shearing(true);
+    std::int64_t evaluations = 1, entries = static_cast<std::int64_t>(s.neighbors().j.size());
+    for (int step = 0; step < 30; ++step) {
+      s.step();
+      ++evaluations;
+      entries += static_cast<std::int64_t>(s.neighbors().j.size());  // the list this step's forces used
+    }
+    const Effects& e = s.effects();
+    const std::vector<std::int64_t> expected = {e.gravity ? evaluations * n : 0, e.contacts ? entries : 0,
+                                                e.walls ? evaluations * n : 0, e.shear_stabilizer ? evaluations * n : 0,
+                                                e.restoring_spring ? evaluations * n : 0};
+    INFO("effects: " << Catch::Detail::stringify(listed));
+    CHECK(visits(s.counters()) == expected);
+    if (e.contacts) CHECK(entries > 0);
   }
 }
 
