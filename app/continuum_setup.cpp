@@ -39,6 +39,9 @@ ContinuumSetup continuum_from_scene(const io::Scene& s) {
   f.density = s.real("continuum.density");
   f.solid_fraction = s.real("continuum.solid_fraction");
   f.top_pressure = s.real("continuum.top_pressure");
+  // A continuum layer is many grains thick; one thinner than a grain has no concentration field.
+  if (f.depth < f.d_l)
+    throw s.error("continuum.depth", "is thinner than one large grain (continuum.d_l = " + std::to_string(f.d_l) + " m)");
   if (f.drag == Drag::lueptow && f.size_ratio == 1.0)
     throw s.error("continuum.drag", "the Lueptow preset S = 0.26 d_s ln R vanishes at R = 1; use \"constant\"");
 

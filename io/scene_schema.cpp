@@ -6,6 +6,11 @@ namespace segflow::io {
 
 namespace {
 
+// Dense granular flows have an inertial number I = gammadot d / sqrt(P / rho) below about 1: for
+// any grain size and pressure met in practice that keeps gammadot below ~1e3 1/s. The bound sits
+// ten times above, and keeps every rate the solvers form (D / dz^2, w / dz) finite.
+constexpr double kMaxShearRate = 1e4;  // [1/s]
+
 KeySpec real(std::string path, std::string unit, std::string help, std::optional<double> def,
              std::optional<double> min, std::optional<double> max, bool min_open = false,
              bool max_open = false) {
@@ -131,7 +136,7 @@ const Schema& scene_schema() {
       optional_list(real_list("calibrate.size_ratios", "", "size ratios R of the sweep (default: mixture.size_ratio)", {},
                               1.0, 4.0, false, false)),
       optional_list(real_list("calibrate.shear_rates", "1/s", "shear rates of the sweep (default: dem.flow.shear_rate)", {},
-                              0.0, std::nullopt, true, false)),
+                              0.0, kMaxShearRate, true, false)),
       integer("calibrate.replicas", "independent beds (seeds dem.seed, dem.seed + 1, ...) per point: their scatter "
               "is the point's error", 3, 1, 1000),
       real("calibrate.study_concentration", "", "the mixture's c_l of segflow calibrate --study", 0.5, 0.0, 1.0, true, true),
@@ -145,25 +150,25 @@ const Schema& scene_schema() {
       real("continuum.c_mean", "", "mean (1D) or inflow (2D) large-species concentration c_l", 0.5, 0.0, 1.0, true, true),
       choice("continuum.initial", "initial state: mixed, or pure layers with the same mean", "uniform",
              {"uniform", "large_bottom", "large_top"}),
-      real("continuum.d_l", "m", "large diameter d_l (d_s = d_l / mixture.size_ratio)", 0.004, 0.0, std::nullopt, true),
+      real("continuum.d_l", "m", "large diameter d_l (d_s = d_l / mixture.size_ratio)", 0.004, 0.0, 1.0, true),
       real("continuum.depth", "m", "layer thickness h (heap: flowing-layer thickness delta)", 0.048, 0.0, std::nullopt, true),
       real("continuum.length", "m", "streamwise length L (2D)", 1.0, 0.0, std::nullopt, true),
-      real("continuum.shear_rate", "1/s", "shear layer: gammadot; chute: u_surface / h", 10.0, 0.0, std::nullopt, true),
-      real("continuum.heap_inflow", "m^2/s", "heap feed rate per unit width q0", 2e-3, 0.0, std::nullopt, true),
-      real("continuum.heap_decay", "", "k of u ~ exp(k z / delta) in the heap's flowing layer", 2.3, 0.0, std::nullopt, true),
+      real("continuum.shear_rate", "1/s", "shear layer: gammadot; chute: u_surface / h", 10.0, 0.0, kMaxShearRate, true),
+      real("continuum.heap_inflow", "m^2/s", "heap feed rate per unit width q0 (industrial heaps: ~1e-2)", 2e-3, 0.0, 1.0, true),
+      real("continuum.heap_decay", "", "k of u ~ exp(k z / delta) in the heap's flowing layer (measured: 2-3)", 2.3, 0.0, 50.0, true),
       choice("continuum.drag", "segregation coefficient K: constant, kappa gammadot, the Lueptow preset "
              "S gammadot/(F_l0 - 1), S = 0.26 d_s ln R, or the mu(I) Stokes drag", "lueptow",
              {"constant", "shear_rate", "lueptow", "mu_I"}),
-      real("continuum.density", "kg/m^3", "grain density rho (mu_I drag)", 1000.0, 0.0, std::nullopt, true),
+      real("continuum.density", "kg/m^3", "grain density rho (mu_I drag; the densest solids are ~2.3e4)", 1000.0, 0.0, 3e4, true),
       real("continuum.solid_fraction", "", "phi of the lithostatic pressure rho phi g (h - z) (mu_I drag)", 0.6, 0.0,
            1.0, true),
-      real("continuum.top_pressure", "Pa", "overburden on top of the layer (mu_I drag; a shear cell's lid)", 0.0, 0.0,
-           std::nullopt),
-      real("continuum.K", "m/s", "constant K (continuum.drag = \"constant\")", 1e-3, 0.0, std::nullopt),
-      real("continuum.kappa", "m", "K = kappa gammadot (continuum.drag = \"shear_rate\")", 1e-4, 0.0, std::nullopt),
+      real("continuum.top_pressure", "Pa", "overburden on top of the layer (mu_I drag; a shear cell's lid; grains crush "
+           "well below 1e8)", 0.0, 0.0, 1e8),
+      real("continuum.K", "m/s", "constant K (continuum.drag = \"constant\"; measured: below 1e-1)", 1e-3, 0.0, 10.0),
+      real("continuum.kappa", "m", "K = kappa gammadot (continuum.drag = \"shear_rate\"; a fraction of d)", 1e-4, 0.0, 1.0),
       choice("continuum.diffusion", "D = 0.042 gammadot d_bar^2, or a constant continuum.D", "shear_rate",
              {"shear_rate", "constant"}),
-      real("continuum.D", "m^2/s", "constant diffusivity (continuum.diffusion = \"constant\")", 1e-6, 0.0, std::nullopt),
+      real("continuum.D", "m^2/s", "constant diffusivity (continuum.diffusion = \"constant\"; granular: ~1e-6)", 1e-6, 0.0, 1.0),
       choice("continuum.solver.integrator", "CVODE BDF, ARKODE IMEX (implicit diffusion), or explicit RK", "bdf",
              {"bdf", "imex", "erk"}),
       choice("continuum.solver.reconstruction", "face states: first-order upwind or MUSCL with a limiter", "vanleer",
@@ -209,7 +214,7 @@ const Schema& scene_schema() {
       real("dem.box.width", "d_l", "periodic spanwise width W, in large diameters", 6.0, 0.0, std::nullopt, true),
       real("dem.box.depth", "d_l", "bed depth at solid fraction 0.6 (sets the particle numbers)", 12.0, 0.0,
            std::nullopt, true),
-      real("dem.flow.shear_rate", "1/s", "imposed shear rate gammadot", 10.0, 0.0, std::nullopt),
+      real("dem.flow.shear_rate", "1/s", "imposed shear rate gammadot", 10.0, 0.0, kMaxShearRate),
       real("dem.flow.gravity", "m/s^2", "gravity g along -z", 9.81, 0.0, std::nullopt),
       real("dem.walls.overburden_depth", "d_l", "H_w of the lid load P_wall = rho phi g H_w", 20.0, 0.0, std::nullopt),
       real("dem.walls.overburden_solid_fraction", "", "phi of the lid load P_wall = rho phi g H_w", 0.6, 0.0, 1.0,

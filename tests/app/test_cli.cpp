@@ -88,6 +88,9 @@ TEST_CASE("segflow solve: bad continuum scenes exit 2 and write nothing", "[cli]
       "[mixture]\nsize_ratio = 2\n[continuum.solver]\nrtol = 0\n",
       "[mixture]\nsize_ratio = 2\n[continuum.solver]\nintegrator = \"rk4\"\n",
       "[mixture]\nsize_ratio = 2\n[continuum]\ndepht = 0.05\n",
+      // found by the input fuzzer: rates that overflow double precision made CVODE fail (exit 1)
+      "[mixture]\nsize_ratio = 2\n[continuum]\nshear_rate = 1e308\n",
+      "[mixture]\nsize_ratio = 2\n[continuum]\ndepth = 1e-300\n",  // thinner than a grain
   };
   int k = 0;
   for (const std::string& text : bad) {
@@ -126,4 +129,43 @@ TEST_CASE("segflow solve writes fields, series and solver statistics that read b
   CHECK(S.front() == Approx(0.0).margin(1e-12));  // starts mixed
   CHECK(S.back() > 0.5);                          // ends segregated
   fs::remove_all(d);
+}
+
+TEST_CASE("bench dem times the bed of the scene it is given, and refuses a bad one", "[cli][dem]") {
+  // The bed is read from the scene (here a tiny one), not built in the benchmark's code: its
+  // particle count follows the scene's box. Counts come from `segflow dem --dry-run` on the same
+  // scene, the path every DEM run takes.
+  const fs::path d = fresh_dir("bench_scene");
+  const fs::path scene = d / "tiny_bed.toml";
+  write(scene, "base = \"" + (fs::path(SEGFLOW_SOURCE_DIR) / "cases" / "shear_cell_quick.toml").string() +
+                   "\"\n[dem.box]\nlength = 4.0\nwidth = 3.0\ndepth = 3.0\n");
+  const auto output_of = [](const std::string& args) {
+    const std::string cmd = std::string(SEGFLOW_BIN) + " " + args + " 2>&1";
+    std::string out;
+    FILE* p = popen(cmd.c_str(), "r");
+    REQUIRE(p != nullptr);
+    char buf[4096];
+    while (std::fgets(buf, sizeof buf, p)) out += buf;
+    CHECK(pclose(p) == 0);
+    return out;
+  };
+  const std::string plan = output_of("dem " + scene.string() + " --dry-run");
+  const std::string json =
+      output_of("bench dem --scene " + scene.string() + " --steps 20 --warmup 10 --settle 0.001 --threads 1 --json");
+  INFO(plan << "\n" << json);
+  // the dry run states the steps and the particle-steps of the run: their ratio is the bed's size
+  const auto number_before = [](const std::string& s, const std::string& key) {
+    const auto at = s.find(key);
+    REQUIRE(at != std::string::npos);
+    std::size_t b = s.rfind(' ', at - 2);
+    return std::stod(s.substr(b + 1, at - b - 1));
+  };
+  const double particles = number_before(plan, " particle-steps") / number_before(plan, " steps,");
+  const auto at = json.find("\"particles\": ");
+  REQUIRE(at != std::string::npos);
+  CHECK(std::stod(json.substr(at + 13)) == Approx(particles).epsilon(1e-3));
+  CHECK(json.find(scene.string()) != std::string::npos);
+  CHECK(run("bench dem --scene " + (d / "missing.toml").string() + " --steps 1") == 2);
+  write(d / "bad.toml", "[dem.box]\nlength = -1.0\n");
+  CHECK(run("bench dem --scene " + (d / "bad.toml").string() + " --steps 1") == 2);
 }
