@@ -1,14 +1,16 @@
-// `segflow bench dem [--json]`: the DEM throughput benchmark. A fixed bed (R = 2,
-// c_l = 0.5, L = 12 d_l, W = 6 d_l, ~12 d_l deep, ~4 400 particles, t_c = 0.15 ms,
-// dt = t_c/20, every shear-cell effect) is settled and sheared for a warm-up, then timed for a
-// fixed number of steps with 1 and 2 threads (each from the same warmed-up state).
-// Reports particle-steps per second, the time split and the memory per particle.
+// `segflow bench dem [--json]`: the DEM throughput benchmark. The bed is a shipped scene
+// (cases/bench_dem.toml: the quick shear cell in a 12 x 6 x 12 d_l box, ~4 400 particles at R = 2;
+// --bed paper: cases/shear_cell_paper.toml; --scene: any shear-cell scene), settled and sheared
+// for a warm-up, then timed for a fixed number of steps with 1 and 2 threads (each from the same
+// warmed-up state). Reports particle-steps per second, the time split into the sections the
+// System times, and the memory per particle.
 #include <omp.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -16,7 +18,9 @@
 
 #include "app/commands.hpp"
 #include "dem/cuda/backend.hpp"
+#include "dem/scene_spec.hpp"
 #include "dem/shear_cell.hpp"
+#include "io/scene_schema.hpp"
 
 namespace segflow::app {
 
@@ -30,8 +34,10 @@ struct BenchOptions {
   double scale = 1.0;   // multiplies L and W (4: four times the particles)
   std::vector<int> threads = {1, 2};
   std::string device = "cpu";
-  std::string bed = "quick";  // "quick": the quick shear cell's box; "paper": the paper's 35 x 10 d_l box
-  double size_ratio = 2.0;
+  std::string bed = "quick";  // "quick": cases/bench_dem.toml; "paper": cases/shear_cell_paper.toml
+  std::string scene;          // any shear-cell scene instead of the two above
+  std::string cases;          // folder of the shipped scenes (default: ./cases, else the source tree's)
+  double size_ratio = 0.0;    // > 0: replaces the scene's mixture.size_ratio
   int cpu_steps = 0;          // with --device gpu: also time the CPU on the GPU-prepared state
 };
 
@@ -61,22 +67,22 @@ std::string cpu_name() {
   return "unknown CPU";
 }
 
-// The quick shear cell's box (12 x 6 x 12 d_l, R = 2, ~4 400 particles; --scale multiplies L and W), or the
-// paper's box (Duan et al. 2022: 35 x 10 d_l, here 28 d_l deep): ~50 000 particles at R = 2 and
-// ~156 000 at R = 3, the sizes the CUDA backend is for.
-dem::ShearCellSpec bench_spec(const BenchOptions& o) {
-  dem::ShearCellSpec s;
-  const bool paper = o.bed == "paper";
-  s.bed.size_ratio = o.size_ratio;
-  s.bed.c_l = 0.5;
-  s.bed.length = (paper ? 35.0 : 12.0) * o.scale * s.bed.d_l;
-  s.bed.width = (paper ? 10.0 : 6.0) * o.scale * s.bed.d_l;
-  s.bed.depth = (paper ? 28.0 : 12.0) * s.bed.d_l;
-  s.bed.seed = 1;
-  s.numerics.steps_per_collision = 20;
-  s.numerics.skin = 0.2 * s.bed.d_l / s.bed.size_ratio;
-  s.effects = dem::Effects::from_names(dem::effect_names());
-  s.overburden_depth = 20.0 * s.bed.d_l;
+// The bed: the scene's own shear cell (dem::shear_cell_spec validates it as `segflow dem` does),
+// with --size-ratio replacing its R and --scale multiplying its L and W.
+dem::ShearCellSpec bench_spec(const BenchOptions& o, std::string& scene_file) {
+  const std::filesystem::path file =
+      !o.scene.empty() ? std::filesystem::path(o.scene)
+                       : shipped_cases_folder(o.cases) / (o.bed == "paper" ? "shear_cell_paper.toml" : "bench_dem.toml");
+  scene_file = file.string();
+  std::vector<std::string> overrides;
+  if (o.size_ratio > 0.0) {
+    char r[32];
+    std::snprintf(r, sizeof r, "%.17g", o.size_ratio);
+    overrides.push_back(std::string("mixture.size_ratio=") + r);
+  }
+  dem::ShearCellSpec s = dem::shear_cell_spec(io::load_scene_file(scene_file, io::scene_schema(), overrides));
+  s.bed.length *= o.scale;
+  s.bed.width *= o.scale;
   return s;
 }
 
@@ -115,20 +121,22 @@ BenchRun time_steps(dem::System& s, int steps, int threads) {
 }
 
 int run_bench(const BenchOptions& o) {
-  if (o.size_ratio < 1.0 || o.size_ratio > 4.0) throw std::invalid_argument("--size-ratio: 1 <= R <= 4");
+  if (o.size_ratio != 0.0 && (o.size_ratio < 1.0 || o.size_ratio > 4.0))
+    throw std::invalid_argument("--size-ratio: 1 <= R <= 4");
   const bool gpu = o.device == "gpu";
   if (gpu) {
     const dem::CudaStatus st = dem::cuda_status();
     if (!st.device) throw std::invalid_argument("--device gpu: " + st.detail);
   }
-  const dem::ShearCellSpec spec = bench_spec(o);
+  std::string scene_file;
+  const dem::ShearCellSpec spec = bench_spec(o, scene_file);
   omp_set_num_threads(1);
   dem::System base = dem::make_system(spec);
   const auto settle_steps = static_cast<std::int64_t>(o.settle / base.dt());
   if (!o.json)
-    std::printf("segflow bench dem: %zu particles (%s bed, R = %g), %s, settling %lld steps, shear warm-up %d steps, "
+    std::printf("segflow bench dem: %zu particles (%s, R = %g), %s, settling %lld steps, shear warm-up %d steps, "
                 "timing %d steps\n",
-                base.particles().size(), o.bed.c_str(), o.size_ratio, gpu ? "GPU" : "CPU",
+                base.particles().size(), scene_file.c_str(), spec.bed.size_ratio, gpu ? "GPU" : "CPU",
                 static_cast<long long>(settle_steps), o.warmup, o.steps);
   std::vector<BenchRun> runs;
   if (gpu) {
@@ -161,7 +169,7 @@ int run_bench(const BenchOptions& o) {
   }
   if (o.json) {
     std::ostringstream j;
-    j << "{\"benchmark\": \"dem\", \"bed\": \"" << o.bed << "\", \"size_ratio\": " << o.size_ratio
+    j << "{\"benchmark\": \"dem\", \"scene\": \"" << scene_file << "\", \"size_ratio\": " << spec.bed.size_ratio
       << ", \"cpu\": \"" << cpu_name() << "\", \"cores\": " << sysconf(_SC_NPROCESSORS_ONLN) << ", \"gpu\": \""
       << (gpu ? dem::cuda_status().detail : std::string("none")) << "\", \"runs\": [";
     for (std::size_t k = 0; k < runs.size(); ++k) {
@@ -174,7 +182,8 @@ int run_bench(const BenchOptions& o) {
         << ", \"peak_rss_bytes\": " << r.peak_rss_kib * 1024 << ", \"neighbor_builds\": " << r.rebuilds
         << ", \"contacts_per_particle\": " << r.contacts_per_particle << ", \"time_split_s\": {\"contacts\": "
         << r.split.contacts << ", \"neighbor\": " << r.split.neighbor << ", \"effects\": " << r.split.effects
-        << ", \"integration\": " << r.split.integrate << ", \"output\": 0}}";
+        << ", \"integration\": " << r.split.integrate << ", \"outside_sections\": "
+        << r.seconds - r.split.contacts - r.split.neighbor - r.split.effects - r.split.integrate << "}}";
     }
     j << "]}\n";
     std::printf("%s", j.str().c_str());
@@ -189,8 +198,9 @@ int run_bench(const BenchOptions& o) {
       else
         std::printf("  %d thread%s: %.2f M particle-steps/s (%.1f ns per particle-step), %.2f s\n", r.threads,
                     r.threads > 1 ? "s" : " ", r.particle_steps_per_s / 1e6, r.ns_per_particle_step, tot);
+      // The System times these sections of each step; the rest is the step loop between them.
       std::printf("    split: contacts %.0f%%  neighbour search %.0f%%  effects+walls %.0f%%  integration %.0f%%  "
-                  "output 0%%  other %.0f%%\n",
+                  "outside these %.0f%%\n",
                   100 * r.split.contacts / tot, 100 * r.split.neighbor / tot, 100 * r.split.effects / tot,
                   100 * r.split.integrate / tot,
                   100 * (tot - r.split.contacts - r.split.neighbor - r.split.effects - r.split.integrate) / tot);
@@ -209,8 +219,8 @@ void register_bench_dem(CLI::App& app, int& status) {
   CLI::App* bench = bench_group(app);
   static BenchOptions o;
   CLI::App* dem = bench->add_subcommand(
-      "dem", "DEM throughput: the quick shear cell's box (R = 2, c_l = 0.5, 12 x 6 x 12 d_l, ~4 400 particles) on 1 and 2 threads,\n"
-      "or --bed paper / --device gpu (the CUDA backend)");
+      "dem", "DEM throughput on the bed of cases/bench_dem.toml (the quick shear cell, 12 x 6 x 12 d_l, ~4 400 particles "
+      "at R = 2) on 1 and 2 threads,\nor --bed paper (cases/shear_cell_paper.toml) / --scene FILE / --device gpu (the CUDA backend)");
   dem->add_flag("--json", o.json, "print one JSON object");
   dem->add_option("--steps", o.steps, "timed steps per thread count")->capture_default_str()->check(CLI::Range(1, 100000000));
   dem->add_option("--warmup", o.warmup, "shear steps before timing")->capture_default_str();
@@ -222,11 +232,13 @@ void register_bench_dem(CLI::App& app, int& status) {
       ->check(CLI::Range(0.0, 10.0));
   dem->add_option("--device", o.device, "cpu or gpu (the CUDA backend)")->capture_default_str()
       ->check(CLI::IsMember({"cpu", "gpu"}));
-  dem->add_option("--bed", o.bed, "quick (12 x 6 x 12 d_l, ~4 400 particles at R = 2) or paper (35 x 10 x 28 d_l: "
-                                  "~50 000 at R = 2, ~156 000 at R = 3)")
+  dem->add_option("--bed", o.bed, "quick (cases/bench_dem.toml: 12 x 6 x 12 d_l, ~4 400 particles at R = 2) or paper "
+                                  "(cases/shear_cell_paper.toml: 35 x 10 x 25 d_l, ~44 000 at R = 2)")
       ->capture_default_str()
       ->check(CLI::IsMember({"quick", "paper"}));
-  dem->add_option("--size-ratio", o.size_ratio, "R = d_l / d_s of the bed")->capture_default_str();
+  dem->add_option("--scene", o.scene, "benchmark this shear-cell scene instead of --bed's");
+  dem->add_option("--cases", o.cases, "folder of the shipped scenes (default: ./cases, else the source tree's)");
+  dem->add_option("--size-ratio", o.size_ratio, "replace the scene's R = d_l / d_s (1 to 4)");
   dem->add_option("--cpu-steps", o.cpu_steps,
                   "with --device gpu: also time the CPU (--threads) for this many steps from the GPU-prepared state")
       ->capture_default_str();

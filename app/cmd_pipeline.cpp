@@ -34,19 +34,6 @@ struct PipelineCli {
   std::int64_t jobs = 2;
 };
 
-fs::path cases_folder(const std::string& given) {
-  if (!given.empty()) {
-    if (!fs::is_directory(given)) throw std::invalid_argument("--cases " + given + ": no such folder");
-    return given;
-  }
-  if (fs::exists("cases/calibrate_R2.toml")) return "cases";
-#ifdef SEGFLOW_SOURCE_DIR
-  if (fs::exists(fs::path(SEGFLOW_SOURCE_DIR) / "cases" / "calibrate_R2.toml"))
-    return fs::path(SEGFLOW_SOURCE_DIR) / "cases";
-#endif
-  throw std::invalid_argument("cannot find the shipped scenes (cases/); pass --cases DIR");
-}
-
 // Runs `segflow ARGS...` with this process's stdout/stderr (its progress shows); returns its status.
 int run_stage(const std::string& title, const std::vector<std::string>& args) {
   std::printf("\n=== %s\n    segflow", title.c_str());
@@ -66,7 +53,7 @@ int run_stage(const std::string& title, const std::vector<std::string>& args) {
 }
 
 int pipeline(const PipelineCli& o) {
-  const fs::path cases = cases_folder(o.cases);
+  const fs::path cases = shipped_cases_folder(o.cases);
   const fs::path out = o.output;
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::string> failed;

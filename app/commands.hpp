@@ -36,6 +36,9 @@ CLI::App* bench_group(CLI::App& app);
 
 int run_guarded(const std::function<int()>& body);
 
+// The folder of the shipped scenes: `given` if not empty, else ./cases, else the source tree's.
+std::filesystem::path shipped_cases_folder(const std::string& given);
+
 using io::command_line;
 using io::self_executable;
 using io::set_command_line;

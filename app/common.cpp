@@ -43,4 +43,18 @@ int run_guarded(const std::function<int()>& body) {
   }
 }
 
+std::filesystem::path shipped_cases_folder(const std::string& given) {
+  namespace fs = std::filesystem;
+  if (!given.empty()) {
+    if (!fs::is_directory(given)) throw std::invalid_argument("--cases " + given + ": no such folder");
+    return given;
+  }
+  if (fs::exists("cases/calibrate_R2.toml")) return "cases";
+#ifdef SEGFLOW_SOURCE_DIR
+  if (fs::exists(fs::path(SEGFLOW_SOURCE_DIR) / "cases" / "calibrate_R2.toml"))
+    return fs::path(SEGFLOW_SOURCE_DIR) / "cases";
+#endif
+  throw std::invalid_argument("cannot find the shipped scenes (cases/); pass --cases DIR");
+}
+
 }  // namespace segflow::app

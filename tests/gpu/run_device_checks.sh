@@ -11,9 +11,9 @@
 #      1 000-step trajectory (no faster separation than the CPU's one-ulp perturbation x 100) on a
 #      random bidisperse packing, and the quick shear cell's F_hat on CPU and GPU within error
 #      bars; then the same engine's host-emulation tests [backend] for reference.
-#   3. segflow bench dem --device gpu --json on the paper-size bed: ~50 000 particles at R = 2
+#   3. segflow bench dem --device gpu --json on the paper bed (cases/shear_cell_paper.toml): ~44 000 particles at R = 2
 #      (with the 2-thread CPU timed from the same GPU-prepared state, for the speed-up) and
-#      ~156 000 at R = 3. Target: >= 300 M particle-steps/s at 50 000 particles on one H100.
+#      ~140 000 at R = 3. Target: >= 300 M particle-steps/s at ~50 000 particles on one H100.
 set -u -o pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 OUT=${OUT:-$PWD/gpu_checks_out}
@@ -66,9 +66,9 @@ grep -E "CUDA device:|SKIPPED|quick shear cell:|refresh: force|one step: force|a
 grep -q "SKIPPED: no CUDA device" "$OUT/gpu_tests.log" && { say "FAILED: the tests saw no CUDA device"; status=1; }
 step backend_emulation_tests backend_tests "${RUN[@]}" "$BIN/segflow_dem_tests" "[backend]" --durations yes || status=1
 
-step bench_paper_R2 bench_paper_R2 "${RUN[@]}" "$BIN/segflow" bench dem --device gpu --bed paper --size-ratio 2 --settle 0.1 --warmup 2000 \
+step bench_paper_R2 bench_paper_R2 "${RUN[@]}" "$BIN/segflow" bench dem --device gpu --bed paper --cases "$ROOT/cases" --size-ratio 2 --settle 0.1 --warmup 2000 \
   --steps 5000 --cpu-steps 200 --threads 2 --json || status=1
-step bench_paper_R3 bench_paper_R3 "${RUN[@]}" "$BIN/segflow" bench dem --device gpu --bed paper --size-ratio 3 --settle 0.1 --warmup 1000 \
+step bench_paper_R3 bench_paper_R3 "${RUN[@]}" "$BIN/segflow" bench dem --device gpu --bed paper --cases "$ROOT/cases" --size-ratio 3 --settle 0.1 --warmup 1000 \
   --steps 3000 --json || status=1
 for r in R2 R3; do
   grep '^{' "$OUT/bench_paper_$r.log" > "$OUT/bench_paper_$r.json" 2>/dev/null
