@@ -72,9 +72,10 @@ std::string cell(const std::string& text, bool numeric = false) {
 std::string pm(double v, double e) { return num(v) + (std::isfinite(e) ? " ± " + num(e, "%.2g") : ""); }
 
 const char* kStyle = R"(
-body{font-family:system-ui,-apple-system,"Segoe UI",Roboto,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222;line-height:1.45}
+body{font-family:system-ui,-apple-system,"Segoe UI",Roboto,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222;line-height:1.45;overflow-wrap:break-word}
 h1{margin-bottom:.2em} h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:2em}
-table{border-collapse:collapse;margin:.8em 0;font-size:.92em} td,th{border:1px solid #ccc;padding:.25em .6em}
+table{border-collapse:collapse;margin:.8em 0;font-size:.92em;display:block;max-width:100%;overflow-x:auto}
+td,th{border:1px solid #ccc;padding:.25em .6em} code{overflow-wrap:anywhere}
 th{background:#f3f3f3;text-align:left} td.n{text-align:right;font-variant-numeric:tabular-nums}
 figure{margin:1em 0} figure img{max-width:100%;height:auto;border:1px solid #eee} figcaption{font-size:.9em;color:#444}
 .notice{background:#fff6dd;border-left:4px solid #e69f00;padding:.5em 1em;margin:.5em 0}
@@ -300,7 +301,7 @@ void section_provenance(std::ostringstream& o, const PageInputs& p) {
 
 std::string render_html(const PageInputs& p) {
   std::ostringstream o;
-  o << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>segflow report</title><style>" << kStyle
+  o << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><meta name=\"viewport\" content=\"width=device-width, initial-scale=1\"><title>segflow report</title><style>" << kStyle
     << "</style></head><body>\n<h1>segflow report</h1>\n<p>Segregation forces in size-bidisperse granular flows "
        "(Duan et al. 2022), from DEM measurements to continuum predictions. Generated "
     << html_escape(p.generated_utc) << " by <code>" << html_escape(p.command) << "</code>.</p>\n";

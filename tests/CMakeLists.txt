@@ -44,11 +44,23 @@ catch_discover_tests(segflow_dem_tests TEST_SPEC "[physics]" PROPERTIES LABELS p
 # Bad input, fuzzed: 1 000 seeded mutants of the scenes, closure files, fit CSV and report inputs
 # through the commands that read them; any crash, hang, exit other than 0/2 or file left by an exit 2
 # fails it (tests/fuzz/fuzz_inputs.py prints the failing mutants). SEGFLOW_FUZZ_SEED picks the set.
-find_program(SEGFLOW_FUZZ_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+# Debian's python3 (numpy, matplotlib), for the fuzzer and the browser check.
+find_program(SEGFLOW_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 set(SEGFLOW_FUZZ_SEED 1 CACHE STRING "seed of the input fuzzer's mutants")
-if(SEGFLOW_FUZZ_PYTHON)
+if(SEGFLOW_PYTHON)
   add_test(NAME fuzz_inputs
-           COMMAND ${SEGFLOW_FUZZ_PYTHON} ${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz_inputs.py --segflow $<TARGET_FILE:segflow>
+           COMMAND ${SEGFLOW_PYTHON} ${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz_inputs.py --segflow $<TARGET_FILE:segflow>
                    --mutants 1000 --seed ${SEGFLOW_FUZZ_SEED} --keep ${CMAKE_CURRENT_BINARY_DIR}/fuzz_failures)
   set_tests_properties(fuzz_inputs PROPERTIES LABELS fuzz TIMEOUT 1800)
+endif()
+
+# The report in a real browser (headless Chromium): figures load and fit, tables present, no
+# sideways scrolling at 500 px. Skipped (exit 77, counted as skipped) where Chromium is missing,
+# as in CI, which does not install it.
+if(SEGFLOW_PYTHON)
+  add_test(NAME report_in_browser
+           COMMAND ${SEGFLOW_PYTHON} ${PROJECT_SOURCE_DIR}/tests/browser/check_report.py --segflow $<TARGET_FILE:segflow>
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/report_in_browser --input ${PROJECT_SOURCE_DIR}/tests/data/report
+                   --input ${PROJECT_SOURCE_DIR}/calibrate/data)
+  set_tests_properties(report_in_browser PROPERTIES LABELS browser TIMEOUT 600 SKIP_RETURN_CODE 77)
 endif()
