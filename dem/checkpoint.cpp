@@ -44,24 +44,24 @@ std::string first_difference(const std::string& a, const std::string& b) {
 struct CheckpointAccess {
   template <class F>
   static void system_reals(System& s, F&& f) {
-    f("time", s.time_);
-    f("lid_z", s.lid_.z);
-    f("lid_vz", s.lid_.vz);
-    f("lid_pvz", s.lid_.pvz);
-    f("lid_fz", s.lid_.fz);
-    f("lid_x", s.lid_.x);
-    f("vol_l", s.vol_l_);
-    f("vol_s", s.vol_s_);
-    f("mbar_l", s.mbar_l_);
-    f("mbar_s", s.mbar_s_);
-    f("Z_l", s.Z_l_);
-    f("Z_s", s.Z_s_);
-    f("spring_large", s.spring_.large);
-    f("spring_small", s.spring_.small);
-    f("spring_delta", s.spring_.delta);
-    f("build_time", s.build_time_);
-    f("build_shear", s.build_shear_);
-    f("cut_max", s.cut_max_);
+    f("time", s.st_.time);
+    f("lid_z", s.st_.lid.z);
+    f("lid_vz", s.st_.lid.vz);
+    f("lid_pvz", s.st_.lid.pvz);
+    f("lid_fz", s.st_.lid.fz);
+    f("lid_x", s.st_.lid.x);
+    f("vol_l", s.bed_.vol_l);
+    f("vol_s", s.bed_.vol_s);
+    f("mbar_l", s.bed_.mbar_l);
+    f("mbar_s", s.bed_.mbar_s);
+    f("Z_l", s.st_.Z_l);
+    f("Z_s", s.st_.Z_s);
+    f("spring_large", s.st_.spring.large);
+    f("spring_small", s.st_.spring.small);
+    f("spring_delta", s.st_.spring.delta);
+    f("build_time", s.st_.build_time);
+    f("build_shear", s.st_.build_shear);
+    f("cut_max", s.bed_.cut_max);
     f("skin", s.nl_.skin);
     f("timer_integrate", s.timers_.integrate);
     f("timer_neighbor", s.timers_.neighbor);
@@ -70,14 +70,14 @@ struct CheckpointAccess {
   }
   template <class F>
   static void system_integers(System& s, F&& f) {
-    f("gravity_visits", s.counters_.gravity);
-    f("contacts_visits", s.counters_.contacts);
-    f("walls_visits", s.counters_.walls);
-    f("shear_stabilizer_visits", s.counters_.shear_stabilizer);
-    f("restoring_spring_visits", s.counters_.restoring_spring);
-    f("steps", s.counters_.steps);
-    f("neighbor_builds", s.counters_.neighbor_builds);
-    f("touching", s.counters_.touching);
+    f("gravity_visits", s.st_.counters.gravity);
+    f("contacts_visits", s.st_.counters.contacts);
+    f("walls_visits", s.st_.counters.walls);
+    f("shear_stabilizer_visits", s.st_.counters.shear_stabilizer);
+    f("restoring_spring_visits", s.st_.counters.restoring_spring);
+    f("steps", s.st_.counters.steps);
+    f("neighbor_builds", s.st_.counters.neighbor_builds);
+    f("touching", s.st_.counters.touching);
     f("list_builds", s.nl_.builds);
   }
   template <class F>
@@ -123,9 +123,9 @@ struct CheckpointAccess {
     system_reals(s, [&](const char* n, double& v) { w.attribute("/system", n, v); });
     system_integers(s, [&](const char* n, std::int64_t& v) { w.attribute("/system", n, v); });
     w.attribute("/system", "shearing", static_cast<std::int64_t>(s.shearing_));
-    w.attribute("/system", "rebuild_due", static_cast<std::int64_t>(s.rebuild_due_));
-    w.attribute("/system", "n_l", static_cast<std::int64_t>(s.n_l_));
-    w.attribute("/system", "n_s", static_cast<std::int64_t>(s.n_s_));
+    w.attribute("/system", "rebuild_due", static_cast<std::int64_t>(s.st_.rebuild_due));
+    w.attribute("/system", "n_l", static_cast<std::int64_t>(s.bed_.n_l));
+    w.attribute("/system", "n_s", static_cast<std::int64_t>(s.bed_.n_s));
 
     w.group("/cell");
     cell_series(cell, [&](const char* n, std::vector<double>& v) { w.write(std::string("/cell/") + n, v, "SI"); });
@@ -196,9 +196,9 @@ struct CheckpointAccess {
     system_reals(s, [&](const char* k, double& v) { v = r.attribute_double("/system", k); });
     system_integers(s, [&](const char* k, std::int64_t& v) { v = r.attribute_int("/system", k); });
     s.shearing_ = r.attribute_int("/system", "shearing") != 0;
-    s.rebuild_due_ = r.attribute_int("/system", "rebuild_due") != 0;
-    s.n_l_ = static_cast<std::size_t>(r.attribute_int("/system", "n_l"));
-    s.n_s_ = static_cast<std::size_t>(r.attribute_int("/system", "n_s"));
+    s.st_.rebuild_due = r.attribute_int("/system", "rebuild_due") != 0;
+    s.bed_.n_l = static_cast<std::size_t>(r.attribute_int("/system", "n_l"));
+    s.bed_.n_s = static_cast<std::size_t>(r.attribute_int("/system", "n_s"));
 
     cell_series(cell, [&](const char* k, std::vector<double>& v) { v = r.doubles(std::string("/cell/") + k); });
     cell.phase_ = static_cast<Phase>(r.attribute_int("/cell", "phase"));
@@ -210,7 +210,7 @@ struct CheckpointAccess {
     cell.profile_samples_ = static_cast<std::size_t>(r.attribute_int("/cell", "profile_samples"));
     const auto st = r.doubles("/cell/snapshots/time"), sl = r.doubles("/cell/snapshots/large"),
                ss = r.doubles("/cell/snapshots/small");
-    const std::size_t nl3 = 3 * s.n_l_, ns3 = 3 * s.n_s_;
+    const std::size_t nl3 = 3 * s.bed_.n_l, ns3 = 3 * s.bed_.n_s;
     if (sl.size() != st.size() * nl3 || ss.size() != st.size() * ns3)
       throw std::runtime_error(name + ": inconsistent snapshot arrays");
     cell.snaps_.clear();

@@ -21,8 +21,11 @@ void permute_one(std::vector<T>& v, const std::vector<std::int32_t>& order, std:
 double unit(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 }  // namespace
 
-std::vector<Particles::NamedArray> Particles::double_arrays() {
-#define SEGFLOW_NAMED(a) NamedArray{#a, &a}
+namespace {
+// The one list of Particles::double_arrays(), for a mutable or a const Particles.
+template <class P, class Named>
+std::vector<Named> named_arrays(P& p) {
+#define SEGFLOW_NAMED(a) Named{#a, &p.a}
   return {SEGFLOW_NAMED(x),      SEGFLOW_NAMED(y),      SEGFLOW_NAMED(z),           SEGFLOW_NAMED(vx),
           SEGFLOW_NAMED(vy),     SEGFLOW_NAMED(vz),     SEGFLOW_NAMED(wx),          SEGFLOW_NAMED(wy),
           SEGFLOW_NAMED(wz),     SEGFLOW_NAMED(fx),     SEGFLOW_NAMED(fy),          SEGFLOW_NAMED(fz),
@@ -33,6 +36,12 @@ std::vector<Particles::NamedArray> Particles::double_arrays() {
           SEGFLOW_NAMED(xit_x),  SEGFLOW_NAMED(xit_y),  SEGFLOW_NAMED(x0),          SEGFLOW_NAMED(y0),
           SEGFLOW_NAMED(z0)};
 #undef SEGFLOW_NAMED
+}
+}  // namespace
+
+std::vector<Particles::NamedArray> Particles::double_arrays() { return named_arrays<Particles, NamedArray>(*this); }
+std::vector<Particles::ConstNamedArray> Particles::double_arrays() const {
+  return named_arrays<const Particles, ConstNamedArray>(*this);
 }
 
 void Particles::resize(std::size_t n) {

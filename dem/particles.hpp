@@ -40,11 +40,15 @@ struct Particles {
   std::size_t size() const { return x.size(); }
   // Every per-particle double array, named as the member: resize, permute and checkpoints walk
   // this one list, so a new array cannot be forgotten by one of them.
-  struct NamedArray {
+  template <class Vector>
+  struct NamedArrayOf {
     const char* name;
-    std::vector<double>* values;
+    Vector* values;
   };
+  using NamedArray = NamedArrayOf<std::vector<double>>;
+  using ConstNamedArray = NamedArrayOf<const std::vector<double>>;
   std::vector<NamedArray> double_arrays();
+  std::vector<ConstNamedArray> double_arrays() const;
   void resize(std::size_t n);
   // Adds one particle at rest; returns its index.
   std::size_t add(double px, double py, double pz, double diameter, double density, Species s);

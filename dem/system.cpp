@@ -72,22 +72,22 @@ System::System(Particles p, Box box, Effects effects, Physics phys, Numerics num
   double top = 0.0;
   for (std::size_t k = 0; k < p_.size(); ++k) {
     if (p_.species[k] == kLarge) {
-      ++n_l_;
-      vol_l_ += p_.volume[k];
+      ++bed_.n_l;
+      bed_.vol_l += p_.volume[k];
       mass_l += p_.mass[k];
     } else {
-      ++n_s_;
-      vol_s_ += p_.volume[k];
+      ++bed_.n_s;
+      bed_.vol_s += p_.volume[k];
       mass_s += p_.mass[k];
     }
     top = std::max(top, p_.z[k] + p_.radius[k]);
   }
   double rmax = 0.0;
   for (double r : p_.radius) rmax = std::max(rmax, r);
-  cut_max_ = 2.0 * rmax + num_.skin;
-  mbar_l_ = n_l_ ? mass_l / static_cast<double>(n_l_) : 0.0;
-  mbar_s_ = n_s_ ? mass_s / static_cast<double>(n_s_) : 0.0;
-  lid_.z = top * (1.0 + 1e-9);
+  bed_.cut_max = 2.0 * rmax + num_.skin;
+  bed_.mbar_l = bed_.n_l ? mass_l / static_cast<double>(bed_.n_l) : 0.0;
+  bed_.mbar_s = bed_.n_s ? mass_s / static_cast<double>(bed_.n_s) : 0.0;
+  st_.lid.z = top * (1.0 + 1e-9);
   refresh();
 }
 
@@ -100,18 +100,18 @@ void System::refresh() {
   // Outside changes: the predicted velocities are the current ones.
   p_.pvx = p_.vx; p_.pvy = p_.vy; p_.pvz = p_.vz;
   p_.pwx = p_.wx; p_.pwy = p_.wy; p_.pwz = p_.wz;
-  lid_.pvz = lid_.vz;
+  st_.lid.pvz = st_.lid.vz;
   double zl = 0.0, zs = 0.0;
   for (std::size_t k = 0; k < p_.size(); ++k) (p_.species[k] == kLarge ? zl : zs) += p_.z[k] * p_.volume[k];
-  Z_l_ = vol_l_ > 0.0 ? zl / vol_l_ : 0.0;
-  Z_s_ = vol_s_ > 0.0 ? zs / vol_s_ : 0.0;
+  st_.Z_l = bed_.vol_l > 0.0 ? zl / bed_.vol_l : 0.0;
+  st_.Z_s = bed_.vol_s > 0.0 ? zs / bed_.vol_s : 0.0;
   if (effects_.contacts) {
     const auto t0 = Clock::now();
     build_neighbor_list(p_, box_, nl_);
-    ++counters_.neighbor_builds;
+    ++st_.counters.neighbor_builds;
     timers_.neighbor += seconds_since(t0);
-    build_time_ = time_;
-    build_shear_ = current_shear_rate();
+    st_.build_time = st_.time;
+    st_.build_shear = current_shear_rate();
   }
   compute_forces(false);
 }
@@ -274,12 +274,12 @@ void System::kick_drift() {
                           p.tx.data(),  p.ty.data(),  p.tz.data(),  p.inv_mass.data(), p.inv_inertia.data(),
                           p.volume.data(), p.x0.data(), p.y0.data(), p.z0.data(), p.species.data()};
   const double h = law_.half_dt, dt = law_.dt;
-  const double t_since = time_ + dt - build_time_;
+  const double t_since = st_.time + dt - st_.build_time;
   // The list's lifetime (step_rules.hpp): the non-affine displacement is measured with the
   // imposed shear's own displacement gammadot z0 (t - t_build) taken out. In a stabilised shear
   // this rebuilds several times less often than the plain skin/2 rule (top particles move 0.5 m/s).
-  const double a_max = verlet_displacement_limit(nl_.skin, cut_max_, build_shear_, t_since);
-  const KickDriftStep S{h, dt, box_.length, box_.width, build_shear_ * t_since, a_max > 0.0 ? a_max * a_max : -1.0};
+  const double a_max = verlet_displacement_limit(nl_.skin, bed_.cut_max, st_.build_shear, t_since);
+  const KickDriftStep S{h, dt, box_.length, box_.width, st_.build_shear * t_since, a_max > 0.0 ? a_max * a_max : -1.0};
   DriftTotals part[kMaxThreads];
   const int team = parallel_blocks(n, [&](std::size_t t, std::size_t k0, std::size_t k1) {
     part[t] = kick_drift_block(A, S, k0, k1);
@@ -291,10 +291,10 @@ void System::kick_drift() {
     zs += part[t].zv_small;
     moved_too_far = moved_too_far || part[t].moved_too_far;
   }
-  Z_l_ = vol_l_ > 0.0 ? zl / vol_l_ : 0.0;
-  Z_s_ = vol_s_ > 0.0 ? zs / vol_s_ : 0.0;
-  if (effects_.walls) lid_kick_drift(lid_, lid_load(), h, dt, current_shear_rate(), box_.length);
-  rebuild_due_ = effects_.contacts && verlet_list_expired(a_max, moved_too_far, current_shear_rate(), build_shear_);
+  st_.Z_l = bed_.vol_l > 0.0 ? zl / bed_.vol_l : 0.0;
+  st_.Z_s = bed_.vol_s > 0.0 ? zs / bed_.vol_s : 0.0;
+  if (effects_.walls) lid_kick_drift(st_.lid, lid_load(), h, dt, current_shear_rate(), box_.length);
+  st_.rebuild_due = effects_.contacts && verlet_list_expired(a_max, moved_too_far, current_shear_rate(), st_.build_shear);
 }
 
 void System::final_kick() {
@@ -304,17 +304,17 @@ void System::final_kick() {
                      p.inv_mass.data(), p.inv_inertia.data()};
   const double h = law_.half_dt;
   parallel_blocks(p.size(), [&](std::size_t, std::size_t k0, std::size_t k1) { final_kick_block(A, h, k0, k1); });
-  if (effects_.walls) lid_final_kick(lid_, lid_load(), h);
+  if (effects_.walls) lid_final_kick(st_.lid, lid_load(), h);
 }
 
 void System::body_and_walls(bool update_history) {
   const std::size_t n = p_.size();
   const bool grav = effects_.gravity, stab = effects_.shear_stabilizer, spring = effects_.restoring_spring, walls = effects_.walls;
-  spring_ = spring ? restoring_spring(phys_.K_r, Z_l_, Z_s_, static_cast<double>(n_l_), static_cast<double>(n_s_))
-                   : SpringForces{0.0, 0.0, Z_l_ - Z_s_};
+  st_.spring = spring ? restoring_spring(phys_.K_r, st_.Z_l, st_.Z_s, static_cast<double>(bed_.n_l), static_cast<double>(bed_.n_s))
+                   : SpringForces{0.0, 0.0, st_.Z_l - st_.Z_s};
   const double gd = current_shear_rate();
   const BodyForces B =
-      make_body_forces(grav, stab, spring, walls, phys_.gravity, phys_.K_s, phys_.K_s_per_mass, gd, spring_, lid_.z, lid_.vz, lid_.pvz);
+      make_body_forces(grav, stab, spring, walls, phys_.gravity, phys_.K_s, phys_.K_s_per_mass, gd, st_.spring, st_.lid.z, st_.lid.vz, st_.lid.pvz);
   const ContactLaw law = law_;
   Particles& P = p_;
   const ForceArrays F{P.fx.data(), P.fy.data(), P.fz.data(), P.tx.data(), P.ty.data(), P.tz.data()};
@@ -325,7 +325,7 @@ void System::body_and_walls(bool update_history) {
   };
   Part part[kMaxThreads];
   const bool bumpy = walls && !glued_.empty();
-  const LidFrame lid{lid_.z, lid_.x, B.lid_v, B.lid_pv};
+  const LidFrame lid{st_.lid.z, st_.lid.x, B.lid_v, B.lid_pv};
   const int team = parallel_blocks(n, [&](std::size_t t, std::size_t k0, std::size_t k1) {
     Part& my = part[t];
     my = Part{};
@@ -334,12 +334,12 @@ void System::body_and_walls(bool update_history) {
     if (stab)
       my.shear_stabilizer =
           shear_stabilizer_block(F.fx, P.mass.data(), P.z.data(), P.pvx.data(), B.K_s, B.K_s_per_mass, gd, k0, k1);
-    if (spring) my.restoring_spring = restoring_spring_block(F.fz, P.species.data(), spring_, k0, k1);
+    if (spring) my.restoring_spring = restoring_spring_block(F.fz, P.species.data(), st_.spring, k0, k1);
     if (!walls) return;
     try {
       for (std::size_t k = k0; k < k1; ++k) {
         ++my.walls;
-        const bool glued_reach = bumpy && near_glued(glued_, P.radius[k], P.z[k], lid_.z);
+        const bool glued_reach = bumpy && near_glued(glued_, P.radius[k], P.z[k], st_.lid.z);
         if (!glued_reach && !near_walls(B, P.radius[k], P.z[k])) {
           P.xib_x[k] = P.xib_y[k] = P.xit_x[k] = P.xit_y[k] = 0.0;  // no wall contact: no wall spring
           if (bumpy && update_history) forget_glued(glued_, P.id[k]);
@@ -364,12 +364,12 @@ void System::body_and_walls(bool update_history) {
   for (int t = 0; t < team; ++t) {
     if (part[t].error) std::rethrow_exception(part[t].error);
     lid_f += part[t].lid_f;
-    counters_.gravity += part[t].gravity;
-    counters_.shear_stabilizer += part[t].shear_stabilizer;
-    counters_.restoring_spring += part[t].restoring_spring;
-    counters_.walls += part[t].walls;
+    st_.counters.gravity += part[t].gravity;
+    st_.counters.shear_stabilizer += part[t].shear_stabilizer;
+    st_.counters.restoring_spring += part[t].restoring_spring;
+    st_.counters.walls += part[t].walls;
   }
-  lid_.fz = lid_f;
+  st_.lid.fz = lid_f;
 }
 
 namespace {
@@ -541,8 +541,8 @@ void System::pair_contacts(bool update_history) {
       Tx[k] += o[3]; Ty[k] += o[4]; Tz[k] += o[5];
     }
   }
-  counters_.touching = touching;
-  counters_.contacts += examined;
+  st_.counters.touching = touching;
+  st_.counters.contacts += examined;
 }
 
 void System::compute_forces(bool update_history) {
@@ -577,6 +577,14 @@ void System::detach() {
   accel_.p.reset();
 }
 
+void System::take_state(Particles p, NeighborList* list, const StepState& st) {
+  p_ = std::move(p);
+  if (list) nl_ = std::move(*list);
+  const std::int64_t steps = st_.counters.steps;
+  st_ = st;
+  st_.counters.steps = steps;
+}
+
 void System::pull(bool with_list) {
   accel_.stale = false;
   if (with_list) accel_.list_stale = false;
@@ -587,27 +595,27 @@ void System::step() {
   if (accel_.p) {
     accel_.p->step(*this);
     accel_.stale = accel_.list_stale = true;
-    time_ += law_.dt;
-    ++counters_.steps;
+    st_.time += law_.dt;
+    ++st_.counters.steps;
     return;
   }
   auto t0 = Clock::now();
   kick_drift();
   timers_.integrate += seconds_since(t0);
-  if (rebuild_due_) {
+  if (st_.rebuild_due) {
     t0 = Clock::now();
     build_neighbor_list(p_, box_, nl_);
-    ++counters_.neighbor_builds;
+    ++st_.counters.neighbor_builds;
     timers_.neighbor += seconds_since(t0);
-    build_time_ = time_ + law_.dt;
-    build_shear_ = current_shear_rate();
+    st_.build_time = st_.time + law_.dt;
+    st_.build_shear = current_shear_rate();
   }
   compute_forces(true);
   t0 = Clock::now();
   final_kick();
   timers_.integrate += seconds_since(t0);
-  time_ += law_.dt;
-  ++counters_.steps;
+  st_.time += law_.dt;
+  ++st_.counters.steps;
 }
 
 double System::kinetic_energy() const {

@@ -76,6 +76,25 @@ struct Timers {
   double integrate = 0.0, neighbor = 0.0, contacts = 0.0, effects = 0.0;  // [s] wall time
 };
 
+// What a step advances besides the particles and the neighbour list. The CPU System and the CUDA
+// engine each hold one, and an accelerator hands its copy back whole (System::take_state).
+struct StepState {
+  double time = 0.0;                           // [s]
+  Lid lid;                                     // step_rules.hpp
+  double Z_l = 0.0, Z_s = 0.0;                 // species' volume-weighted mean heights [m]
+  SpringForces spring{0.0, 0.0, 0.0};          // the restoring spring at the last evaluation
+  Counters counters;
+  double build_time = 0.0, build_shear = 0.0;  // time and shear rate of the last neighbour build
+  bool rebuild_due = false;                    // the drift found the list expired
+};
+// The bed's species totals and largest cut-off, fixed when the System is made.
+struct BedTotals {
+  std::size_t n_l = 0, n_s = 0;
+  double vol_l = 0.0, vol_s = 0.0;    // [m^3]
+  double mbar_l = 0.0, mbar_s = 0.0;  // mean masses [kg]
+  double cut_max = 0.0;               // 2 r_max + skin: the widest pair cut-off [m]
+};
+
 class System {
  public:
   System(Particles p, Box box, Effects effects, Physics phys, Numerics num);
@@ -89,8 +108,8 @@ class System {
   bool shearing() const { return shearing_; }
   double current_shear_rate() const { return shearing_ ? phys_.shear_rate : 0.0; }
 
-  double time() const { return time_; }
-  void set_time(double t) { time_ = t; }
+  double time() const { return st_.time; }
+  void set_time(double t) { st_.time = t; }
   double dt() const { return law_.dt; }
   const ContactLaw& law() const { return law_; }
   const Particles& particles() const { sync(); return p_; }
@@ -105,7 +124,7 @@ class System {
   const Numerics& numerics() const { return num_; }
   // steps is always current; touching and neighbor_builds are as of the last synchronize() when an
   // accelerator runs the system (every state accessor below synchronizes).
-  const Counters& counters() const { return counters_; }
+  const Counters& counters() const { return st_.counters; }
   const Timers& timers() const { return timers_; }
   int threads() const { return threads_; }
   void set_threads(int t) { threads_ = t > 0 ? t : 1; }  // the pair loop's team; other loops use the OpenMP setting
@@ -116,11 +135,11 @@ class System {
   }
 
   // Lid state.
-  double lid_z() const { sync(); return lid_.z; }
-  double lid_vz() const { sync(); return lid_.vz; }
-  void set_lid(double z, double vz) { sync(); lid_.z = z; lid_.vz = vz; }
-  double lid_force() const { sync(); return lid_.fz; }  // z force of the particles on the lid [N]
-  double lid_travel() const { sync(); return lid_.x; }  // the lid's x travel, wrapped into [0, L) [m]
+  double lid_z() const { sync(); return st_.lid.z; }
+  double lid_vz() const { sync(); return st_.lid.vz; }
+  void set_lid(double z, double vz) { sync(); st_.lid.z = z; st_.lid.vz = vz; }
+  double lid_force() const { sync(); return st_.lid.fz; }  // z force of the particles on the lid [N]
+  double lid_travel() const { sync(); return st_.lid.x; }  // the lid's x travel, wrapped into [0, L) [m]
 
   // Bumpy walls (glued_wall.hpp): spheres glued to the floor and the lid; needs the walls
   // effect. Call refresh() after. Not available on an accelerator (attach() refuses).
@@ -130,18 +149,18 @@ class System {
   LidLoad lid_load() const { return LidLoad{phys_.P_wall * lid_area(), phys_.lid_mass}; }
 
   // Species bookkeeping and the spring at the current positions.
-  std::size_t n_large() const { return n_l_; }
-  std::size_t n_small() const { return n_s_; }
-  double mean_mass(Species s) const { return s == kLarge ? mbar_l_ : mbar_s_; }
-  double total_mass() const { return mbar_l_ * static_cast<double>(n_l_) + mbar_s_ * static_cast<double>(n_s_); }  // M [kg]
-  const SpringForces& spring() const { sync(); return spring_; }
-  double species_height(Species s) const { sync(); return s == kLarge ? Z_l_ : Z_s_; }
+  std::size_t n_large() const { return bed_.n_l; }
+  std::size_t n_small() const { return bed_.n_s; }
+  double mean_mass(Species s) const { return s == kLarge ? bed_.mbar_l : bed_.mbar_s; }
+  double total_mass() const { return bed_.mbar_l * static_cast<double>(bed_.n_l) + bed_.mbar_s * static_cast<double>(bed_.n_s); }  // M [kg]
+  const SpringForces& spring() const { sync(); return st_.spring; }
+  double species_height(Species s) const { sync(); return s == kLarge ? st_.Z_l : st_.Z_s; }
 
   double kinetic_energy() const;  // translational + rotational [J]
   Vec3 momentum() const;          // [kg m/s]
   bool finite() const;            // every position and velocity finite
 
-  std::int64_t steps_done() const { return counters_.steps; }
+  std::int64_t steps_done() const { return st_.counters.steps; }
 
   // The accelerator (CUDA backend) that runs step() from now on, taking the current state; the
   // host copy is refreshed on demand. detach() brings the state back and runs on the CPU again.
@@ -155,12 +174,18 @@ class System {
   void synchronize() const { sync_all(); }
   void synchronize_state() const { sync(); }
 
+  // The step state and the bed's totals, which an accelerator takes over when attached; it hands
+  // its state back through take_state() (the particles in its order; with a list, the half list
+  // with its springs; without, the host list stays marked stale). The System keeps counting its
+  // own steps.
+  const StepState& step_state() const { sync(); return st_; }
+  const BedTotals& bed_totals() const { return bed_; }
+  void take_state(Particles p, NeighborList* list, const StepState& st);
+
  private:
   // dem/checkpoint.cpp saves and restores every member (particles, list with history, lid,
   // clock, species sums, rebuild state), so a resumed run continues bit for bit.
   friend struct CheckpointAccess;
-  template <class Exec>
-  friend class DeviceEngine;  // dem/cuda/engine.hpp: reads the state to upload, writes it to download
   // Logically const: they refresh the host mirror of the accelerator's state.
   void sync() const {
     if (accel_.stale) const_cast<System*>(this)->pull(false);
@@ -182,20 +207,13 @@ class System {
   Numerics num_;
   ContactLaw law_;
   NeighborList nl_;
-  Counters counters_;
+  StepState st_;
+  BedTotals bed_;
   Timers timers_;
   int threads_ = 1;
   std::vector<std::vector<double>> spills_;  // per-thread pair forces on the next blocks' particles
   bool shearing_ = false;
-  double time_ = 0.0;
-  Lid lid_;
   GluedWalls glued_;
-  std::size_t n_l_ = 0, n_s_ = 0;
-  double vol_l_ = 0.0, vol_s_ = 0.0, mbar_l_ = 0.0, mbar_s_ = 0.0;
-  double Z_l_ = 0.0, Z_s_ = 0.0;
-  SpringForces spring_{0.0, 0.0, 0.0};
-  bool rebuild_due_ = false;
-  double build_time_ = 0.0, build_shear_ = 0.0, cut_max_ = 0.0;  // state of the last neighbour build
   AcceleratorSlot accel_;
 };
 

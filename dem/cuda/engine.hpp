@@ -88,29 +88,18 @@ class DeviceEngine final : public Accelerator {
 
   // ---- upload: the host System's whole state, its half list turned into the old full list ----
   void upload(const System& s) {
-    const Particles& p = s.p_;
+    const Particles& p = s.particles();
     n_ = p.size();
-    box_ = s.box_;
-    effects_ = s.effects_;
-    law_ = s.law_;
-    skin_ = s.nl_.skin;
-    cut_max_ = s.cut_max_;
-    n_l_ = static_cast<double>(s.n_l_);
-    n_s_ = static_cast<double>(s.n_s_);
-    vol_l_ = s.vol_l_;
-    vol_s_ = s.vol_s_;
-    time_ = s.time_;
-    lid_ = s.lid_;
+    box_ = s.box();
+    effects_ = s.effects();
+    law_ = s.law();
+    skin_ = s.neighbors().skin;
+    bed_ = s.bed_totals();
+    st_ = s.step_state();
     lid_load_ = s.lid_load();
-    Z_l_ = s.Z_l_;
-    Z_s_ = s.Z_s_;
-    spring_ = s.spring_;
-    counters_ = s.counters_;
-    nl_builds_ = s.nl_.builds;
-    build_time_ = s.build_time_;
-    build_shear_ = s.build_shear_;
+    nl_builds_ = s.neighbors().builds;
 
-    std::vector<Particles::NamedArray> arrays = const_cast<Particles&>(p).double_arrays();
+    const std::vector<Particles::ConstNamedArray> arrays = p.double_arrays();
     if (arrays.size() != static_cast<std::size_t>(kDeviceArrays))
       throw std::logic_error("DeviceEngine: Particles has " + std::to_string(arrays.size()) + " arrays, the engine 33");
     for (int a = 0; a < kDeviceArrays; ++a)
@@ -134,7 +123,7 @@ class DeviceEngine final : public Accelerator {
 
     // The CPU's half list (row a: partners b > a with the spring of a relative to b) as the
     // "old" full list the first device build carries history from.
-    const NeighborList& nl = s.nl_;
+    const NeighborList& nl = s.neighbors();
     std::vector<std::int32_t> ostart(n_ + 1, 0), opartner, rows(n_);
     std::vector<double> oxi;
     if (effects_.contacts && nl.start.size() == n_ + 1) {
@@ -171,30 +160,24 @@ class DeviceEngine final : public Accelerator {
     have_old_ = !opartner.empty();
     set_view();
     if (effects_.contacts) build(/*history_from_list=*/false);
-    build_time_ = s.time_;
-    build_shear_ = s.current_shear_rate();
+    st_.build_time = st_.time;
+    st_.build_shear = s.current_shear_rate();
   }
 
   // ---- download: the state back into the host System; with_list the half list too (in the
   // device's particle order; without it the host's list is stale, and System knows it) ----
   void download(System& s, bool with_list) override {
-    Particles& p = s.p_;
+    Particles p;
+    p.resize(n_);
     std::vector<Particles::NamedArray> arrays = p.double_arrays();
-    for (int a = 0; a < kDeviceArrays; ++a) {
-      arrays[static_cast<std::size_t>(a)].values->resize(n_);
+    for (int a = 0; a < kDeviceArrays; ++a)
       ex_.to_host(arrays[static_cast<std::size_t>(a)].values->data(), data_.p + static_cast<std::size_t>(a) * n_, n_);
-    }
-    p.species.resize(n_);
-    p.id.resize(n_);
     ex_.to_host(p.species.data(), species_.p, n_);
     ex_.to_host(p.id.data(), id_.p, n_);
-    NeighborList& nl = s.nl_;
-    if (with_list) nl.start.assign(n_ + 1, 0);
-    if (with_list) {
-      nl.j.clear();
-      nl.m_eff.clear();
-      nl.xi.clear();
-    }
+    NeighborList nl;
+    nl.skin = skin_;
+    nl.builds = nl_builds_;
+    nl.start.assign(n_ + 1, 0);
     if (with_list && effects_.contacts) {
       std::vector<std::int32_t> st(n_ + 1), jj(entries_);
       std::vector<double> me(entries_), xx(3 * entries_);
@@ -213,19 +196,10 @@ class DeviceEngine final : public Accelerator {
         nl.start[a + 1] = static_cast<std::int32_t>(nl.j.size());
       }
     }
-    nl.builds = nl_builds_;
-    s.time_ = time_;
-    s.lid_ = lid_;
-    s.Z_l_ = Z_l_;
-    s.Z_s_ = Z_s_;
-    s.spring_ = spring_;
-    const std::int64_t steps = s.counters_.steps;  // the System counts its own steps
-    s.counters_ = counters_;
-    s.counters_.steps = steps;
-    s.counters_.touching = effects_.contacts ? touching() : 0;
-    s.build_time_ = build_time_;
-    s.build_shear_ = build_shear_;
-    s.rebuild_due_ = false;
+    StepState out = st_;
+    out.counters.touching = effects_.contacts ? touching() : 0;
+    out.rebuild_due = false;
+    s.take_state(std::move(p), with_list ? &nl : nullptr, out);
   }
 
   double kinetic_energy() override {
@@ -262,17 +236,17 @@ class DeviceEngine final : public Accelerator {
   // ---- one step (System::step() for the device) ----
   void step(const System& s) override {
     const double gd = s.current_shear_rate();
-    const Physics& ph = s.phys_;
+    const Physics& ph = s.physics();
     lid_load_ = s.lid_load();
     kick_drift(gd);
-    if (rebuild_due_) {
+    if (st_.rebuild_due) {
       build(true);
-      ++counters_.neighbor_builds;
-      build_time_ = time_ + law_.dt;
-      build_shear_ = gd;
+      ++st_.counters.neighbor_builds;
+      st_.build_time = st_.time + law_.dt;
+      st_.build_shear = gd;
     }
     forces(gd, ph, /*update_history=*/true, /*final_kick=*/true);
-    time_ += law_.dt;
+    st_.time += law_.dt;
   }
 
   // System::refresh() for the device: predicted velocities = current ones, species heights, a
@@ -283,7 +257,7 @@ class DeviceEngine final : public Accelerator {
       v.pvx[k] = v.vx[k]; v.pvy[k] = v.vy[k]; v.pvz[k] = v.vz[k];
       v.pwx[k] = v.wx[k]; v.pwy[k] = v.wy[k]; v.pwz[k] = v.wz[k];
     });
-    lid_.pvz = lid_.vz;
+    st_.lid.pvz = st_.lid.vz;
     lid_load_ = s.lid_load();
     const Sum3 zs = ex_.transform_reduce(
         n_, [=] SEGFLOW_LAMBDA(std::size_t k) {
@@ -291,23 +265,23 @@ class DeviceEngine final : public Accelerator {
           return v.species[k] == kLarge ? Sum3{zv, 0.0, 0.0} : Sum3{0.0, zv, 0.0};
         },
         Sum3{0.0, 0.0, 0.0}, [] SEGFLOW_LAMBDA(Sum3 a, Sum3 b) { return Sum3{a.a + b.a, a.b + b.b, 0.0}; });
-    Z_l_ = vol_l_ > 0.0 ? zs.a / vol_l_ : 0.0;
-    Z_s_ = vol_s_ > 0.0 ? zs.b / vol_s_ : 0.0;
+    st_.Z_l = bed_.vol_l > 0.0 ? zs.a / bed_.vol_l : 0.0;
+    st_.Z_s = bed_.vol_s > 0.0 ? zs.b / bed_.vol_s : 0.0;
     if (effects_.contacts) {
       build(true);
-      ++counters_.neighbor_builds;
-      build_time_ = time_;
-      build_shear_ = s.current_shear_rate();
+      ++st_.counters.neighbor_builds;
+      st_.build_time = st_.time;
+      st_.build_shear = s.current_shear_rate();
     }
-    forces(s.current_shear_rate(), s.phys_, false, false);
+    forces(s.current_shear_rate(), s.physics(), false, false);
   }
 
   // The kernels; public because CUDA's extended lambdas may not live in private member functions.
   void kick_drift(double gd) {
     const DeviceView v = view_;
     const double h = law_.half_dt, dt = law_.dt, L = box_.length, W = box_.width, hL = 0.5 * L, hW = 0.5 * W;
-    const double t_since = time_ + dt - build_time_;
-    const double shift = build_shear_ * t_since;
+    const double t_since = st_.time + dt - st_.build_time;
+    const double shift = st_.build_shear * t_since;
     double* r0 = red0_.p;
     double* r1 = red1_.p;
     double* r2 = red2_.p;
@@ -347,32 +321,32 @@ class DeviceEngine final : public Accelerator {
         n_, [=] SEGFLOW_LAMBDA(std::size_t k) { return Sum3{r0[k], r1[k], r2[k]}; }, Sum3{0.0, 0.0, 0.0},
         [] SEGFLOW_LAMBDA(Sum3 a, Sum3 b) { return Sum3{a.a + b.a, a.b + b.b, a.c > b.c ? a.c : b.c}; });
     // From here the scalar rules every backend shares (step_rules.hpp).
-    Z_l_ = vol_l_ > 0.0 ? red.a / vol_l_ : 0.0;
-    Z_s_ = vol_s_ > 0.0 ? red.b / vol_s_ : 0.0;
-    if (effects_.walls) lid_kick_drift(lid_, lid_load_, h, dt, gd, L);
-    const double a_max = verlet_displacement_limit(skin_, cut_max_, build_shear_, t_since);
-    rebuild_due_ = effects_.contacts && verlet_list_expired(a_max, red.c > a_max * a_max, gd, build_shear_);
+    st_.Z_l = bed_.vol_l > 0.0 ? red.a / bed_.vol_l : 0.0;
+    st_.Z_s = bed_.vol_s > 0.0 ? red.b / bed_.vol_s : 0.0;
+    if (effects_.walls) lid_kick_drift(st_.lid, lid_load_, h, dt, gd, L);
+    const double a_max = verlet_displacement_limit(skin_, bed_.cut_max, st_.build_shear, t_since);
+    st_.rebuild_due = effects_.contacts && verlet_list_expired(a_max, red.c > a_max * a_max, gd, st_.build_shear);
   }
 
   void forces(double gd, const Physics& ph, bool update_history, bool final_kick) {
     const bool grav = effects_.gravity, stab = effects_.shear_stabilizer, spring = effects_.restoring_spring, walls = effects_.walls,
                pairs = effects_.contacts;
     if (spring) {
-      spring_ = restoring_spring(ph.K_r, Z_l_, Z_s_, n_l_, n_s_);
+      st_.spring = restoring_spring(ph.K_r, st_.Z_l, st_.Z_s, static_cast<double>(bed_.n_l), static_cast<double>(bed_.n_s));
     } else {
-      spring_ = SpringForces{0.0, 0.0, Z_l_ - Z_s_};
+      st_.spring = SpringForces{0.0, 0.0, st_.Z_l - st_.Z_s};
     }
     // One fused kernel visits every particle for every listed effect (Counters, system.hpp).
     const auto visits = static_cast<std::int64_t>(n_);
-    if (grav) counters_.gravity += visits;
-    if (stab) counters_.shear_stabilizer += visits;
-    if (spring) counters_.restoring_spring += visits;
-    if (walls) counters_.walls += visits;
-    if (pairs) counters_.contacts += static_cast<std::int64_t>(entries_);
+    if (grav) st_.counters.gravity += visits;
+    if (stab) st_.counters.shear_stabilizer += visits;
+    if (spring) st_.counters.restoring_spring += visits;
+    if (walls) st_.counters.walls += visits;
+    if (pairs) st_.counters.contacts += static_cast<std::int64_t>(entries_);
     const DeviceView v = view_;
     const ContactLaw law = law_;
     const BodyForces B =
-        make_body_forces(grav, stab, spring, walls, ph.gravity, ph.K_s, ph.K_s_per_mass, gd, spring_, lid_.z, lid_.vz, lid_.pvz);
+        make_body_forces(grav, stab, spring, walls, ph.gravity, ph.K_s, ph.K_s_per_mass, gd, st_.spring, st_.lid.z, st_.lid.vz, st_.lid.pvz);
     const double L = box_.length, W = box_.width, hL = 0.5 * L, hW = 0.5 * W, h = law_.half_dt;
     double* lidf = red0_.p;
     ex_.for_each(n_, [=] SEGFLOW_LAMBDA(std::size_t k) {
@@ -422,12 +396,12 @@ class DeviceEngine final : public Accelerator {
         kick(v.wz[k], v.tz[k], ii, h);
       });
     if (walls) {
-      lid_.fz = ex_.transform_reduce(
+      st_.lid.fz = ex_.transform_reduce(
           n_, [=] SEGFLOW_LAMBDA(std::size_t k) { return lidf[k]; }, 0.0,
           [] SEGFLOW_LAMBDA(double a, double b) { return a + b; });
-      if (final_kick) lid_final_kick(lid_, lid_load_, h);
+      if (final_kick) lid_final_kick(st_.lid, lid_load_, h);
     } else {
-      lid_.fz = 0.0;
+      st_.lid.fz = 0.0;
     }
   }
 
@@ -455,7 +429,7 @@ class DeviceEngine final : public Accelerator {
     const Sum3 zr = ex_.transform_reduce(
         n, [=] SEGFLOW_LAMBDA(std::size_t k) { return Sum3{v.z[k], v.z[k], 0.0}; }, Sum3{1e300, -1e300, 0.0},
         [] SEGFLOW_LAMBDA(Sum3 a, Sum3 b) { return Sum3{a.a < b.a ? a.a : b.a, a.b > b.b ? a.b : b.b, 0.0}; });
-    const double cut = cut_max_;
+    const double cut = bed_.cut_max;
     if (box_.length < 2.0 * cut || box_.width < 2.0 * cut)
       throw std::invalid_argument("periodic box narrower than twice the neighbour cutoff");
     CellGrid g;
@@ -659,15 +633,12 @@ class DeviceEngine final : public Accelerator {
   Box box_;
   Effects effects_;
   ContactLaw law_;
-  double skin_ = 0.0, cut_max_ = 0.0, n_l_ = 0.0, n_s_ = 0.0, vol_l_ = 0.0, vol_s_ = 0.0;
-  double time_ = 0.0, Z_l_ = 0.0, Z_s_ = 0.0;
-  Lid lid_;
+  double skin_ = 0.0;
+  BedTotals bed_;
+  StepState st_;
   LidLoad lid_load_{0.0, 1.0};
-  SpringForces spring_{0.0, 0.0, 0.0};
-  Counters counters_;
   std::int64_t nl_builds_ = 0;
-  double build_time_ = 0.0, build_shear_ = 0.0;
-  bool rebuild_due_ = false, have_old_ = false;
+  bool have_old_ = false;
   DeviceView view_{};
   Buf<double> data_, data2_, red0_, red1_, red2_, m_eff_, xi_, old_xi_;
   Buf<std::uint8_t> species_, species2_;
