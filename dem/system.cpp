@@ -336,9 +336,12 @@ void System::body_and_walls(bool update_history) {
           shear_stabilizer_block(F.fx, P.mass.data(), P.z.data(), P.pvx.data(), B.K_s, B.K_s_per_mass, gd, k0, k1);
     if (spring) my.restoring_spring = restoring_spring_block(F.fz, P.species.data(), st_.spring, k0, k1);
     if (!walls) return;
+    // Locals in the loop, stored once: neighbouring threads' Part entries share a cache line.
+    std::int64_t visits = 0;
+    double lid_f = 0.0;
     try {
       for (std::size_t k = k0; k < k1; ++k) {
-        ++my.walls;
+        ++visits;
         const bool glued_reach = bumpy && near_glued(glued_, P.radius[k], P.z[k], st_.lid.z);
         if (!glued_reach && !near_walls(B, P.radius[k], P.z[k])) {
           P.xib_x[k] = P.xib_y[k] = P.xit_x[k] = P.xit_y[k] = 0.0;  // no wall contact: no wall spring
@@ -348,17 +351,19 @@ void System::body_and_walls(bool update_history) {
         Vec3 f{P.fx[k], P.fy[k], P.fz[k]}, tq{0.0, 0.0, 0.0};
         const SphereMotion m{Vec3{P.vx[k], P.vy[k], P.vz[k]}, Vec3{P.wx[k], P.wy[k], P.wz[k]},
                              Vec3{P.pvx[k], P.pvy[k], P.pvz[k]}, Vec3{P.pwx[k], P.pwy[k], P.pwz[k]}};
-        my.lid_f += wall_forces(law, B, P.mass[k], P.radius[k], P.z[k], m.v, m.w, m.pv, m.pw, P.xib_x[k], P.xib_y[k],
-                                P.xit_x[k], P.xit_y[k], update_history, f, tq);
+        lid_f += wall_forces(law, B, P.mass[k], P.radius[k], P.z[k], m.v, m.w, m.pv, m.pw, P.xib_x[k], P.xib_y[k],
+                             P.xit_x[k], P.xit_y[k], update_history, f, tq);
         if (glued_reach)
-          my.lid_f += glued_forces(glued_, law, P.id[k], Vec3{P.x[k], P.y[k], P.z[k]}, P.radius[k], P.mass[k], m, lid,
-                                   update_history, f, tq);
+          lid_f += glued_forces(glued_, law, P.id[k], Vec3{P.x[k], P.y[k], P.z[k]}, P.radius[k], P.mass[k], m, lid,
+                                update_history, f, tq);
         P.fx[k] = f.x; P.fy[k] = f.y; P.fz[k] = f.z;
         P.tx[k] = tq.x; P.ty[k] = tq.y; P.tz[k] = tq.z;
       }
     } catch (...) {
       my.error = std::current_exception();
     }
+    my.walls = visits;
+    my.lid_f = lid_f;
   });
   double lid_f = 0.0;
   for (int t = 0; t < team; ++t) {
