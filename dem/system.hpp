@@ -5,7 +5,8 @@
 // One step (t -> t + dt):
 //   1. kick v, omega by dt/2 with F(t); drift x by dt; wrap x, y; species heights Z_l, Z_s;
 //      largest displacement since the last neighbour build
-//   2. rebuild + re-sort the neighbour list if that displacement exceeds skin/2
+//   2. rebuild + re-sort the neighbour list if that displacement, the affine shear removed, passes
+//      the Verlet limit (step_rules.hpp)
 //   3. F(t+dt): clear the accumulators, then each listed body effect and the walls, one loop
 //      each, then the pair contacts over the half list
 //   4. kick v, omega by dt/2 with F(t+dt); the lid likewise with its net force

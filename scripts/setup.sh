@@ -50,7 +50,10 @@ case "$mode" in
   sanitize)
     # Every test but the long DEM shear-cell integration test (label "physics"), which runs in the
     # Release suite above: under the sanitizers it would take most of an hour.
-    build build-sanitize -DSEGFLOW_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
+    # The fuzzer runs 1 000 mutants (seed 1) in the Release suite; here 300 others (seed 2), for
+    # the memory errors only the sanitizers see (1 000 under ASan took 6 of CI's 24 minutes).
+    build build-sanitize -DSEGFLOW_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSEGFLOW_FUZZ_SEED=2 \
+      -DSEGFLOW_FUZZ_MUTANTS=300
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
       ctest --test-dir build-sanitize --output-on-failure -j "$jobs" -LE physics ;;
   *)

@@ -47,10 +47,11 @@ catch_discover_tests(segflow_dem_tests TEST_SPEC "[physics]" PROPERTIES LABELS p
 # Debian's python3 (numpy, matplotlib), for the fuzzer and the browser check.
 find_program(SEGFLOW_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 set(SEGFLOW_FUZZ_SEED 1 CACHE STRING "seed of the input fuzzer's mutants")
+set(SEGFLOW_FUZZ_MUTANTS 1000 CACHE STRING "how many mutants the input fuzzer runs")
 if(SEGFLOW_PYTHON)
   add_test(NAME fuzz_inputs
            COMMAND ${SEGFLOW_PYTHON} ${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz_inputs.py --segflow $<TARGET_FILE:segflow>
-                   --mutants 1000 --seed ${SEGFLOW_FUZZ_SEED} --keep ${CMAKE_CURRENT_BINARY_DIR}/fuzz_failures)
+                   --mutants ${SEGFLOW_FUZZ_MUTANTS} --seed ${SEGFLOW_FUZZ_SEED} --keep ${CMAKE_CURRENT_BINARY_DIR}/fuzz_failures)
   set_tests_properties(fuzz_inputs PROPERTIES LABELS fuzz TIMEOUT 1800)
 endif()
 
