@@ -96,7 +96,6 @@ class DeviceEngine final : public Accelerator {
     skin_ = s.neighbors().skin;
     bed_ = s.bed_totals();
     st_ = s.step_state();
-    lid_load_ = s.lid_load();
     nl_builds_ = s.neighbors().builds;
 
     const std::vector<Particles::ConstNamedArray> arrays = p.double_arrays();
@@ -237,15 +236,14 @@ class DeviceEngine final : public Accelerator {
   void step(const System& s) override {
     const double gd = s.current_shear_rate();
     const Physics& ph = s.physics();
-    lid_load_ = s.lid_load();
-    kick_drift(gd);
+    kick_drift(gd, s.lid_load());
     if (st_.rebuild_due) {
       build(true);
       ++st_.counters.neighbor_builds;
       st_.build_time = st_.time + law_.dt;
       st_.build_shear = gd;
     }
-    forces(gd, ph, /*update_history=*/true, /*final_kick=*/true);
+    forces(gd, ph, s.lid_load(), /*update_history=*/true, /*final_kick=*/true);
     st_.time += law_.dt;
   }
 
@@ -258,7 +256,6 @@ class DeviceEngine final : public Accelerator {
       v.pwx[k] = v.wx[k]; v.pwy[k] = v.wy[k]; v.pwz[k] = v.wz[k];
     });
     st_.lid.pvz = st_.lid.vz;
-    lid_load_ = s.lid_load();
     const Sum3 zs = ex_.transform_reduce(
         n_, [=] SEGFLOW_LAMBDA(std::size_t k) {
           const double zv = v.z[k] * v.volume[k];
@@ -273,11 +270,11 @@ class DeviceEngine final : public Accelerator {
       st_.build_time = st_.time;
       st_.build_shear = s.current_shear_rate();
     }
-    forces(s.current_shear_rate(), s.physics(), false, false);
+    forces(s.current_shear_rate(), s.physics(), s.lid_load(), false, false);
   }
 
   // The kernels; public because CUDA's extended lambdas may not live in private member functions.
-  void kick_drift(double gd) {
+  void kick_drift(double gd, const LidLoad& load) {
     const DeviceView v = view_;
     const double h = law_.half_dt, dt = law_.dt, L = box_.length, W = box_.width, hL = 0.5 * L, hW = 0.5 * W;
     const double t_since = st_.time + dt - st_.build_time;
@@ -323,12 +320,12 @@ class DeviceEngine final : public Accelerator {
     // From here the scalar rules every backend shares (step_rules.hpp).
     st_.Z_l = bed_.vol_l > 0.0 ? red.a / bed_.vol_l : 0.0;
     st_.Z_s = bed_.vol_s > 0.0 ? red.b / bed_.vol_s : 0.0;
-    if (effects_.walls) lid_kick_drift(st_.lid, lid_load_, h, dt, gd, L);
+    if (effects_.walls) lid_kick_drift(st_.lid, load, h, dt, gd, L);
     const double a_max = verlet_displacement_limit(skin_, bed_.cut_max, st_.build_shear, t_since);
     st_.rebuild_due = effects_.contacts && verlet_list_expired(a_max, red.c > a_max * a_max, gd, st_.build_shear);
   }
 
-  void forces(double gd, const Physics& ph, bool update_history, bool final_kick) {
+  void forces(double gd, const Physics& ph, const LidLoad& load, bool update_history, bool final_kick) {
     const bool grav = effects_.gravity, stab = effects_.shear_stabilizer, spring = effects_.restoring_spring, walls = effects_.walls,
                pairs = effects_.contacts;
     if (spring) {
@@ -399,7 +396,7 @@ class DeviceEngine final : public Accelerator {
       st_.lid.fz = ex_.transform_reduce(
           n_, [=] SEGFLOW_LAMBDA(std::size_t k) { return lidf[k]; }, 0.0,
           [] SEGFLOW_LAMBDA(double a, double b) { return a + b; });
-      if (final_kick) lid_final_kick(st_.lid, lid_load_, h);
+      if (final_kick) lid_final_kick(st_.lid, load, h);
     } else {
       st_.lid.fz = 0.0;
     }
@@ -636,7 +633,6 @@ class DeviceEngine final : public Accelerator {
   double skin_ = 0.0;
   BedTotals bed_;
   StepState st_;
-  LidLoad lid_load_{0.0, 1.0};
   std::int64_t nl_builds_ = 0;
   bool have_old_ = false;
   DeviceView view_{};
