@@ -118,11 +118,15 @@ namespace {
 void write_points_csv(const fs::path& file, const io::Scene& scene, const std::vector<MeasuredPoint>& measured) {
   std::ostringstream o;
   o << "# segflow calibration points, segflow " << segflow::version() << " (" << segflow::git_revision() << "), command: "
-    << io::command_line() << "\n# sigma = max(sigma_autocorr, sigma_replica) (calibrate/replicas.hpp); empty: no value\n";
+    << io::command_line()
+    << "\n# sigma = max(sigma_autocorr, sigma_pooled); sigma_pooled = t_nu k sigma_autocorr with k pooled over the "
+       "mixtures of one size ratio (error_scale; calibrate/replicas.hpp); sigma_replica: this mixture's replicas "
+       "alone; empty: no value\n";
   std::istringstream sc(scene.resolved_toml());
   for (std::string line; std::getline(sc, line);) o << "# scene: " << line << "\n";
   o << "size_ratio,shear_rate,c_l,F_hat_l,sigma_l,sigma_autocorr_l,sigma_replica_l,F_hat_s,sigma_s,sigma_autocorr_s,"
-       "sigma_replica_s,replicas,replicas_used,inertial_number,wall_seconds\n";
+       "sigma_replica_s,replicas,replicas_used,inertial_number,wall_seconds,sigma_pooled_l,sigma_pooled_s,error_scale,"
+       "error_scale_dof\n";
   auto v = [](bool has, double x) {
     if (!has || !std::isfinite(x)) return std::string();
     char b[32];
@@ -135,7 +139,10 @@ void write_points_csv(const fs::path& file, const io::Scene& scene, const std::v
       << v(hl, m.large.mean) << "," << v(hl, m.large.sigma) << "," << v(hl, m.large.se_autocorr) << ","
       << v(hl && m.large.replica_backed(), m.large.se_replica) << "," << v(hs, m.small.mean) << "," << v(hs, m.small.sigma)
       << "," << v(hs, m.small.se_autocorr) << "," << v(hs && m.small.replica_backed(), m.small.se_replica) << ","
-      << m.runs << "," << m.runs_used << "," << v(m.usable(), m.inertial_number) << "," << v(true, m.wall_seconds) << "\n";
+      << m.runs << "," << m.runs_used << "," << v(m.usable(), m.inertial_number) << "," << v(true, m.wall_seconds) << ","
+      << v(hl, m.large.se_pooled) << "," << v(hs, m.small.se_pooled) << ","
+      << v(m.scale_l.dof > 0 || m.scale_s.dof > 0, m.scale_l.dof > 0 ? m.scale_l.k : m.scale_s.k) << ","
+      << std::max(m.scale_l.dof, m.scale_s.dof) << "\n";
   }
   io::write_text_atomic(file, o.str());
 }
@@ -147,8 +154,8 @@ void write_calibration(const fs::path& dir, const io::Scene& scene, const std::v
   io::write_provenance(w, scene.resolved_toml(), io::command_line());
   // /runs: every DEM run as it came out (one bed each)
   {
-    std::vector<double> c, R, gd, Fl, sl, Fs, ss, wall, dmean, dtau;
-    std::vector<std::int64_t> seed, ok, mixture;
+    std::vector<double> c, R, gd, Fl, sl, Fs, ss, wall, dmean, dtau, zst, kst;
+    std::vector<std::int64_t> seed, ok, own_ok, mixture;
     for (std::size_t k = 0; k < pts.size(); ++k) {
       const PointResult r = runs[k].value_or(PointResult{});
       c.push_back(r.c_l);
@@ -162,7 +169,10 @@ void write_calibration(const fs::path& dir, const io::Scene& scene, const std::v
       dmean.push_back(r.delta_mean);
       dtau.push_back(r.delta_tau);
       seed.push_back(pts[k].seed);
-      ok.push_back(r.quality_ok);
+      zst.push_back(r.stationarity_z);
+      kst.push_back(r.stationarity_scale);
+      ok.push_back(r.accepted());
+      own_ok.push_back(r.quality_ok);
       std::int64_t at = -1;
       for (std::size_t m = 0; m < measured.size(); ++m)
         for (std::size_t q : measured[m].run_index)
@@ -181,10 +191,17 @@ void write_calibration(const fs::path& dir, const io::Scene& scene, const std::v
     w.write("/runs/delta_mean_over_d_l", dmean, "1");
     w.write("/runs/delta_tau_int", dtau, "s");
     w.write("/runs/wall_seconds", wall, "s");
+    w.write("/runs/stationarity_z", zst, "1");
+    w.write("/runs/stationarity_scale", kst, "1");
     w.write("/runs/quality_ok", ok, "1");
+    w.write("/runs/own_quality_ok", own_ok, "1");
+    w.attribute("/runs", "quality_ok_definition",
+                std::string("core slope, Delta at the window start and lid checks passed, and |stationarity_z| <= 3 "
+                            "stationarity_scale (the other runs' rms z at this size ratio); own_quality_ok: the run's "
+                            "own verdict, stationarity against its own autocorrelation errors"));
   }
   // /points: each mixture from its replicas (calibrate/replicas.hpp); sigma_* is what the fits use
-  std::vector<double> c, R, gd, Fl, sl, sal, srl, Fs, ss, sas, srs, bl, sum, I, phi, wall;
+  std::vector<double> c, R, gd, Fl, sl, sal, srl, spl, Fs, ss, sas, srs, sps, kl, ks, bl, sum, I, phi, wall;
   std::vector<std::int64_t> ok, nrun, nused;
   auto nan_if = [](bool has, double v) { return has ? v : NAN; };
   for (std::size_t m = 0; m < measured.size(); ++m) {
@@ -197,10 +214,14 @@ void write_calibration(const fs::path& dir, const io::Scene& scene, const std::v
     sl.push_back(nan_if(hl, p.large.sigma));
     sal.push_back(nan_if(hl, p.large.se_autocorr));
     srl.push_back(nan_if(hl && p.large.replica_backed(), p.large.se_replica));
+    spl.push_back(nan_if(hl, p.large.se_pooled));
+    kl.push_back(nan_if(p.scale_l.dof > 0, p.scale_l.k));
     Fs.push_back(nan_if(hs, p.small.mean));
     ss.push_back(nan_if(hs, p.small.sigma));
     sas.push_back(nan_if(hs, p.small.se_autocorr));
     srs.push_back(nan_if(hs && p.small.replica_backed(), p.small.se_replica));
+    sps.push_back(nan_if(hs, p.small.se_pooled));
+    ks.push_back(nan_if(p.scale_s.dof > 0, p.scale_s.k));
     bl.push_back(p.block_l);
     sum.push_back(p.sum_rule_residual);
     I.push_back(p.inertial_number);
@@ -212,7 +233,7 @@ void write_calibration(const fs::path& dir, const io::Scene& scene, const std::v
     // the profiles of the mixture's first run that passed its checks
     for (std::size_t k : p.run_index) {
       const auto& r = runs[k];
-      if (!r || !r->quality_ok || r->z.empty()) continue;
+      if (!r || !r->accepted() || r->z.empty()) continue;
       const std::string g = "/points/profiles/" + std::to_string(m);
       w.write(g + "/z", r->z, "m");
       w.write(g + "/u", r->u, "m/s");
@@ -229,10 +250,14 @@ void write_calibration(const fs::path& dir, const io::Scene& scene, const std::v
   w.write("/points/sigma_l", sl, "1");
   w.write("/points/sigma_autocorr_l", sal, "1");
   w.write("/points/sigma_replica_l", srl, "1");
+  w.write("/points/sigma_pooled_l", spl, "1");
+  w.write("/points/error_scale_l", kl, "1");
   w.write("/points/F_hat_s", Fs, "1");
   w.write("/points/sigma_s", ss, "1");
   w.write("/points/sigma_autocorr_s", sas, "1");
   w.write("/points/sigma_replica_s", srs, "1");
+  w.write("/points/sigma_pooled_s", sps, "1");
+  w.write("/points/error_scale_s", ks, "1");
   w.write("/points/block_std_l", bl, "1");
   w.write("/points/sum_rule_residual", sum, "1");
   w.write("/points/inertial_number", I, "1");
@@ -243,8 +268,11 @@ void write_calibration(const fs::path& dir, const io::Scene& scene, const std::v
   w.write("/points/replicas_used", nused, "1");
   write_points_csv(dir / "calibration_points.csv", scene, measured);
   w.attribute("/points", "sigma_definition",
-              std::string("max(sigma_autocorr, sigma_replica): sigma_autocorr = sqrt(sum se_k^2)/n of the runs' "
-                          "autocorrelation errors, sigma_replica = t_{n-1}(0.8413) std/sqrt(n) of the run means"));
+              std::string("max(sigma_autocorr, sigma_pooled): sigma_autocorr = sqrt(sum se_k^2)/n of the runs' "
+                          "autocorrelation errors; sigma_pooled = t_nu(0.8413) k sigma_autocorr, k^2 the replicas' "
+                          "variance over n sigma_autocorr^2 pooled over the mixtures of this size ratio (nu degrees of "
+                          "freedom, calibrate/replicas.hpp); sigma_replica = t_{n-1}(0.8413) std/sqrt(n) of this "
+                          "mixture's run means alone (shown, not used: a weight from one or two degrees of freedom moves the fit)"));
   for (const auto& [Rv, list] : fits) {
     char gname[64];
     std::snprintf(gname, sizeof gname, "/fits/R%g", Rv);
@@ -265,6 +293,29 @@ void write_calibration(const fs::path& dir, const io::Scene& scene, const std::v
     }
   }
   w.commit();
+}
+
+// The stationarity of each fit's runs, judged together (calibrate/stationarity.hpp).
+void report_stationarity(const std::vector<RunGroupStationarity>& groups) {
+  std::printf("\n  stationarity of the averaging windows (z: the halves' difference over its autocorrelation error;\n"
+              "  a run passes at |z| <= 3 k, k the rms z of the other runs of its size ratio):\n");
+  for (const RunGroupStationarity& g : groups) {
+    double kmin = INFINITY, kmax = 0.0;
+    std::size_t out = 0, n = 0;
+    for (const StationarityVerdict& v : g.verdict.runs) {
+      if (!std::isfinite(v.z)) continue;
+      ++n;
+      kmin = std::min(kmin, v.scale);
+      kmax = std::max(kmax, v.scale);
+      out += v.stationary ? 0 : 1;
+    }
+    if (n == 0) continue;
+    std::printf("    R = %g  gammadot = %g: %zu runs, k = %.2f-%.2f, %zu non-stationary; mean z = %+.2f +- %.2f%s\n",
+                g.size_ratio, g.shear_rate, n, kmin, kmax, out, g.verdict.drift, g.verdict.drift_error,
+                g.verdict.common_drift ? "  WARNING: the runs drift together (a transient outlasts the settling time: "
+                                         "lengthen dem.run.average_start)"
+                                       : "");
+  }
 }
 
 // A fit the points contradict (chi^2 far above its degrees of freedom) is announced, with what was
@@ -353,21 +404,23 @@ int run_calibration(const CalibrationRequest& o) {
   }
 
   std::vector<std::optional<PointResult>> runs;
-  std::size_t missing = 0, failed_quality = 0;
+  std::size_t missing = 0;
   for (const SweepPoint& p : pts) {
     runs.push_back(read_point(p));
     if (!runs.back()) ++missing;
-    else if (!runs.back()->quality_ok) ++failed_quality;
   }
   if (missing > 0)
     throw std::runtime_error(std::to_string(missing) + " of " + std::to_string(pts.size()) +
                              " runs have no result yet; run without --fit-only (or wait for the SLURM tasks)");
+  report_stationarity(judge_runs(pts, runs));
+  std::size_t failed_quality = 0;
+  for (const auto& r : runs) failed_quality += r->accepted() ? 0 : 1;
   if (failed_quality > 0)
     std::printf("\n  WARNING: %zu run(s) fail their quality checks and are left out of their points (flags in "
                 "calibration.h5 /runs)\n", failed_quality);
   const std::vector<MeasuredPoint> measured = measured_points(pts, runs);
   std::map<double, std::vector<MeasuredPoint>> by_R;
-  std::printf("\n  points (mean of the replicas that passed; sigma = max(autocorrelation, replica scatter)):\n");
+  std::printf("\n  points (mean of the replicas that passed; sigma = max(autocorrelation, pooled replica scale)):\n");
   for (const MeasuredPoint& m : measured) {
     by_R[m.size_ratio].push_back(m);
     if (!m.usable()) {
@@ -380,8 +433,8 @@ int run_calibration(const CalibrationRequest& o) {
       char b[160];
       if (st.n == 0) std::snprintf(b, sizeof b, "%-36s", "-");
       else if (st.replica_backed())
-        std::snprintf(b, sizeof b, "%.4f +- %.4f (autocorr %.4f, replicas %.4f)", st.mean, st.sigma, st.se_autocorr,
-                      st.se_replica);
+        std::snprintf(b, sizeof b, "%.4f +- %.4f (autocorr %.4f, pooled %.4f, own replicas %.4f)", st.mean, st.sigma,
+                      st.se_autocorr, st.se_pooled, st.se_replica);
       else std::snprintf(b, sizeof b, "%.4f +- %.4f (one run's own estimate)", st.mean, st.sigma);
       return std::string(b);
     };
@@ -395,6 +448,13 @@ int run_calibration(const CalibrationRequest& o) {
   for (const auto& [R, list] : by_R) {
     const auto fp = force_points(list);
     std::printf("\n  R = %g: %zu force points from %zu mixtures\n", R, fp.size(), list.size());
+    for (const MeasuredPoint& m : list)
+      if (m.usable() && m.scale_l.dof > 0) {
+        std::printf("    error scale k = %.2f from the replicas of %zu mixtures (%d dof): a run's autocorrelation error "
+                    "understates the bed-to-bed scatter %.2f times; every sigma carries it\n",
+                    m.scale_l.k, m.scale_l.mixtures, m.scale_l.dof, m.scale_l.k);
+        break;
+      }
     std::vector<FitResult> for_file;
     auto attempt = [&](Model m, FitSpecies sp) -> const FitResult* {
       try {

@@ -43,4 +43,26 @@ ReplicaStats combine_replicas(const std::vector<double>& means, const std::vecto
   return r;
 }
 
+PooledScale pooled_error_scale(const std::vector<const ReplicaStats*>& points) {
+  PooledScale s;
+  double sum = 0.0;
+  for (const ReplicaStats* p : points) {
+    if (!p || p->n < 2 || !(p->se_autocorr > 0.0)) continue;
+    const double n = static_cast<double>(p->n);
+    const double r = p->scatter * p->scatter / (n * p->se_autocorr * p->se_autocorr);
+    sum += (n - 1.0) * r;
+    s.dof += static_cast<int>(p->n - 1);
+    ++s.mixtures;
+  }
+  if (s.dof > 0) s.k = std::sqrt(sum / s.dof);
+  return s;
+}
+
+void apply_pooled_scale(ReplicaStats& st, const PooledScale& s) {
+  if (s.dof < 1 || st.n == 0) return;
+  const double p = 0.5 * (1.0 + closures::one_sigma_coverage());
+  st.se_pooled = closures::student_t_quantile(p, s.dof) * s.k * st.se_autocorr;
+  st.sigma = std::max(st.se_autocorr, st.se_pooled);
+}
+
 }  // namespace segflow::calibrate

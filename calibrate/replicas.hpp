@@ -12,8 +12,28 @@
 // (1.84 for n = 2, 1.32 for n = 3, 1.14 for n = 5), so that mean +- sigma covers the true mean
 // in 68.3 % of reruns although s comes from a few replicas. One run has no replica error: its
 // sigma is that run's own estimate, and is flagged as such.
+//
+// Two or three beds give s one or two degrees of freedom: a mixture whose beds happen to agree
+// gets a sigma several times too small, and a fit through it inherits that. The mixtures of one
+// fit share how far their runs' autocorrelation errors understate the bed-to-bed scatter, so
+// that factor is measured once from all of them (pooled variance, nu = sum_p (n_p - 1) degrees
+// of freedom):
+//   k^2 = sum_p (n_p - 1) r_p / nu,   r_p = s_p^2 / (n_p se_autocorr,p^2)
+// (E[s_p^2] = k^2 mean_j se_j^2 = k^2 n_p se_autocorr,p^2 when every run's true error is k times
+// its own), and every mixture then gets
+//   se_pooled = t_nu k se_autocorr,p,     sigma = max(se_autocorr, se_pooled).
+// For one mixture se_pooled is its own se_replica exactly; over eight mixtures of two beds it
+// rests on eight degrees of freedom instead of one. The mixture's own se_replica is kept for
+// comparison but is not a weight: a weight estimated from one or two degrees of freedom moves the
+// fit from rerun to rerun. Measured on the main job's four beds at R = 2, fitted as two halves
+// (seeds 1-2 and 3-4): with sigma = max(se_autocorr, se_replica, se_pooled) the halves' F_l0
+// differ by 2.7 of their stated errors, with sigma = max(se_autocorr, se_pooled) by 1.4. Where k
+// differs between mixtures (there, c_l = 0.25 scatters 1.9 times its autocorrelation error while
+// large-rich mixtures scatter less than theirs), the fit's chi^2 sees it and scales the
+// parameter errors (closures/fit.hpp).
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <vector>
 
@@ -25,7 +45,9 @@ struct ReplicaStats {
   double scatter = 0.0;         // sample std of the run means (0 for n = 1)
   double se_autocorr = 0.0;     // sqrt(sum se_k^2) / n
   double se_replica = 0.0;      // t_{n-1} scatter / sqrt(n) (0 for n = 1)
-  double sigma = 0.0;           // max(se_autocorr, se_replica): the point's 1-sigma error
+  double se_pooled = NAN;       // t_nu k se_autocorr with the fit's pooled k (NaN: not pooled)
+  double sigma = 0.0;           // max(se_autocorr, se_pooled) once pooled (before: max(se_autocorr,
+                                // se_replica)): the point's 1-sigma error
   bool replica_backed() const { return n >= 2; }
 };
 
@@ -34,5 +56,17 @@ double replica_t_factor(std::size_t n);
 
 // Throws std::invalid_argument for no runs, sizes that differ, or non-finite or negative errors.
 ReplicaStats combine_replicas(const std::vector<double>& means, const std::vector<double>& autocorr_se);
+
+// k and nu of the mixtures given (those with n >= 2 and se_autocorr > 0 count; nu = 0: none did,
+// k = 1). k may come out below 1 (replicas that agree better than their own noise); sigma never
+// drops below se_autocorr.
+struct PooledScale {
+  double k = 1.0;
+  int dof = 0;
+  std::size_t mixtures = 0;
+};
+PooledScale pooled_error_scale(const std::vector<const ReplicaStats*>& points);
+// Sets se_pooled and sigma from the pooled scale (nothing changes when s.dof = 0).
+void apply_pooled_scale(ReplicaStats& st, const PooledScale& s);
 
 }  // namespace segflow::calibrate

@@ -94,6 +94,7 @@ std::vector<SweepPoint> sweep_points(const io::SceneOptions& opt, const fs::path
           p.c_l = c;
           p.replica = k;
           p.seed = seed0 + k;
+          p.window_start = s.real("dem.run.average_start");
           p.scene_text = s.resolved_toml();
           p.hash = point_hash(p.scene_text);
           p.dir = out_dir / "points" /
@@ -127,6 +128,20 @@ std::optional<PointResult> read_point(const SweepPoint& p) {
     out.solid_fraction = A("solid_fraction");
     out.wall_seconds = A("wall_seconds");
     out.quality_ok = r.attribute_int("/quality", "all_ok") == 1;
+    out.other_checks_ok = out.quality_ok;
+    if (r.has_attribute("/quality", "slope_ok"))
+      out.other_checks_ok = r.attribute_int("/quality", "slope_ok") == 1 && r.attribute_int("/quality", "delta_ok") == 1 &&
+                            r.attribute_int("/quality", "lid_ok") == 1;
+    // the force meter's series over the averaging window; by the sum rule N_l F_res,l = -N_s F_res,s
+    // either species' series gives the same z
+    if (r.exists("/series/time")) {
+      const std::vector<double> t = r.doubles("/series/time");
+      const std::vector<double> F = r.doubles(out.c_l > 0.0 ? "/series/F_res_l" : "/series/F_res_s");
+      std::vector<double> window;
+      for (std::size_t k = 0; k < t.size() && k < F.size(); ++k)
+        if (t[k] >= p.window_start - 1e-12) window.push_back(F[k]);  // as the DEM: from average_start on
+      out.stationarity_z = half_window_z(window);
+    }
     if (r.has_attribute("/results", "delta_mean_over_d_l")) out.delta_mean = A("delta_mean_over_d_l");
     if (r.has_attribute("/results", "delta_tau_int_seconds")) out.delta_tau = A("delta_tau_int_seconds");
     if (r.exists("/profiles/z")) {
@@ -174,7 +189,7 @@ std::vector<MeasuredPoint> measured_points(const std::vector<SweepPoint>& pts,
       // a species present in the bed needs a finite force and a positive error to count
       const bool l_ok = !(r->c_l > 0.0) || (std::isfinite(r->F_hat_l) && el > 0.0);
       const bool s_ok = !(r->c_l < 1.0) || (std::isfinite(r->F_hat_s) && es > 0.0);
-      if (!r->quality_ok || !l_ok || !s_ok) continue;
+      if (!r->accepted() || !l_ok || !s_ok) continue;
       ++m.runs_used;
       Fl.push_back(r->F_hat_l);
       sl.push_back(el);
@@ -204,7 +219,58 @@ std::vector<MeasuredPoint> measured_points(const std::vector<SweepPoint>& pts,
     if (has_l) m.large = combine_replicas(Fl, sl);
     if (has_s) m.small = combine_replicas(Fs, ss);
   }
+  // one error scale per fit: the mixtures of one size ratio and shear rate
+  for (const MeasuredPoint& a : out) {
+    std::vector<const ReplicaStats*> l, s;
+    for (const MeasuredPoint& b : out)
+      if (b.usable() && b.size_ratio == a.size_ratio && b.shear_rate == a.shear_rate) {
+        l.push_back(&b.large);
+        s.push_back(&b.small);
+      }
+    const PooledScale kl = pooled_error_scale(l), ks = pooled_error_scale(s);
+    for (MeasuredPoint& b : out)
+      if (b.size_ratio == a.size_ratio && b.shear_rate == a.shear_rate && b.scale_l.dof == 0 && b.scale_s.dof == 0) {
+        b.scale_l = kl;
+        b.scale_s = ks;
+      }
+  }
+  for (MeasuredPoint& m : out) {
+    if (!m.usable()) continue;
+    apply_pooled_scale(m.large, m.scale_l);
+    apply_pooled_scale(m.small, m.scale_s);
+  }
   return out;
+}
+
+std::vector<RunGroupStationarity> judge_runs(const std::vector<SweepPoint>& pts,
+                                             std::vector<std::optional<PointResult>>& results) {
+  std::vector<RunGroupStationarity> groups;
+  for (std::size_t k = 0; k < pts.size(); ++k) {
+    const bool seen = std::any_of(groups.begin(), groups.end(), [&](const RunGroupStationarity& g) {
+      return g.size_ratio == pts[k].size_ratio && g.shear_rate == pts[k].shear_rate;
+    });
+    if (seen) continue;
+    RunGroupStationarity g;
+    g.size_ratio = pts[k].size_ratio;
+    g.shear_rate = pts[k].shear_rate;
+    std::vector<std::size_t> members;
+    std::vector<double> z;
+    for (std::size_t q = 0; q < pts.size(); ++q)
+      if (pts[q].size_ratio == g.size_ratio && pts[q].shear_rate == g.shear_rate && results[q]) {
+        members.push_back(q);
+        // a run that failed another check is no sample of a good run's z
+        z.push_back(results[q]->other_checks_ok ? results[q]->stationarity_z : NAN);
+      }
+    g.verdict = judge_stationarity(z);
+    for (std::size_t j = 0; j < members.size(); ++j) {
+      PointResult& r = *results[members[j]];
+      r.stationarity_scale = g.verdict.runs[j].scale;
+      // a file without the series (older) keeps its own verdict
+      r.stationary = std::isfinite(r.stationarity_z) ? g.verdict.runs[j].stationary : r.quality_ok;
+    }
+    groups.push_back(std::move(g));
+  }
+  return groups;
 }
 
 std::vector<closures::ForcePoint> force_points(const std::vector<MeasuredPoint>& points) {

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "calibrate/replicas.hpp"
+#include "calibrate/stationarity.hpp"
 #include "closures/fit.hpp"
 #include "io/scene_options.hpp"
 
@@ -23,6 +24,7 @@ namespace segflow::calibrate {
 struct SweepPoint {
   double size_ratio = 2.0, c_l = 0.5, shear_rate = 10.0;
   std::int64_t replica = 0, seed = 1;
+  double window_start = 0.0;  // dem.run.average_start [s after shear onset]
   std::string scene_text;  // the point's resolved scene (what its DEM run reads)
   std::string hash;        // of the physics in scene_text (not of [calibrate] or [output])
   std::filesystem::path dir;
@@ -44,12 +46,26 @@ struct PointResult {
   double c_l = 0.0, F_hat_l = NAN, F_hat_s = NAN, se_l = NAN, se_s = NAN, block_l = NAN, block_s = NAN;
   double sum_rule_residual = NAN, inertial_number = NAN, solid_fraction = NAN, wall_seconds = NAN;
   double delta_mean = NAN, delta_tau = NAN;  // <Delta> / d_l and Delta's tau_int [s] (absent in old files: NaN)
-  bool quality_ok = false;
+  bool quality_ok = false;            // the run's own verdict (dem_run.h5 /quality/all_ok)
+  bool other_checks_ok = false;       // its checks but stationarity: core slope, Delta, lid
+  double stationarity_z = NAN;        // half_window_z of its force series (calibrate/stationarity.hpp)
+  double stationarity_scale = 1.0;    // k_(-r) of the runs it was judged with
+  bool stationary = false;            // |z| <= 3 k_(-r): set by judge_runs
+  bool accepted() const { return other_checks_ok && stationary; }
   std::vector<double> z, u, phi, c_profile, pressure;
 };
 
+// Judges every run's stationarity against the other runs of its size ratio and shear rate
+// (calibrate/stationarity.hpp); returns each group's verdict, keyed by (R, gammadot).
+struct RunGroupStationarity {
+  double size_ratio = 2.0, shear_rate = 10.0;
+  EnsembleStationarity verdict;
+};
+std::vector<RunGroupStationarity> judge_runs(const std::vector<SweepPoint>& pts,
+                                             std::vector<std::optional<PointResult>>& results);
+
 // A mixture of the sweep measured by its replicas (calibrate/replicas.hpp). Runs that fail their
-// quality checks are left out; the point is usable when two runs pass (one, for a sweep of one
+// quality checks (PointResult::accepted) are left out; the point is usable when two runs pass (one, for a sweep of one
 // replica per point, whose error is then that run's own estimate).
 struct MeasuredPoint {
   double size_ratio = 2.0, shear_rate = 10.0, c_target = 0.5;
@@ -60,10 +76,13 @@ struct MeasuredPoint {
   double wall_seconds = 0.0;             // all its runs
   double inertial_number = NAN, solid_fraction = NAN, sum_rule_residual = 0.0;
   std::vector<std::size_t> run_index;    // into the sweep's runs, in replica order
+  PooledScale scale_l, scale_s;          // the pooled error scales its sigmas carry
   bool usable() const { return runs_used > 0; }
 };
 
-// Groups the runs (results[k] of pts[k]; nullopt: no result) by mixture, in sweep order.
+// Groups the runs (results[k] of pts[k]; nullopt: no result) by mixture, in sweep order, and sets
+// each mixture's sigma from the error scale pooled over the mixtures of its size ratio and shear
+// rate (calibrate/replicas.hpp).
 std::vector<MeasuredPoint> measured_points(const std::vector<SweepPoint>& pts,
                                            const std::vector<std::optional<PointResult>>& results);
 

@@ -47,6 +47,10 @@ void write_synthetic_run(const calibrate::SweepPoint& p, double F_l, double F_s,
   for (const char* k : {"sum_rule_residual", "inertial_number", "solid_fraction", "wall_seconds"}) w.attribute("/results", k, 0.0);
   w.group("/quality");
   w.attribute("/quality", "all_ok", std::int64_t{quality_ok ? 1 : 0});
+  // a failing run fails the core-slope check (a run without a force series keeps its own
+  // stationarity verdict)
+  w.attribute("/quality", "slope_ok", std::int64_t{quality_ok ? 1 : 0});
+  for (const char* k : {"delta_ok", "lid_ok", "stationary_ok"}) w.attribute("/quality", k, std::int64_t{1});
   w.commit();
 }
 
@@ -224,7 +228,7 @@ TEST_CASE("mpirun -np 2 over a tiny sweep gives the serial run's result set", "[
 #endif
 }
 
-TEST_CASE("replicas: a point's sigma is the larger of its runs' scatter and their own errors, and the fit uses it",
+TEST_CASE("replicas: a point's sigma carries its runs' scatter, pooled over the mixtures, and the fit uses it",
           "[calibrate][replicas]") {
   // synthetic runs: two beds per point whose means differ by far more than each run's own error
   const fs::path d = fresh_dir("cal_replicas");
@@ -247,11 +251,16 @@ TEST_CASE("replicas: a point's sigma is the larger of its runs' scatter and thei
   const auto sr = r.doubles("/points/sigma_replica_l"), F = r.doubles("/points/F_hat_l");
   REQUIRE(sigma.size() == 7);
   CHECK(r.integers("/runs/seed").size() == 14);
-  const double expect = calibrate::replica_t_factor(2) * std::sqrt(2.0 * 0.02 * 0.02) / std::sqrt(2.0);
+  // every mixture's beds differ by 0.04: s / sqrt(2) = 0.02. Its own replica error has one degree
+  // of freedom (t_1); pooled over the seven mixtures, seven (t_7), and k = 0.02 / sigma_autocorr.
+  const double own = calibrate::replica_t_factor(2) * 0.02, pooled = calibrate::replica_t_factor(8) * 0.02;
+  const auto sp = r.doubles("/points/sigma_pooled_l"), kk = r.doubles("/points/error_scale_l");
   for (std::size_t k = 0; k < 7; ++k) {
     CHECK(sa[k] == Approx(std::sqrt(2.0) * 0.001 / 2.0));
-    CHECK(sr[k] == Approx(expect));
-    CHECK(sigma[k] == Approx(expect));
+    CHECK(sr[k] == Approx(own));
+    CHECK(sp[k] == Approx(pooled));
+    CHECK(sigma[k] == Approx(pooled));
+    CHECK(kk[k] == Approx(0.02 / sa[k]));
     CHECK(F[k] == Approx(truth.F_l(r.doubles("/points/c_l")[k])).margin(1e-12));  // the offsets cancel
   }
   // the fit weighs the points by the replica error: its F_l0 error is of that order, not the 0.001

@@ -96,3 +96,82 @@ TEST_CASE("replica sigma covers the true mean ~68 % of the time; one run's autoc
   INFO("no offset, 3000 samples, one run: " << long_run.autocorr_only);
   CHECK(long_run.autocorr_only == Approx(0.683).margin(0.05));
 }
+
+namespace {
+
+// A synthetic sweep of `mixtures` mixtures, `beds` runs each: run j of mixture p has its own
+// autocorrelation error se (drawn between 0.005 and 0.1, as the sweep's large-rich and dilute
+// mixtures differ) and a true error k se about the true mean. Returns, over many sweeps, the
+// fraction of mixtures whose pooled sigma covers the truth, and the mean of k_hat^2.
+struct PooledCoverage {
+  double covered = 0.0, own_covered = 0.0, mean_k2 = 0.0;
+};
+PooledCoverage pooled_coverage(std::size_t mixtures, std::size_t beds, double k, int sweeps, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  std::uniform_real_distribution<double> log_se(std::log(0.005), std::log(0.1));
+  int in = 0, in_own = 0, total = 0;
+  double k2 = 0.0;
+  for (int t = 0; t < sweeps; ++t) {
+    std::vector<calibrate::ReplicaStats> pts;
+    for (std::size_t p = 0; p < mixtures; ++p) {
+      std::vector<double> m, se;
+      const double s = std::exp(log_se(rng));
+      for (std::size_t j = 0; j < beds; ++j) {
+        se.push_back(s * (j % 2 == 0 ? 0.8 : 1.2));  // the beds' own errors differ a little
+        m.push_back(1.5 + k * se.back() * n01(rng));
+      }
+      pts.push_back(calibrate::combine_replicas(m, se));
+    }
+    std::vector<const calibrate::ReplicaStats*> ptr;
+    for (const auto& p : pts) ptr.push_back(&p);
+    const calibrate::PooledScale sc = calibrate::pooled_error_scale(ptr);
+    k2 += sc.k * sc.k;
+    for (auto& p : pts) {
+      in_own += std::fabs(p.mean - 1.5) <= p.sigma;
+      calibrate::apply_pooled_scale(p, sc);
+      in += std::fabs(p.mean - 1.5) <= p.sigma;
+      ++total;
+    }
+  }
+  const double n = static_cast<double>(total);
+  return {static_cast<double>(in) / n, static_cast<double>(in_own) / n, k2 / sweeps};
+}
+
+}  // namespace
+
+TEST_CASE("pooled error scale: k from the replicas of every mixture, one mixture gives its own replica error",
+          "[replicas]") {
+  // two mixtures by hand: r_1 = s_1^2 / (n se_1^2)
+  const auto a = calibrate::combine_replicas({1.0, 1.2}, {0.05, 0.05});  // s = 0.1414, se = 0.0354: r = 8
+  const auto b = calibrate::combine_replicas({2.0, 2.0, 2.3}, {0.1, 0.1, 0.1});  // s = 0.1732, se = 0.0577: r = 3
+  const calibrate::PooledScale sc = calibrate::pooled_error_scale({&a, &b});
+  CHECK(sc.dof == 3);
+  CHECK(sc.mixtures == 2);
+  CHECK(sc.k == Approx(std::sqrt((1.0 * 8.0 + 2.0 * 3.0) / 3.0)));
+  // a single mixture: the pooled error is its own replica error
+  auto c = calibrate::combine_replicas({1.5, 1.7, 1.6}, {0.01, 0.02, 0.02});
+  const calibrate::PooledScale own = calibrate::pooled_error_scale({&c});
+  calibrate::apply_pooled_scale(c, own);
+  CHECK(c.se_pooled == Approx(c.se_replica));
+  // no replicas: nothing pooled, sigma stays the run's own
+  auto one = calibrate::combine_replicas({1.6}, {0.04});
+  const calibrate::PooledScale none = calibrate::pooled_error_scale({&one});
+  CHECK(none.dof == 0);
+  calibrate::apply_pooled_scale(one, none);
+  CHECK(one.sigma == Approx(0.04));
+  CHECK(std::isnan(one.se_pooled));
+}
+
+TEST_CASE("pooled sigma covers the true mean ~68 % of the time with two beds; k_hat^2 is unbiased",
+          "[replicas]") {
+  for (double k : {1.0, 2.5}) {
+    const PooledCoverage c = pooled_coverage(8, 2, k, 3000, 11 + static_cast<unsigned>(k));
+    INFO("k = " << k << ": pooled " << c.covered << ", the mixture's own replicas " << c.own_covered
+                << ", mean k_hat^2 " << c.mean_k2);
+    CHECK(c.mean_k2 == Approx(k * k).epsilon(0.05));
+    if (k > 1.0) CHECK(c.covered == Approx(0.683).margin(0.02));  // the floor at se_autocorr never binds
+    else CHECK(c.covered >= 0.68);                                   // the floor adds coverage where k_hat < 1
+    CHECK(c.covered <= 0.80);
+  }
+}
