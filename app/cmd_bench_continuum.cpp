@@ -43,6 +43,7 @@ struct Variant {
   bool krylov;
   Reconstruction reconstruction;
   const char* label;
+  SteadyMethod steady = SteadyMethod::march;  // newton: the steady solver (rtol does not apply; one row)
 };
 
 Numerics numerics_for(const Variant& v, double rtol) {
@@ -52,6 +53,7 @@ Numerics numerics_for(const Variant& v, double rtol) {
   num.reconstruction = v.reconstruction;
   num.rtol = rtol;
   num.atol = rtol * 1e-4;
+  num.steady_method = v.steady;
   return num;
 }
 
@@ -160,7 +162,8 @@ int run_bench(const BenchOptions& o) {
   const std::vector<Variant> variants_1d = {{Integrator::bdf, false, Reconstruction::vanleer, "bdf"},
                                             {Integrator::bdf, false, Reconstruction::upwind, "bdf"},
                                             {Integrator::imex, false, Reconstruction::vanleer, "imex"},
-                                            {Integrator::erk, false, Reconstruction::vanleer, "erk"}};
+                                            {Integrator::erk, false, Reconstruction::vanleer, "erk"},
+                                            {Integrator::bdf, false, Reconstruction::vanleer, "newton", SteadyMethod::newton}};
   const std::vector<double> rtols = o.quick ? std::vector<double>{1e-6} : std::vector<double>{1e-4, 1e-6, 1e-8};
   auto log_row = [&](const Row& r) {
     if (!o.json)
@@ -185,6 +188,7 @@ int run_bench(const BenchOptions& o) {
     const LogisticProfile exact(s.depth, s.D / (s.K * B), s.c_mean);
     for (const Variant& v : variants_1d)
       for (double rtol : rtols) {
+        if (v.steady == SteadyMethod::newton && rtol != 1e-6) continue;
         std::vector<int> grids = {25, 50, 100, 200, 400};
         if (v.reconstruction == Reconstruction::upwind) grids = {25, 50, 100, 200, 400, 800, 1600, 3200};
         if (v.integrator != Integrator::bdf) grids = {25, 50, 100, 200};  // explicit stability limits: cost ~ n^2
@@ -220,6 +224,7 @@ int run_bench(const BenchOptions& o) {
     for (const Variant& v : variants_1d)
       for (double rtol : rtols)
         for (int n : grids) {
+          if (v.steady == SteadyMethod::newton && rtol != 1e-6) continue;
           s.nz = n;
           const Solve r = solve_steady(s, tanh2, numerics_for(v, rtol), 3);
           const double err = r.failure.empty() ? max_diff(r.c, restrict_to(ref.c, 1, n, 1, fine.nz / n)) : NAN;
@@ -247,12 +252,14 @@ int run_bench(const BenchOptions& o) {
     const Solve ref = o.quick ? Solve{} : solve_steady(fine, tanh2, ref_num, 1);
     const std::vector<Variant> variants_2d = {{Integrator::bdf, true, Reconstruction::vanleer, "bdf-gmres"},
                                               {Integrator::bdf, false, Reconstruction::vanleer, "bdf-klu"},
-                                              {Integrator::bdf, true, Reconstruction::upwind, "bdf-gmres"}};
+                                              {Integrator::bdf, true, Reconstruction::upwind, "bdf-gmres"},
+                                              {Integrator::bdf, true, Reconstruction::vanleer, "newton", SteadyMethod::newton}};
     const std::vector<std::pair<int, int>> grids = o.quick ? std::vector<std::pair<int, int>>{{200, 50}}
                                                            : std::vector<std::pair<int, int>>{{20, 5}, {40, 10}, {80, 20}, {200, 50}};
     for (const Variant& v : variants_2d)
       for (double rtol : std::vector<double>{1e-4, 1e-6}) {
         if (o.quick && (rtol != 1e-6 || !v.krylov || v.reconstruction != Reconstruction::vanleer)) continue;
+        if (v.steady == SteadyMethod::newton && rtol != 1e-6) continue;
         for (auto [nx, nz] : grids) {
           s.nx = nx;
           s.nz = nz;

@@ -94,6 +94,7 @@ void write_fields(const fs::path& h5, const io::Scene& scene, const Operator& m,
   w.attribute("/solver", "nonlinear_convergence_failures", std::int64_t{st.nonlin_conv_fails});
   w.attribute("/solver", "error_test_failures", std::int64_t{st.err_test_fails});
   w.attribute("/solver", "steady", std::int64_t{s.traj.steady});
+  w.attribute("/solver", "method", s.traj.method);  // newton: /fields/time holds 0 and the pseudo time
   w.attribute("/solver", "mass_drift", s.traj.mass_drift);
   w.attribute("/solver", "flux_imbalance", s.traj.flux_imbalance);
   w.attribute("/solver", "wall_seconds", s.traj.wall_seconds);
@@ -131,7 +132,9 @@ int solve(SceneOptions opt, const std::vector<std::string>& models, const std::s
   for (const std::string& t : scene.string_list("continuum.terms")) std::printf(" %s", t.c_str());
   std::printf("\n  grid %d x %d cells, %s reconstruction, rtol %.1e, %s\n", setup.flow.nx, setup.flow.nz,
               reconstruction_name(setup.numerics.reconstruction), setup.numerics.rtol,
-              setup.plan.until_steady ? "march to steady state" : "transient");
+              !setup.plan.until_steady                                  ? "transient"
+              : setup.numerics.steady_method == SteadyMethod::newton ? "steady state by Newton-Krylov (pseudo-transient)"
+                                                                       : "march to steady state");
 
   std::vector<Solved> done;
   std::vector<std::unique_ptr<Operator>> models_built;
@@ -153,6 +156,7 @@ int solve(SceneOptions opt, const std::vector<std::string>& models, const std::s
     Solved s;
     s.model = cl.name();
     s.traj = integrate(m, setup.numerics, c0, setup.plan, on_output);
+    if (s.traj.method.rfind("march after", 0) == 0) std::printf("\n  %s: %s\n", cl.name(), s.traj.method.c_str());
     const Grid& g = m.physics().grid;
     if (g.nx == 1)
       for (const auto& f : s.traj.fields) s.index.push_back(segregation_index(f.data(), g.nz));

@@ -53,6 +53,7 @@ ContinuumSetup continuum_from_scene(const io::Scene& s) {
   n.atol = s.real("continuum.solver.atol");
   n.steady_tol = s.real("continuum.solver.steady_tol");
   n.positivity_constraints = s.boolean("continuum.solver.positivity_constraints");
+  n.steady_method = steady_method_from_name(s.string("continuum.solver.steady_method"));
 
   RunPlan& p = out.plan;
   p.until_steady = s.string("continuum.solver.mode") == "steady";

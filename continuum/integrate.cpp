@@ -1,4 +1,6 @@
 #include "continuum/integrate.hpp"
+#include "continuum/line_preconditioner.hpp"
+#include "continuum/steady_solver.hpp"
 
 #include <arkode/arkode_arkstep.h>
 #include <cvode/cvode.h>
@@ -87,79 +89,6 @@ class SparseSink : public JacobianSink {
   double* data_;
   const SparsePattern& p_;
   double scale_;
-};
-
-// Collects the diagonal, the vertical (same column, adjacent) entries and the upstream (previous
-// column, same row) entries of a Jacobian; `west` may be null.
-class ColumnTridiagonalSink : public JacobianSink {
- public:
-  ColumnTridiagonalSink(int nz, std::vector<double>& lo, std::vector<double>& di, std::vector<double>& up,
-                        std::vector<double>* west = nullptr)
-      : nz_(nz), lo_(lo), di_(di), up_(up), west_(west) {}
-  void add(int r, int c, double v) override {
-    if (r == c) di_[static_cast<std::size_t>(r)] += v;
-    else if (r / nz_ == c / nz_ && c == r - 1) lo_[static_cast<std::size_t>(r)] += v;
-    else if (r / nz_ == c / nz_ && c == r + 1) up_[static_cast<std::size_t>(r)] += v;
-    else if (west_ && c == r - nz_) (*west_)[static_cast<std::size_t>(r)] += v;
-  }
-
- private:
-  int nz_;
-  std::vector<double>&lo_, &di_, &up_;
-  std::vector<double>* west_;
-};
-
-// Line-implicit preconditioner for Newton-Krylov in 2D: P = I - gamma (J_z + J_west), with J_z the
-// vertical (segregation, diffusion, w-advection) part of the first-order Jacobian plus every
-// diagonal term, and J_west its coupling to the upstream column (upwind advection, and the
-// backward half of streamwise diffusion). P is block lower bidiagonal in columns, so it is solved
-// exactly by one downstream sweep of Thomas solves: the stiff vertical physics and the streamwise
-// transport are both inside it, and only the downstream half of x-diffusion and the second-order
-// corrections are left to GMRES. The monotone first-order scheme makes each block an M-matrix,
-// so Thomas needs no pivoting.
-struct LinePreconditioner {
-  int nx = 0, nz = 0;
-  std::vector<double> lo, di, up, west;  // saved J_z and upstream coupling
-  std::vector<double> cprime, inv_den;  // factors of I - gamma J_z
-  void assemble(const Operator& m, const double* y, const std::vector<Term>& terms) {
-    const std::size_t n = static_cast<std::size_t>(m.size());
-    lo.assign(n, 0.0);
-    di.assign(n, 0.0);
-    up.assign(n, 0.0);
-    west.assign(n, 0.0);
-    ColumnTridiagonalSink sink(nz, lo, di, up, &west);
-    m.jacobian(y, sink, terms);
-  }
-  void factor(double gamma) {
-    const std::size_t n = di.size();
-    cprime.resize(n);
-    inv_den.resize(n);
-    for (int i = 0; i < nx; ++i) {
-      const std::size_t o = static_cast<std::size_t>(i) * static_cast<std::size_t>(nz);
-      for (int j = 0; j < nz; ++j) {
-        const std::size_t k = o + static_cast<std::size_t>(j);
-        const double b = 1.0 - gamma * di[k], a = -gamma * lo[k], c = -gamma * up[k];
-        const double den = j == 0 ? b : b - a * cprime[k - 1];
-        inv_den[k] = 1.0 / den;
-        cprime[k] = c * inv_den[k];
-      }
-    }
-  }
-  void solve(const double* r, double* z, double gamma) const {
-    for (int i = 0; i < nx; ++i) {
-      const std::size_t o = static_cast<std::size_t>(i) * static_cast<std::size_t>(nz);
-      for (int j = 0; j < nz; ++j) {
-        const std::size_t k = o + static_cast<std::size_t>(j);
-        const double a = -gamma * lo[k];
-        const double upstream = i > 0 ? gamma * west[k] * z[k - static_cast<std::size_t>(nz)] : 0.0;
-        z[k] = (r[k] + upstream - (j == 0 ? 0.0 : a * z[k - 1])) * inv_den[k];
-      }
-      for (int j = nz - 2; j >= 0; --j) {
-        const std::size_t k = o + static_cast<std::size_t>(j);
-        z[k] -= cprime[k] * z[k + 1];
-      }
-    }
-  }
 };
 
 // ---- what the SUNDIALS callbacks see ------------------------------------------------------------
@@ -347,24 +276,6 @@ struct Owned {
   }
 };
 
-// Distance to the steady state, estimated cell by cell as |dc/dt| over the cell's own relaxation
-// rate |J_kk| (first-order Jacobian diagonal): a concentration, comparable across cells that relax
-// at very different rates (the heap tail relaxes a thousand times slower than its head). Cells
-// that do not evolve at all (J_kk = 0 and dc/dt = 0) are skipped.
-double steady_distance(const Operator& model, const double* c, const std::vector<double>& f) {
-  const std::size_t n = f.size();
-  std::vector<double> lo(n, 0.0), di(n, 0.0), up(n, 0.0);
-  ColumnTridiagonalSink sink(model.physics().grid.nz, lo, di, up);
-  model.jacobian(c, sink);
-  double worst = 0.0;
-  for (std::size_t k = 0; k < n; ++k) {
-    if (f[k] == 0.0) continue;
-    const double rate = std::fabs(di[k]);
-    worst = std::max(worst, rate > 0.0 ? std::fabs(f[k]) / rate : std::numeric_limits<double>::infinity());
-  }
-  return worst;
-}
-
 }  // namespace
 
 double characteristic_time(const Operator& model) {
@@ -386,12 +297,91 @@ double characteristic_time(const Operator& model) {
   return std::isfinite(t) ? t : 1.0;
 }
 
+namespace {
+
+// Closed domains conserve mass exactly; open ones balance inflow and outflow at steady state.
+void measure_balance(const Operator& model, const std::vector<double>& c0, Trajectory& tr) {
+  const Grid& g = model.physics().grid;
+  const double m0 = tr.mass.front();
+  if (model.closed_domain()) {
+    for (double m : tr.mass) tr.mass_drift = std::max(tr.mass_drift, std::fabs(m - m0) / std::max(std::fabs(m0), 1e-300));
+    return;
+  }
+  // the scale of the boundary fluxes: the inflow, or for a column the flux through its faces
+  double scale = 0.0;
+  const Physics& p = model.physics();
+  if (p.has_x_flux && !p.u_x.empty())
+    for (int j = 0; j < g.nz; ++j) scale += std::fabs(p.u_x[static_cast<std::size_t>(g.index(0, j))]) * g.dz();
+  if (scale == 0.0 && !p.w_z.empty())
+    for (int i = 0; i < g.nx; ++i)
+      scale += (std::fabs(p.w_z[static_cast<std::size_t>(i) * static_cast<std::size_t>(g.nz + 1)]) +
+                std::fabs(p.w_z[static_cast<std::size_t>(i) * static_cast<std::size_t>(g.nz + 1) + static_cast<std::size_t>(g.nz)])) *
+               (g.nx > 1 ? g.dx() : 1.0);
+  tr.flux_imbalance = std::fabs(model.boundary_inflow_rate(tr.fields.back().data())) / std::max(scale, 1e-300);
+  (void)c0;
+}
+
+// The steady solver's answer as a trajectory: the initial field at t = 0 and the steady one at
+// the pseudo time the continuation covered.
+Trajectory steady_trajectory(const Operator& model, const std::vector<double>& c0, const SteadySolution& s) {
+  Trajectory tr;
+  std::vector<double> f(c0.size());
+  for (const std::vector<double>* c : {&c0, &s.c}) {
+    model.rhs(c->data(), f.data());
+    tr.times.push_back(c == &c0 ? 0.0 : s.pseudo_time);
+    tr.fields.push_back(*c);
+    tr.mass.push_back(model.mass(c->data()));
+    tr.residual.push_back(max_abs(f));
+    tr.steady_distance.push_back(steady_distance(model, c->data(), f));
+  }
+  tr.steady = true;
+  tr.method = "newton";
+  tr.pseudo_steps = s.pseudo_steps;
+  SolverStats& st = tr.stats;
+  st.steps = s.pseudo_steps;
+  st.nonlin_iters = s.newton_iters;
+  st.lin_iters = s.lin_iters;
+  st.rhs_implicit = s.residual_evals;
+  st.lin_setups = s.prec_setups;
+  st.nonlin_conv_fails = s.failed_solves;
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "Pseudo-transient Newton-Krylov (KINSOL, SPGMR, line preconditioner)\n"
+                "Pseudo steps                 = %d\nFailed pseudo steps          = %d\n"
+                "Pseudo time                  = %.6g\nNewton iterations            = %ld\n"
+                "Linear iterations            = %ld\nResidual evaluations         = %ld\n"
+                "Preconditioner setups        = %ld\nLine-search backtracks       = %ld\n"
+                "Final distance to steady     = %.3e\n",
+                s.pseudo_steps, s.failed_solves, s.pseudo_time, s.newton_iters, s.lin_iters, s.residual_evals,
+                s.prec_setups, s.backtracks, s.distance);
+  st.table = buf;
+  measure_balance(model, c0, tr);
+  return tr;
+}
+
+}  // namespace
+
 Trajectory integrate(const Operator& model, const Numerics& num, std::vector<double> c0, const RunPlan& plan,
                      const Progress& progress) {
   const auto wall0 = std::chrono::steady_clock::now();
   const Grid& g = model.physics().grid;
   const int n = g.cells();
   if (static_cast<int>(c0.size()) != n) throw std::invalid_argument("continuum: initial field has the wrong size");
+
+  std::string stalled;
+  if (plan.until_steady && num.steady_method == SteadyMethod::newton) {
+    SteadyOptions so;
+    so.max_steps = num.max_pseudo_steps;
+    const SteadySolution s = solve_steady(model, num, c0, so, [&](double tau, double d) {
+      if (progress) progress(tau, plan.t_max, d);
+    });
+    if (s.converged) {
+      Trajectory tr = steady_trajectory(model, c0, s);
+      tr.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+      return tr;
+    }
+    stalled = "march after newton stalled: " + s.stall_reason;
+  }
 
   sundials::Context sunctx;
   Owned o;
@@ -402,7 +392,7 @@ Trajectory integrate(const Operator& model, const Numerics& num, std::vector<dou
   cx.all_terms = model.listed_terms();
   cx.one_d = g.nx == 1;
   cx.difference_quotients = !num.analytic_jacobian && model.reconstruction() != Reconstruction::upwind;
-  cx.closed = !model.physics().has(Term::advection) || model.physics().grid.nx == 1;
+  cx.closed = model.closed_domain();
   for (Term t : cx.all_terms) (t == Term::diffusion ? cx.implicit_terms : cx.explicit_terms).push_back(t);
   std::unique_ptr<SparsePattern> pattern;
   if (!cx.one_d) {
@@ -493,7 +483,6 @@ Trajectory integrate(const Operator& model, const Numerics& num, std::vector<dou
       check(ARKStepSetConstraints(o.ark, o.constraints), "ARKStepSetConstraints");
   }
 
-  const double m0 = tr.mass.front();
   double t = 0.0;
   const double* y = N_VGetArrayPointer(o.y);
   for (double tout : outs) {
@@ -545,19 +534,8 @@ Trajectory integrate(const Operator& model, const Numerics& num, std::vector<dou
     st.table = capture_stats([&](FILE* fp) { ARKStepPrintAllStats(o.ark, fp, SUN_OUTPUTFORMAT_TABLE); });
   }
 
-  // Closed domains conserve mass exactly; open ones balance inflow and outflow at steady state.
-  const double inflow_scale = [&] {
-    double s = 0.0;
-    const Physics& p = model.physics();
-    if (p.has(Term::advection) && p.has_x_flux)
-      for (int j = 0; j < g.nz; ++j) s += std::fabs(p.u_x[static_cast<std::size_t>(g.index(0, j))]) * g.dz();
-    return s;
-  }();
-  if (inflow_scale == 0.0 && model.boundary_inflow_rate(c0.data()) == 0.0) {
-    for (double m : tr.mass) tr.mass_drift = std::max(tr.mass_drift, std::fabs(m - m0) / std::max(std::fabs(m0), 1e-300));
-  } else {
-    tr.flux_imbalance = std::fabs(model.boundary_inflow_rate(tr.fields.back().data())) / std::max(inflow_scale, 1e-300);
-  }
+  measure_balance(model, c0, tr);
+  if (!stalled.empty()) tr.method = stalled;
   tr.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return tr;
 }

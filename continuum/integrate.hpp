@@ -32,6 +32,10 @@ struct Trajectory {
   double mass_drift = 0.0;     // closed domains: max |M - M0| / M0; open: 0 (see flux_imbalance)
   double flux_imbalance = 0.0; // open domains at the end: |net inflow rate| / inflow scale
   bool steady = false;
+  // how it was computed: "march", "newton" (times are then 0 and the pseudo time), or
+  // "march after newton stalled: <why>"
+  std::string method = "march";
+  int pseudo_steps = 0;
   double wall_seconds = 0.0;
   SolverStats stats;
 };
@@ -46,7 +50,10 @@ struct RunPlan {
 // Called after each output with the time, the final time and the distance to steady state.
 using Progress = std::function<void(double t, double t_end, double steady_distance)>;
 
-// Throws std::runtime_error (naming the SUNDIALS flag) when the integrator fails.
+// Throws std::runtime_error (naming the SUNDIALS flag) when the integrator fails. With
+// plan.until_steady and Numerics::steady_method = newton the steady state is solved for directly
+// (continuum/steady_solver.hpp) and the trajectory holds the initial and the steady field; if
+// that stalls, the transient is marched from c0 instead and `method` says why.
 Trajectory integrate(const Operator& model, const Numerics& numerics, std::vector<double> c0, const RunPlan& plan,
                      const Progress& progress = {});
 

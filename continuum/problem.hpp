@@ -61,6 +61,12 @@ enum class Integrator { bdf, imex, erk };
 const char* integrator_name(Integrator i);
 Integrator integrator_from_name(const std::string& s);
 
+// How a steady state is found: directly (pseudo-transient Newton-Krylov, continuum/steady_solver.hpp)
+// or by marching the transient until it stops changing.
+enum class SteadyMethod { newton, march };
+const char* steady_method_name(SteadyMethod m);
+SteadyMethod steady_method_from_name(const std::string& s);
+
 // How we solve it.
 struct Numerics {
   Integrator integrator = Integrator::bdf;
@@ -79,6 +85,8 @@ struct Numerics {
   bool positivity_constraints = false;
   // Steady when every cell is within steady_tol of its steady value, estimated as |dc/dt| / |J_kk|.
   double steady_tol = 1e-8;
+  SteadyMethod steady_method = SteadyMethod::march;
+  int max_pseudo_steps = 300;  // newton: pseudo steps before it gives up and marches
 };
 
 // Evaluation counters: proof that absent terms cost nothing.

@@ -46,6 +46,14 @@ Integrator integrator_from_name(const std::string& s) {
   throw std::invalid_argument("unknown integrator '" + s + "' (allowed: bdf, imex, erk)");
 }
 
+const char* steady_method_name(SteadyMethod m) { return m == SteadyMethod::newton ? "newton" : "march"; }
+
+SteadyMethod steady_method_from_name(const std::string& s) {
+  for (SteadyMethod m : {SteadyMethod::newton, SteadyMethod::march})
+    if (s == steady_method_name(m)) return m;
+  throw std::invalid_argument("unknown steady method '" + s + "' (allowed: newton, march)");
+}
+
 Operator::Operator(Physics physics, const closures::Closure& closure, Reconstruction reconstruction)
     : phys_(std::move(physics)), flux_(closure), recon_(reconstruction) {
   for (Term x : {Term::advection, Term::segregation, Term::diffusion})
@@ -319,6 +327,22 @@ double Operator::mass(const double* c) const {
   double s = 0.0;
   for (int k = 0; k < g.cells(); ++k) s += c[k];
   return s * g.dz() * (g.nx > 1 ? g.dx() : 1.0);
+}
+
+bool Operator::closed_domain() const {
+  if (!phys_.has(Term::advection)) return true;
+  const Grid& g = phys_.grid;
+  if (!phys_.w_z.empty())
+    for (int i = 0; i < g.nx; ++i) {
+      const double* w = phys_.w_z.data() + static_cast<std::size_t>(i) * static_cast<std::size_t>(g.nz + 1);
+      if (w[0] != 0.0 || w[g.nz] != 0.0) return false;
+    }
+  if (phys_.has_x_flux && !phys_.u_x.empty())
+    for (int j = 0; j < g.nz; ++j)
+      if (phys_.u_x[static_cast<std::size_t>(g.index(0, j))] != 0.0 ||
+          phys_.u_x[static_cast<std::size_t>(g.index(g.nx, j))] != 0.0)
+        return false;
+  return true;
 }
 
 double Operator::boundary_inflow_rate(const double* c) const {

@@ -52,6 +52,10 @@ class Operator {
   void reset_counters() const { counters_ = {}; }
 
   double mass(const double* c) const;  // integral of c over the domain [m^2 in 2D, m in 1D]
+  // No flux crosses the boundary (segregation and diffusion never do; advection does through any
+  // boundary face with a normal velocity): the mass is then conserved exactly, and every column
+  // of the Jacobian sums to zero.
+  bool closed_domain() const;
   // Net rate at which c_l enters through open boundaries (inflow minus outflow) [per second, same
   // units as mass()/s]; zero for closed domains.
   double boundary_inflow_rate(const double* c) const;

@@ -179,7 +179,9 @@ const Schema& scene_schema() {
       integer("continuum.solver.cells_x", "cells along the flow (2D)", 200, 1, 100000),
       real("continuum.solver.rtol", "", "relative tolerance", 1e-6, 0.0, 0.5, true),
       real("continuum.solver.atol", "", "absolute tolerance on c", 1e-10, 0.0, 0.5, true),
-      choice("continuum.solver.mode", "march to steady state, or integrate to end_time", "steady", {"steady", "transient"}),
+      choice("continuum.solver.mode", "solve for the steady state, or integrate to end_time", "steady", {"steady", "transient"}),
+      choice("continuum.solver.steady_method", "steady mode: Newton-Krylov with pseudo-transient continuation (the "
+             "time march if it stalls), or march the transient until it stops changing", "newton", {"newton", "march"}),
       real("continuum.solver.end_time", "s", "transient: final time; steady: give up after this time", 1e5, 0.0,
            std::nullopt, true),
       integer("continuum.solver.outputs", "transient: equally spaced outputs", 20, 1, 100000),

@@ -22,6 +22,7 @@ struct HardCase {
   double rtol = 1e-6;
   Integrator integrator = Integrator::bdf;
   long step_budget = 20000;
+  SteadyMethod steady = SteadyMethod::march;
 };
 
 FlowSpec column(double h_over_lambda) {
@@ -45,6 +46,7 @@ void check_case(const HardCase& hc) {
   num.rtol = hc.rtol;
   num.atol = std::min(1e-10, 1e-4 * hc.rtol) * std::max(1e-6, std::min(hc.spec.c_mean, 1.0));
   num.max_steps = hc.step_budget;
+  num.steady_method = hc.steady;
   RunPlan plan;
   plan.until_steady = true;
   plan.t_max = 200.0 * characteristic_time(m) + 1e3;
@@ -60,6 +62,12 @@ void check_case(const HardCase& hc) {
       low = std::min(low, c);
       high = std::max(high, c);
     }
+  // the steady solver finds these steady states itself, without falling back to the march
+  if (hc.steady == SteadyMethod::newton) {
+    INFO("method: " << tr.method);
+    CHECK(tr.method == "newton");
+    CHECK(tr.steady);
+  }
   INFO("steps " << tr.stats.steps << ", c in [" << low << ", 1 + " << high - 1.0 << "], mass drift " << tr.mass_drift);
   // The semi-discrete scheme is bounded; the time integration stays inside [0, 1] to its absolute
   // error level (symmetric error weights). Worst measured: -7e-9 (R = 4, volume-weighted).
@@ -122,4 +130,11 @@ TEST_CASE("hard cases: bounded, conservative, NaN-free, inside a step budget", "
   cases.push_back({"rtol 1e-10", column(20), tanh2, InitialState::uniform, 1e-10, Integrator::bdf, 100000});
   cases.push_back({"rtol 1e-2, IMEX", column(20), tanh2, InitialState::uniform, 1e-2, Integrator::imex});
   for (const HardCase& hc : cases) check_case(hc);
+  // the same cases solved for the steady state directly (the integrator and rtol do not apply)
+  for (HardCase hc : cases) {
+    if (hc.integrator != Integrator::bdf || hc.rtol != 1e-6) continue;
+    hc.name += " [newton]";
+    hc.steady = SteadyMethod::newton;
+    check_case(hc);
+  }
 }

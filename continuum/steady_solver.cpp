@@ -1,0 +1,227 @@
+#include "continuum/steady_solver.hpp"
+
+#include <kinsol/kinsol.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.hpp>
+#include <sunlinsol/sunlinsol_spgmr.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "continuum/integrate.hpp"
+#include "continuum/line_preconditioner.hpp"
+
+namespace segflow::continuum {
+
+namespace {
+
+struct PseudoStep {
+  const Operator* model = nullptr;
+  std::vector<Term> terms;
+  std::vector<double> c_n;  // the state at the start of the pseudo step
+  double dtau = 0.0;
+  LinePreconditioner line;
+  std::vector<double> scratch;
+  bool bad_value = false;
+};
+
+// G(u) = u - c_n - dtau L(u)
+int residual(N_Vector uu, N_Vector gg, void* ud) {
+  auto* p = static_cast<PseudoStep*>(ud);
+  const double* u = N_VGetArrayPointer(uu);
+  double* g = N_VGetArrayPointer(gg);
+  p->model->rhs(u, g, p->terms);
+  const std::size_t n = p->c_n.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    g[k] = u[k] - p->c_n[k] - p->dtau * g[k];
+    if (!std::isfinite(g[k])) {
+      p->bad_value = true;
+      return 1;  // recoverable: KINSOL backtracks
+    }
+  }
+  return 0;
+}
+
+int precond_setup(N_Vector uu, N_Vector, N_Vector, N_Vector, void* ud) {
+  auto* p = static_cast<PseudoStep*>(ud);
+  p->line.assemble(*p->model, N_VGetArrayPointer(uu), p->terms);
+  p->line.factor(p->dtau);
+  return 0;
+}
+
+int precond_solve(N_Vector, N_Vector, N_Vector, N_Vector, N_Vector vv, void* ud) {
+  auto* p = static_cast<PseudoStep*>(ud);
+  double* v = N_VGetArrayPointer(vv);
+  p->scratch.assign(v, v + p->c_n.size());
+  p->line.solve(p->scratch.data(), v, p->dtau);
+  return 0;
+}
+
+void check(int flag, const char* what) {
+  if (flag < 0) throw std::runtime_error(std::string("SUNDIALS ") + what + " failed with flag " + std::to_string(flag));
+}
+
+// The root mean square of |L_k| / |J_kk| over the cells that evolve: the norm the pseudo step
+// follows. The maximum (the stopping test) jumps between cells as fronts move and would shrink
+// the step on a transient that is only moving, not failing.
+double rms_distance(const std::vector<double>& f, const std::vector<double>& rate) {
+  double s = 0.0;
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < f.size(); ++k) {
+    if (f[k] == 0.0) continue;
+    const double r = rate[k] > 0.0 ? f[k] / rate[k] : 0.0;
+    s += r * r;
+    ++n;
+  }
+  return n ? std::sqrt(s / static_cast<double>(n)) : 0.0;
+}
+
+// The diagonal relaxation rates |J_kk| of the first-order Jacobian.
+std::vector<double> relaxation_rates(const Operator& m, const double* c) {
+  const std::size_t n = static_cast<std::size_t>(m.size());
+  std::vector<double> lo(n, 0.0), di(n, 0.0), up(n, 0.0);
+  ColumnTridiagonalSink sink(m.physics().grid.nz, lo, di, up);
+  m.jacobian(c, sink);
+  for (double& d : di) d = std::fabs(d);
+  return di;
+}
+
+// A closed domain's mass is fixed, but each Newton solve leaves sum_k G_k = mass change at its
+// residual (~1e-11 relative per step). The defect is put back where both species are present,
+//   u_k += (M_n - M_u) w_k / sum_j w_j,   w_k = u_k (1 - u_k)   (uniform cells),
+// so pure cells stay pure and the bounds hold.
+void keep_mass(std::vector<double>& u, const std::vector<double>& c_n) {
+  double defect = 0.0, wsum = 0.0;
+  for (std::size_t k = 0; k < u.size(); ++k) {
+    defect += c_n[k] - u[k];
+    wsum += std::max(0.0, u[k] * (1.0 - u[k]));
+  }
+  if (wsum <= 0.0) return;
+  for (double& v : u) v += defect * std::max(0.0, v * (1.0 - v)) / wsum;
+}
+
+// KINSOL reports a Newton solve that ran out of iterations as an error; here it is an expected
+// outcome (the pseudo step is then shortened), so its messages are kept, not printed.
+void keep_error(int, const char*, const char*, char* msg, void* ud) { *static_cast<std::string*>(ud) = msg; }
+
+struct KinsolOwned {
+  N_Vector u = nullptr, uscale = nullptr, fscale = nullptr;
+  SUNLinearSolver LS = nullptr;
+  void* kin = nullptr;
+  ~KinsolOwned() {
+    if (kin) KINFree(&kin);
+    if (LS) SUNLinSolFree(LS);
+    for (N_Vector v : {u, uscale, fscale})
+      if (v) N_VDestroy(v);
+  }
+};
+
+}  // namespace
+
+SteadySolution solve_steady(const Operator& model, const Numerics& num, const std::vector<double>& c0,
+                            const SteadyOptions& opt, const std::function<void(double, double)>& progress) {
+  const Grid& g = model.physics().grid;
+  const int n = g.cells();
+  if (static_cast<int>(c0.size()) != n) throw std::invalid_argument("continuum: initial field has the wrong size");
+
+  SteadySolution out;
+  out.c = c0;
+  std::vector<double> f(static_cast<std::size_t>(n));
+  model.rhs(out.c.data(), f.data());
+  out.distance = steady_distance(model, out.c.data(), f);
+  if (out.distance <= num.steady_tol) {
+    out.converged = true;
+    return out;
+  }
+
+  sundials::Context sunctx;
+  KinsolOwned o;
+  PseudoStep ps;
+  ps.model = &model;
+  ps.terms = model.listed_terms();
+  ps.line.nx = g.nx;
+  ps.line.nz = g.nz;
+  o.u = N_VNew_Serial(n, sunctx);
+  o.uscale = N_VClone(o.u);
+  o.fscale = N_VClone(o.u);
+  N_VConst(1.0, o.uscale);
+  o.kin = KINCreate(sunctx);
+  if (!o.kin) throw std::runtime_error("SUNDIALS KINCreate failed");
+  check(KINInit(o.kin, residual, o.u), "KINInit");
+  check(KINSetUserData(o.kin, &ps), "KINSetUserData");
+  std::string last_message;
+  check(KINSetErrHandlerFn(o.kin, keep_error, &last_message), "KINSetErrHandlerFn");
+  o.LS = SUNLinSol_SPGMR(o.u, SUN_PREC_RIGHT, 30, sunctx);  // KINSOL preconditions from the right
+  if (!o.LS) throw std::runtime_error("SUNDIALS: cannot create SPGMR");
+  check(SUNLinSol_SPGMRSetMaxRestarts(o.LS, 2), "SUNLinSol_SPGMRSetMaxRestarts");
+  check(KINSetLinearSolver(o.kin, o.LS, nullptr), "KINSetLinearSolver");
+  check(KINSetPreconditioner(o.kin, precond_setup, precond_solve), "KINSetPreconditioner");
+  check(KINSetMaxSetupCalls(o.kin, 1), "KINSetMaxSetupCalls");  // the preconditioner follows the iterate
+  check(KINSetNumMaxIters(o.kin, 12), "KINSetNumMaxIters");
+  check(KINSetScaledStepTol(o.kin, 1e-15), "KINSetScaledStepTol");
+
+  const bool closed = model.closed_domain();
+  const double tau0 = opt.first_step > 0.0 ? opt.first_step : 0.1 * characteristic_time(model);
+  ps.dtau = tau0;
+  double d_prev = rms_distance(f, relaxation_rates(model, out.c.data()));
+  double* u = N_VGetArrayPointer(o.u);
+  double* fs = N_VGetArrayPointer(o.fscale);
+  while (out.pseudo_steps < opt.max_steps) {
+    ps.c_n = out.c;
+    std::copy(out.c.begin(), out.c.end(), u);
+    // G_k / (1 + dtau |J_kk|): a change of concentration while dtau is small, the distance to
+    // steady state |L_k| / |J_kk| once it is large, so one tolerance serves both ends
+    const std::vector<double> rate = relaxation_rates(model, out.c.data());
+    for (int k = 0; k < n; ++k) fs[k] = 1.0 / (1.0 + ps.dtau * rate[static_cast<std::size_t>(k)]);
+    // inexact early steps: a hundredth of the step's own starting residual, never below the goal
+    const double start = ps.dtau * out.distance;
+    check(KINSetFuncNormTol(o.kin, std::max(0.5 * num.steady_tol, 1e-2 * std::min(start, out.distance))),
+          "KINSetFuncNormTol");
+    ps.bad_value = false;
+    const int flag = KINSol(o.kin, o.u, KIN_LINESEARCH, o.uscale, o.fscale);
+    long v = 0;
+    KINGetNumNonlinSolvIters(o.kin, &v);
+    out.newton_iters += v;
+    KINGetNumLinIters(o.kin, &v);
+    out.lin_iters += v;
+    KINGetNumFuncEvals(o.kin, &v);
+    out.residual_evals += v;
+    KINGetNumPrecEvals(o.kin, &v);
+    out.prec_setups += v;
+    KINGetNumBacktrackOps(o.kin, &v);
+    out.backtracks += v;
+    bool finite = flag >= 0;
+    for (int k = 0; k < n && finite; ++k) finite = std::isfinite(u[k]);
+    if (!finite) {
+      ++out.failed_solves;
+      ps.dtau *= 0.25;
+      if (ps.dtau < 1e-8 * tau0) {
+        out.stall_reason = "the pseudo step shrank below 1e-8 of its start (KINSOL: " +
+                           (last_message.empty() ? "flag " + std::to_string(flag) : last_message) + ")";
+        return out;
+      }
+      continue;
+    }
+    out.c.assign(u, u + n);
+    if (closed) keep_mass(out.c, ps.c_n);
+    out.pseudo_time += ps.dtau;
+    ++out.pseudo_steps;
+    model.rhs(out.c.data(), f.data());
+    out.distance = steady_distance(model, out.c.data(), f);
+    out.distance_history.push_back(out.distance);
+    if (progress) progress(out.pseudo_time, out.distance);
+    if (out.distance <= num.steady_tol) {
+      out.converged = true;
+      return out;
+    }
+    const double d_rms = rms_distance(f, relaxation_rates(model, out.c.data()));
+    ps.dtau *= std::clamp(d_prev / std::max(d_rms, 1e-300), 1.0, 10.0);
+    d_prev = d_rms;
+  }
+  out.stall_reason = "no steady state after " + std::to_string(opt.max_steps) + " pseudo steps (distance " +
+                     std::to_string(out.distance) + ")";
+  return out;
+}
+
+}  // namespace segflow::continuum

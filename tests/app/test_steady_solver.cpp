@@ -1,0 +1,122 @@
+// The steady solver against the time march: on every shipped steady case the two reach the same
+// field to the march's own accuracy, and as both tolerances tighten they converge together; it
+// keeps a closed domain's mass to round-off, reports KINSOL's counts, and falls back to the march
+// (saying so) when it stalls. "Closed" is one definition: a column with flow through its top face
+// is open.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "app/continuum_setup.hpp"
+#include "app/closure_setup.hpp"
+#include "continuum/flows.hpp"
+#include "continuum/integrate.hpp"
+#include "io/scene_options.hpp"
+
+using namespace segflow;
+using namespace segflow::continuum;
+
+namespace {
+
+struct Solved {
+  Trajectory newton, march;
+};
+
+// One case file with its tanh closure, solved both ways (extra --set overrides optional).
+Solved solve_both(const std::string& case_file, const std::vector<std::string>& overrides = {}) {
+  io::SceneOptions opt;
+  opt.scene_path = std::string(SEGFLOW_SOURCE_DIR) + "/cases/" + case_file;
+  opt.overrides = overrides;
+  opt.overrides.push_back("closure.models=[\"tanh\"]");
+  const io::Scene scene = io::load_scene(opt);
+  const app::ClosureSetup cs = app::closures_from_scene(scene, "");
+  const app::ContinuumSetup setup = app::continuum_from_scene(scene);
+  const closures::Closure& cl = cs.closures.front();
+  const Operator m(build_physics(setup.flow, cl), cl, setup.numerics.reconstruction);
+  const auto c0 = initial_field(m.physics().grid, setup.initial, setup.flow.c_mean);
+  Solved s;
+  Numerics num = setup.numerics;
+  num.steady_method = SteadyMethod::newton;
+  s.newton = integrate(m, num, c0, setup.plan);
+  num.steady_method = SteadyMethod::march;
+  s.march = integrate(m, num, c0, setup.plan);
+  return s;
+}
+
+double max_diff(const std::vector<double>& a, const std::vector<double>& b) {
+  double e = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k) e = std::max(e, std::fabs(a[k] - b[k]));
+  return e;
+}
+
+}  // namespace
+
+TEST_CASE("steady solver: the march's answer on every shipped steady case", "[continuum][steady]") {
+  for (const char* file : {"shear_layer_1d.toml", "chute_1d.toml", "chute_2d.toml", "heap_2d.toml"}) {
+    INFO(file);
+    const Solved s = solve_both(file);
+    REQUIRE(s.newton.method == "newton");
+    CHECK(s.newton.steady);
+    // the march stops at rtol 1e-6 accuracy (measured differences 1e-8 to 2e-6)
+    CHECK(max_diff(s.newton.fields.back(), s.march.fields.back()) <= 1e-5);
+    // KINSOL's counts are kept: pseudo steps, Newton and linear iterations
+    CHECK(s.newton.stats.steps == s.newton.pseudo_steps);
+    CHECK(s.newton.pseudo_steps >= 1);
+    CHECK(s.newton.stats.nonlin_iters >= s.newton.pseudo_steps);
+    CHECK(s.newton.stats.lin_iters >= 1);
+    CHECK_THAT(s.newton.stats.table, Catch::Contains("Newton iterations"));
+    CHECK(s.newton.mass_drift <= 1e-13);  // closed domains to round-off (open ones report 0 here)
+  }
+}
+
+TEST_CASE("steady solver and march converge together as their tolerances tighten", "[continuum][steady]") {
+  const Solved s = solve_both("shear_layer_1d.toml", {"continuum.solver.rtol=1e-10", "continuum.solver.atol=1e-14",
+                                                       "continuum.solver.steady_tol=1e-12"});
+  const double d = max_diff(s.newton.fields.back(), s.march.fields.back());
+  INFO("max |c_newton - c_march| = " << d);
+  CHECK(d <= 1e-9);  // measured 6e-12; 8e-7 at the default rtol 1e-6
+}
+
+TEST_CASE("steady solver: a stall falls back to the march, and says so", "[continuum][steady]") {
+  const Solved s = solve_both("shear_layer_1d.toml", {"continuum.solver.steady_tol=1e-10"});
+  REQUIRE(s.newton.method == "newton");
+  // the same case with a budget of one pseudo step cannot converge: the march takes over from c0
+  io::SceneOptions opt;
+  opt.scene_path = std::string(SEGFLOW_SOURCE_DIR) + "/cases/shear_layer_1d.toml";
+  opt.overrides = {"closure.models=[\"tanh\"]", "continuum.solver.steady_tol=1e-10"};
+  const io::Scene scene = io::load_scene(opt);
+  const app::ClosureSetup cs = app::closures_from_scene(scene, "");
+  const app::ContinuumSetup setup = app::continuum_from_scene(scene);
+  const closures::Closure& cl = cs.closures.front();
+  const Operator m(build_physics(setup.flow, cl), cl, setup.numerics.reconstruction);
+  Numerics num = setup.numerics;
+  num.steady_method = SteadyMethod::newton;
+  num.max_pseudo_steps = 1;
+  const Trajectory tr = integrate(m, num, initial_field(m.physics().grid, setup.initial, setup.flow.c_mean), setup.plan);
+  CHECK_THAT(tr.method, Catch::StartsWith("march after newton stalled"));
+  CHECK(tr.steady);
+  CHECK(tr.fields.size() > 2);  // a real trajectory in physical time
+  CHECK(max_diff(tr.fields.back(), s.newton.fields.back()) <= 1e-5);
+}
+
+TEST_CASE("a closed domain is one definition: flow through a boundary face opens it", "[continuum][steady]") {
+  const closures::Closure lin = closures::Closure::linear(0.3);
+  FlowSpec s;
+  s.kinematics = Kinematics::shear_layer;
+  s.nz = 20;
+  Physics p = build_physics(s, lin);
+  CHECK(Operator(p, lin, Reconstruction::vanleer).closed_domain());
+  // the same column with advection and an outflow through its top face
+  p.terms[static_cast<int>(Term::advection)] = true;
+  p.w_z.assign(static_cast<std::size_t>(s.nz + 1), 0.0);
+  CHECK(Operator(p, lin, Reconstruction::vanleer).closed_domain());  // a velocity of zero carries nothing
+  p.w_z.back() = 1e-4;
+  const Operator open(p, lin, Reconstruction::vanleer);
+  CHECK_FALSE(open.closed_domain());
+  // ... and it is integrated as open: no mass drift claimed, the boundary flux measured instead
+  Numerics num;
+  RunPlan plan;
+  plan.output_times = {1.0};
+  const Trajectory tr = integrate(open, num, std::vector<double>(static_cast<std::size_t>(s.nz), 0.5), plan);
+  CHECK(tr.mass_drift == 0.0);
+  CHECK(tr.flux_imbalance > 0.0);
+}
