@@ -199,6 +199,55 @@ int rhs_implicit(sunrealtype, N_Vector y, N_Vector ydot, void* ud) {
   return 0;
 }
 
+double max_abs(const std::vector<double>& v) {
+  double m = 0.0;
+  for (double x : v) m = std::max(m, std::fabs(x));
+  return m;
+}
+
+// The largest step the explicit terms allow, from the fastest signal of each (first-order
+// estimates on the faces):
+//   segregation  dz / max_f K_f max(|G'(c_a)|, |G'(c_b)|)     (the Engquist-Osher wave speed)
+//   advection    dz / max |w|,  dx / max |u|
+//   diffusion    dz^2 / (2 max D_z),  dx^2 / (2 max D_x)
+// and 1 / h = sum of the listed terms' 1 / h_i: forward Euler's limit for the first-order scheme.
+// The Runge-Kutta tableaux reach further (ARKODE's explicit ones about 2.5 on the negative real
+// axis against Euler's 2), so 2 h is returned and ARKODE's cfl_fraction of 0.5 gives h. Without it the accuracy controller alone finds the
+// stability limit by failing error tests: at a loose rtol it keeps stepping past the limit and
+// back, and the noise it leaves holds |dc/dt| above the steady test (measured on the 1D chute,
+// IMEX at rtol 1e-4: 30 000 steps, 5 500 failed, steady only at t = 3 500 s against 14 s at 1e-6).
+int explicit_stability(N_Vector y, sunrealtype, sunrealtype* hstab, void* ud) {
+  auto* cx = static_cast<Context*>(ud);
+  const Operator& m = *cx->model;
+  const Physics& p = m.physics();
+  const Grid& g = p.grid;
+  const double* c = N_VGetArrayPointer(y);
+  auto listed = [&](Term t) {
+    return std::find(cx->explicit_terms.begin(), cx->explicit_terms.end(), t) != cx->explicit_terms.end();
+  };
+  double rate = 0.0;  // 1 / h
+  if (listed(Term::segregation) && !p.K_z.empty()) {
+    double fastest = 0.0;
+    for (int i = 0; i < g.nx; ++i)
+      for (int j = 1; j < g.nz; ++j) {
+        const double K = std::fabs(p.K_z[static_cast<std::size_t>(i) * static_cast<std::size_t>(g.nz + 1) + static_cast<std::size_t>(j)]);
+        const double a = std::fabs(m.flux().dG(c[g.index(i, j - 1)])), b = std::fabs(m.flux().dG(c[g.index(i, j)]));
+        fastest = std::max(fastest, K * std::max(a, b));
+      }
+    rate += fastest / g.dz();
+  }
+  if (listed(Term::advection)) {
+    if (!p.w_z.empty()) rate += max_abs(p.w_z) / g.dz();
+    if (p.has_x_flux && !p.u_x.empty()) rate += max_abs(p.u_x) / g.dx();
+  }
+  if (listed(Term::diffusion)) {
+    if (!p.D_z.empty()) rate += 2.0 * max_abs(p.D_z) / (g.dz() * g.dz());
+    if (p.has_x_flux && !p.D_x.empty()) rate += 2.0 * max_abs(p.D_x) / (g.dx() * g.dx());
+  }
+  *hstab = rate > 0.0 ? 2.0 / rate : 0.0;  // 0: no limit
+  return 0;
+}
+
 template <bool Implicit>
 int jac(sunrealtype, N_Vector y, N_Vector, SUNMatrix J, void* ud, N_Vector, N_Vector, N_Vector) {
   auto* cx = static_cast<Context*>(ud);
@@ -253,11 +302,6 @@ std::string capture_stats(const std::function<void(FILE*)>& print) {
   return s;
 }
 
-double max_abs(const std::vector<double>& v) {
-  double m = 0.0;
-  for (double x : v) m = std::max(m, std::fabs(x));
-  return m;
-}
 
 // RAII owners of the SUNDIALS objects (freed before the context).
 struct Owned {
@@ -466,6 +510,7 @@ Trajectory integrate(const Operator& model, const Numerics& num, std::vector<dou
     o.ark = imex ? ARKStepCreate(rhs_explicit, rhs_implicit, 0.0, o.y, sunctx)
                  : ARKStepCreate(rhs_all, nullptr, 0.0, o.y, sunctx);
     if (!o.ark) throw std::runtime_error("SUNDIALS ARKStepCreate failed");
+    if (!imex) cx.explicit_terms = cx.all_terms;  // every term is explicit (its stability limit below)
     check(ARKStepSetUserData(o.ark, &cx), "ARKStepSetUserData");
     check(ARKStepWFtolerances(o.ark, symmetric_weights), "ARKStepWFtolerances");
     if (imex) {
@@ -475,6 +520,7 @@ Trajectory integrate(const Operator& model, const Numerics& num, std::vector<dou
       check(ARKStepSetLinear(o.ark, 0), "ARKStepSetLinear");  // diffusion is linear with a constant Jacobian
     }
     check(ARKStepSetMaxNumSteps(o.ark, num.max_steps), "ARKStepSetMaxNumSteps");
+    check(ARKStepSetStabilityFn(o.ark, explicit_stability, &cx), "ARKStepSetStabilityFn");
     // IMEX: ARKODE's constraint test rejects the round-off-level values (|c| ~ 1e-20) that the DIRK
     // diffusion solves leave in cells that are exactly 0, shrinking the step until it gives up.
     // Positivity then rests on the fluxes alone (monotone, bounded reconstruction), which the

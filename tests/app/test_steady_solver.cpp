@@ -120,3 +120,34 @@ TEST_CASE("a closed domain is one definition: flow through a boundary face opens
   CHECK(tr.mass_drift == 0.0);
   CHECK(tr.flux_imbalance > 0.0);
 }
+
+TEST_CASE("a looser tolerance is never the slower one: explicit steps held to their stability limit",
+          "[continuum][tolerance]") {
+  // the march to steady state with the explicit integrators; step counts, not times
+  auto steps = [](const char* file, const char* integrator, const char* rtol) {
+    io::SceneOptions opt;
+    opt.scene_path = std::string(SEGFLOW_SOURCE_DIR) + "/cases/" + file;
+    opt.overrides = {"closure.models=[\"tanh\"]", std::string("continuum.solver.integrator=") + integrator,
+                     std::string("continuum.solver.rtol=") + rtol, "continuum.solver.steady_method=march"};
+    const io::Scene scene = io::load_scene(opt);
+    const app::ClosureSetup cs = app::closures_from_scene(scene, "");
+    const app::ContinuumSetup setup = app::continuum_from_scene(scene);
+    const closures::Closure& cl = cs.closures.front();
+    const Operator m(build_physics(setup.flow, cl), cl, setup.numerics.reconstruction);
+    const Trajectory tr =
+        integrate(m, setup.numerics, initial_field(m.physics().grid, setup.initial, setup.flow.c_mean), setup.plan);
+    INFO(file << ", " << integrator << ", rtol " << rtol << ": " << tr.stats.steps << " steps, "
+              << tr.stats.err_test_fails << " failed error tests, t = " << tr.times.back());
+    CHECK(tr.steady);
+    return tr.stats.steps;
+  };
+  for (const char* file : {"chute_1d.toml", "shear_layer_1d.toml"})
+    for (const char* integrator : {"imex", "erk"}) {
+      INFO(file << ", " << integrator);
+      // without the limit IMEX on the chute took 30 091 steps at 1e-4 against 1 609 at 1e-6, ERK on
+      // the shear layer 24 301 against 3 092; with it 1 189 / 2 229 and 4 857 / 4 414 (an explicit
+      // march is stability-bound: both tolerances take about the same steps)
+      const long loose = steps(file, integrator, "1e-4"), tight = steps(file, integrator, "1e-6");
+      CHECK(static_cast<double>(loose) <= 1.2 * static_cast<double>(tight));
+    }
+}
