@@ -64,6 +64,10 @@ void write_fields(const fs::path& h5, const io::Scene& scene, const Operator& m,
   w.write("/fields/time", s.traj.times, "s");
   w.write("/fields/u", m.physics().u_cell, "m/s", {nx, nz});
   w.write("/fields/shear_rate", m.physics().shear_rate, "1/s", {nx, nz});
+  if (!m.physics().active.empty()) {  // cells outside the domain (the tumbler's corners)
+    std::vector<std::int64_t> act(m.physics().active.begin(), m.physics().active.end());
+    w.write("/fields/active", act, "1", {nx, nz});
+  }
   w.write("/series/time", s.traj.times, "s");
   w.write("/series/mass", s.traj.mass, g.nx == 1 ? "m" : "m^2");
   w.write("/series/residual", s.traj.residual, "1/s");
@@ -141,7 +145,7 @@ int solve(SceneOptions opt, const std::vector<std::string>& models, const std::s
   for (const closures::Closure& cl : cs.closures) {
     models_built.push_back(std::make_unique<Operator>(build_physics(setup.flow, cl), cl, setup.numerics.reconstruction));
     const Operator& m = *models_built.back();
-    const auto c0 = initial_field(m.physics().grid, setup.initial, setup.flow.c_mean);
+    const auto c0 = initial_field(m.physics(), setup.initial, setup.flow.c_mean);
     ProgressLine progress(std::string("  ") + cl.name());
     const double tmax = setup.plan.until_steady ? setup.plan.t_max : setup.plan.output_times.back();
     auto on_output = [&](double t, double, double distance) {
@@ -162,7 +166,9 @@ int solve(SceneOptions opt, const std::vector<std::string>& models, const std::s
       for (const auto& f : s.traj.fields) s.index.push_back(segregation_index(f.data(), g.nz));
     else
       s.index = segregation_index_by_column(g, s.traj.fields.back());
-    s.outflow_index = outflow_segregation_index(m.physics(), s.traj.fields.back());
+    // a closed 2D domain (the tumbler) has no outflow: its index is over the whole domain
+    s.outflow_index = g.nx > 1 && m.closed_domain() ? domain_segregation_index(m.physics(), s.traj.fields.back())
+                                                     : outflow_segregation_index(m.physics(), s.traj.fields.back());
     done.push_back(std::move(s));
   }
 
@@ -176,7 +182,7 @@ int solve(SceneOptions opt, const std::vector<std::string>& models, const std::s
     const Solved& s = done[k];
     const bool one_d = models_built[k]->physics().grid.nx == 1;
     const double S = one_d ? s.index.back() : s.outflow_index;
-    const double err = one_d ? s.traj.mass_drift : s.traj.flux_imbalance;
+    const double err = models_built[k]->closed_domain() ? s.traj.mass_drift : s.traj.flux_imbalance;
     std::printf("  %-13s %-9.4f %-10.4g %-8s %-8ld %-9ld %-10.2e %.3f\n", s.model.c_str(), S, s.traj.times.back(),
                 s.traj.steady ? "yes" : "no", s.traj.stats.steps, s.traj.stats.rhs_explicit + s.traj.stats.rhs_implicit,
                 err, s.traj.wall_seconds);
@@ -186,8 +192,10 @@ int solve(SceneOptions opt, const std::vector<std::string>& models, const std::s
     write_fields(dir / ("fields_" + s.model + ".h5"), scene, *models_built[k], cs.closures[k], s, setup);
   }
   std::printf("  (S_final: segregation index of the final %s; mass err: %s)\n",
-              setup.flow.nx > 1 ? "outflow, weighted by its flux (for the heap: the deposit)" : "profile",
-              setup.flow.nx > 1 ? "net boundary flux / inflow at the end" : "relative mass drift");
+              setup.flow.kinematics == Kinematics::tumbler_2d ? "field over the drum"
+              : setup.flow.nx > 1 ? "outflow, weighted by its flux (for the heap: the deposit)" : "profile",
+              setup.flow.nx > 1 && setup.flow.kinematics != Kinematics::tumbler_2d ? "net boundary flux / inflow at the end"
+                                                                                    : "relative mass drift");
   for (const Solved& s : done) std::printf("\nSUNDIALS statistics, %s closure:\n%s", s.model.c_str(), s.traj.stats.table.c_str());
   io::write_text_atomic(dir / "solve_summary.csv", csv.str());
   std::printf("\nresults: %s\n", dir.string().c_str());

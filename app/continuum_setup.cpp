@@ -1,6 +1,7 @@
 #include "app/continuum_setup.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace segflow::app {
 
@@ -28,6 +29,25 @@ ContinuumSetup continuum_from_scene(const io::Scene& s) {
   f.shear_rate = s.real("continuum.shear_rate");
   f.heap_q0 = s.real("continuum.heap_inflow");
   f.heap_k = s.real("continuum.heap_decay");
+  f.drum_radius = s.real("continuum.drum_radius");
+  f.drum_fill = s.real("continuum.drum_fill");
+  f.rotation_rate = s.real("continuum.rotation_rate");
+  f.layer_thickness = s.real("continuum.layer_thickness");
+  if (f.kinematics == Kinematics::tumbler_2d) {
+    if (f.drum_fill > 0.5 && f.drum_fill < 1.0)
+      throw s.error("continuum.drum_fill", "allowed: 0.1-0.5 (a flowing layer on a flat surface) or 1 (a full drum); "
+                                           "above one half the layer would meet the wall below the surface");
+    if (f.drum_fill < 1.0) {
+      const double L = std::sqrt(std::max(0.0, f.drum_radius * f.drum_radius -
+                                                   std::pow(tumbler_surface_height(f.drum_radius, f.drum_fill), 2)));
+      if (!(f.layer_thickness < 0.5 * L))
+        throw s.error("continuum.layer_thickness", "must be below half the free surface's half-length (" +
+                                                       std::to_string(0.5 * L) + " m): the flowing layer is thin");
+      if (f.layer_thickness < 2.0 * f.d_l)
+        throw s.error("continuum.layer_thickness", "is thinner than two large grains (continuum.d_l = " +
+                                                       std::to_string(f.d_l) + " m): no continuum layer");
+    }
+  }
   f.d_l = s.real("continuum.d_l");
   f.size_ratio = s.real("mixture.size_ratio");
   f.c_mean = s.real("continuum.c_mean");

@@ -9,6 +9,23 @@
 //                   u = (q(x)/delta) k/(1 - e^{-k}) e^{k z/delta}, q(x) = q0 (1 - x/L),
 //                   gammadot = du/dz, w from discrete continuity (w = 0 at the free surface, the
 //                   layer deposits through its base); gammadot -> 0 at the end wall and with depth
+//   tumbler_2d      quasi-2D drum of radius R rotating at omega (counterclockwise), filled to an area
+//                   fraction f <= 1/2, in axes along (x, |x| < L) and normal to (z) its flat free
+//                   surface z = h_s (drum centre at the origin, L^2 = R^2 - h_s^2). Below a thin
+//                   flowing layer the bed turns as a solid body, psi_bed = -omega (x^2 + z^2) / 2.
+//                   In the layer h_s - delta(x) < z < h_s the streamwise velocity falls linearly
+//                   from the surface to the layer's base at one shear rate gammadot (the
+//                   constant-shear-rate layer of Khakhar et al., Phys. Fluids 9, 31, 1997):
+//                     psi = psi_s + (psi_bed(x, h_s - delta) - psi_s)(2 s - s^2),  s = (h_s - z)/delta,
+//                   psi_s = -omega R^2 / 2 (the wall's streamline, which the surface's ends touch).
+//                   The layer carries what the bed feeds it, gammadot delta^2 / 2 = psi_bed - psi_s:
+//                     (gammadot + omega) delta^2 - 2 omega h_s delta - omega (L^2 - x^2) = 0,
+//                   and gammadot follows from the layer's thickness delta_0 at x = 0. Velocities on
+//                   faces are differences of psi on cell corners, so every cell is divergence free
+//                   exactly; corners touching a cell outside the drum take psi_s, so no face of the
+//                   domain's staircase boundary carries flow. Segregation and diffusion act in the
+//                   layer only (the bed is not sheared). f = 1: a full drum turning as a solid body
+//                   (no surface, no layer, nothing segregates).
 // Transport:
 //   drag  constant       K [m/s]
 //         shear_rate     K = kappa gammadot                         (kappa [m])
@@ -33,7 +50,7 @@
 
 namespace segflow::continuum {
 
-enum class Kinematics { shear_layer, chute_periodic, chute_2d, heap_2d };
+enum class Kinematics { shear_layer, chute_periodic, chute_2d, heap_2d, tumbler_2d };
 const char* kinematics_name(Kinematics k);
 Kinematics kinematics_from_name(const std::string& s);
 bool is_two_dimensional(Kinematics k);
@@ -50,6 +67,10 @@ struct FlowSpec {
   double shear_rate = 10.0;  // [1/s] shear layer: uniform; chute: u_s / h
   double heap_q0 = 2e-3;     // [m^2/s] heap inflow per unit width
   double heap_k = 2.3;       // [-] exponential decay of u with depth (u falls to 10 % at z = -delta)
+  double drum_radius = 0.1;      // [m] tumbler R
+  double drum_fill = 0.5;        // [-] tumbler: filled area fraction, in [0.1, 0.5] or 1
+  double rotation_rate = 1.0;    // [rad/s] tumbler omega (counterclockwise)
+  double layer_thickness = 0.01; // [m] tumbler: flowing-layer thickness delta_0 at the surface's middle
   double d_l = 4e-3;         // [m]
   double size_ratio = 2.0;   // R
   double c_mean = 0.5;       // mean (1D) or inflow (2D) large-species concentration
@@ -74,6 +95,17 @@ enum class InitialState { uniform, large_bottom, large_top };
 InitialState initial_from_name(const std::string& s);
 // Uniform c_mean, or pure layers with the same mean (large below or above).
 std::vector<double> initial_field(const Grid& g, InitialState s, double c_mean);
+// The same on the domain's active cells; inactive ones hold 0.
+std::vector<double> initial_field(const Physics& p, InitialState s, double c_mean);
+
+// The tumbler's free-surface height h_s for a filled area fraction f in (0, 1) (drum centre at 0).
+double tumbler_surface_height(double radius, double fill);
+// Its layer thickness delta(x) and shear rate (see tumbler_2d above).
+struct TumblerLayer {
+  double radius, surface, half_length, omega, shear_rate;
+  double thickness(double x) const;
+};
+TumblerLayer tumbler_layer(const FlowSpec& spec);
 
 // Intensity of segregation sqrt(<(c - <c>)^2> / (<c>(1 - <c>))): 0 mixed, 1 fully segregated.
 // For 2D fields, per column (a function of x).
@@ -82,5 +114,7 @@ std::vector<double> segregation_index_by_column(const Grid& g, const std::vector
 // Of the material leaving an open domain (x outflow, and the heap's deposit through the layer
 // base), each outflow face weighted by its volume flux; 0 for a closed domain.
 double outflow_segregation_index(const Physics& p, const std::vector<double>& c);
+// Over the active cells of the whole domain (a closed 2D domain such as the tumbler).
+double domain_segregation_index(const Physics& p, const std::vector<double>& c);
 
 }  // namespace segflow::continuum

@@ -286,6 +286,28 @@ int precond_solve(sunrealtype, N_Vector, N_Vector, N_Vector r, N_Vector z, sunre
   return 0;
 }
 
+// GMRES on a closed domain. The Newton system (I - gamma J) x = b has 1^T J = 0 there (no flux
+// leaves), so its exact solution keeps the mass, 1^T x = 1^T b, and BDF's corrector then
+// conserves mass to round-off; GMRES stops at a residual that moves mass by up to its tolerance
+// (measured 1e-10 over ten tumbler revolutions). The defect is returned where x itself moves,
+//   x <- x + (1^T b - 1^T x) |x| / sum |x|,
+// which leaves cells the correction does not touch untouched.
+int mass_conserving_spgmr_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, sunrealtype tol) {
+  const int flag = SUNLinSolSolve_SPGMR(S, A, x, b, tol);
+  if (flag < 0) return flag;
+  const sunindextype n = N_VGetLength(x);
+  double* xs = N_VGetArrayPointer(x);
+  const double* bs = N_VGetArrayPointer(b);
+  double defect = 0.0, weight = 0.0;
+  for (sunindextype k = 0; k < n; ++k) {
+    defect += bs[k] - xs[k];
+    weight += std::fabs(xs[k]);
+  }
+  if (weight > 0.0)
+    for (sunindextype k = 0; k < n; ++k) xs[k] += defect * std::fabs(xs[k]) / weight;
+  return flag;
+}
+
 void check(int flag, const char* what) {
   if (flag < 0) throw std::runtime_error(std::string("SUNDIALS ") + what + " failed with flag " + std::to_string(flag));
 }
@@ -496,6 +518,7 @@ Trajectory integrate(const Operator& model, const Numerics& num, std::vector<dou
       cx.line.nz = g.nz;
       o.LS = SUNLinSol_SPGMR(o.y, SUN_PREC_LEFT, 20, sunctx);
       if (!o.LS) throw std::runtime_error("SUNDIALS: cannot create SPGMR");
+      if (cx.closed) o.LS->ops->solve = mass_conserving_spgmr_solve;
       check(CVodeSetLinearSolver(o.cvode, o.LS, nullptr), "CVodeSetLinearSolver");
       check(CVodeSetPreconditioner(o.cvode, precond_setup, precond_solve), "CVodeSetPreconditioner");
     } else {

@@ -2,52 +2,62 @@
 // steady solver (KINSOL's), and the distance to steady state both use to stop.
 #pragma once
 
+#include <algorithm>
 #include <vector>
 
 #include "continuum/terms.hpp"
 
 namespace segflow::continuum {
 
-// Collects the diagonal, the vertical (same column, adjacent) entries and the upstream (previous
-// column, same row) entries of a Jacobian; `west` may be null.
+// Collects the diagonal, the vertical (same column, adjacent) entries and the couplings to the
+// previous (west) and next (east) column in the same row of a Jacobian; `west` and `east` may be
+// null.
 class ColumnTridiagonalSink : public JacobianSink {
  public:
   ColumnTridiagonalSink(int nz, std::vector<double>& lo, std::vector<double>& di, std::vector<double>& up,
-                        std::vector<double>* west = nullptr)
-      : nz_(nz), lo_(lo), di_(di), up_(up), west_(west) {}
+                        std::vector<double>* west = nullptr, std::vector<double>* east = nullptr)
+      : nz_(nz), lo_(lo), di_(di), up_(up), west_(west), east_(east) {}
   void add(int r, int c, double v) override {
     if (r == c) di_[static_cast<std::size_t>(r)] += v;
     else if (r / nz_ == c / nz_ && c == r - 1) lo_[static_cast<std::size_t>(r)] += v;
     else if (r / nz_ == c / nz_ && c == r + 1) up_[static_cast<std::size_t>(r)] += v;
     else if (west_ && c == r - nz_) (*west_)[static_cast<std::size_t>(r)] += v;
+    else if (east_ && c == r + nz_) (*east_)[static_cast<std::size_t>(r)] += v;
   }
 
  private:
   int nz_;
   std::vector<double>&lo_, &di_, &up_;
-  std::vector<double>* west_;
+  std::vector<double>*west_, *east_;
 };
 
-// Line-implicit preconditioner for Newton-Krylov in 2D: P = I - gamma (J_z + J_west), with J_z the
-// vertical (segregation, diffusion, w-advection) part of the first-order Jacobian plus every
-// diagonal term, and J_west its coupling to the upstream column (upwind advection, and the
-// backward half of streamwise diffusion). P is block lower bidiagonal in columns, so it is solved
-// exactly by one downstream sweep of Thomas solves: the stiff vertical physics and the streamwise
-// transport are both inside it, and only the downstream half of x-diffusion and the second-order
-// corrections are left to GMRES. The monotone first-order scheme makes each block an M-matrix,
-// so Thomas needs no pivoting.
+// Line-implicit preconditioner for Newton-Krylov in 2D, from the first-order Jacobian split by
+// columns, I - gamma J = D - L - U: D = I - gamma J_z the block diagonal (vertical segregation,
+// diffusion and w-advection of each column, plus every diagonal term), L = gamma J_west and
+// U = gamma J_east the couplings to the neighbouring columns (upwind advection and streamwise
+// diffusion). It is symmetric block Gauss-Seidel,
+//   P = (D - L) D^-1 (D - U),
+// applied as a downstream sweep (D - L) y = r and an upstream sweep (D - U) z = D y, each column a
+// Thomas solve. Where every column's flow runs downstream (x increasing: the chute, the heap) the
+// east coupling is streamwise diffusion alone and P is close to D - L, exact for the advection; a
+// recirculating flow (the tumbler's layer runs back over its bed) needs both sweeps. The monotone
+// first-order scheme makes each block an M-matrix, so Thomas needs no pivoting.
 struct LinePreconditioner {
   int nx = 0, nz = 0;
-  std::vector<double> lo, di, up, west;  // saved J_z and upstream coupling
+  std::vector<double> lo, di, up, west, east;  // saved J_z and the column couplings
+  bool has_east = false;
   std::vector<double> cprime, inv_den;  // factors of I - gamma J_z
+  mutable std::vector<double> rhs;      // scratch of the upstream sweep
   void assemble(const Operator& m, const double* y, const std::vector<Term>& terms) {
     const std::size_t n = static_cast<std::size_t>(m.size());
     lo.assign(n, 0.0);
     di.assign(n, 0.0);
     up.assign(n, 0.0);
     west.assign(n, 0.0);
-    ColumnTridiagonalSink sink(nz, lo, di, up, &west);
+    east.assign(n, 0.0);
+    ColumnTridiagonalSink sink(nz, lo, di, up, &west, &east);
     m.jacobian(y, sink, terms);
+    has_east = std::any_of(east.begin(), east.end(), [](double v) { return v != 0.0; });
   }
   void factor(double gamma) {
     const std::size_t n = di.size();
@@ -64,19 +74,39 @@ struct LinePreconditioner {
       }
     }
   }
+  // z = D_i^-1 b on column i (Thomas, with the factors above), in place of b
+  void column_solve(int i, double* b, double gamma) const {
+    const std::size_t o = static_cast<std::size_t>(i) * static_cast<std::size_t>(nz);
+    for (int j = 0; j < nz; ++j) {
+      const std::size_t k = o + static_cast<std::size_t>(j);
+      b[k] = (b[k] + (j == 0 ? 0.0 : gamma * lo[k] * b[k - 1])) * inv_den[k];
+    }
+    for (int j = nz - 2; j >= 0; --j) {
+      const std::size_t k = o + static_cast<std::size_t>(j);
+      b[k] -= cprime[k] * b[k + 1];
+    }
+  }
   void solve(const double* r, double* z, double gamma) const {
+    const std::size_t snz = static_cast<std::size_t>(nz);
+    // downstream: (D - L) y = r
     for (int i = 0; i < nx; ++i) {
-      const std::size_t o = static_cast<std::size_t>(i) * static_cast<std::size_t>(nz);
-      for (int j = 0; j < nz; ++j) {
-        const std::size_t k = o + static_cast<std::size_t>(j);
-        const double a = -gamma * lo[k];
-        const double upstream = i > 0 ? gamma * west[k] * z[k - static_cast<std::size_t>(nz)] : 0.0;
-        z[k] = (r[k] + upstream - (j == 0 ? 0.0 : a * z[k - 1])) * inv_den[k];
+      const std::size_t o = static_cast<std::size_t>(i) * snz;
+      for (std::size_t j = 0; j < snz; ++j) z[o + j] = r[o + j] + (i > 0 ? gamma * west[o + j] * z[o + j - snz] : 0.0);
+      column_solve(i, z, gamma);
+    }
+    if (!has_east) return;
+    // upstream: (D - U) z = D y, i.e. z_i = y_i + D_i^-1 (gamma E_i z_{i+1})
+    rhs.assign(z, z + static_cast<std::size_t>(nx) * snz);
+    for (int i = nx - 2; i >= 0; --i) {
+      const std::size_t o = static_cast<std::size_t>(i) * snz;
+      bool coupled = false;
+      for (std::size_t j = 0; j < snz; ++j) {
+        rhs[o + j] = gamma * east[o + j] * z[o + j + snz];
+        coupled = coupled || rhs[o + j] != 0.0;
       }
-      for (int j = nz - 2; j >= 0; --j) {
-        const std::size_t k = o + static_cast<std::size_t>(j);
-        z[k] -= cprime[k] * z[k + 1];
-      }
+      if (!coupled) continue;
+      column_solve(i, rhs.data(), gamma);
+      for (std::size_t j = 0; j < snz; ++j) z[o + j] += rhs[o + j];
     }
   }
 };

@@ -47,6 +47,10 @@ struct Physics {
   std::vector<double> u_x;   // [m/s]  streamwise velocity on x faces (face 0: inflow)
   std::vector<double> shear_rate;  // [1/s] cell-centred, for output
   std::vector<double> u_cell;      // [m/s] cell-centred streamwise velocity, for output
+  std::vector<std::uint8_t> active;  // per cell: 1 inside the domain (empty: every cell); an inactive
+                                     // cell exchanges nothing with its neighbours (its faces carry
+                                     // no velocity, K or D) and keeps c = 0
+  bool is_active(int cell) const { return active.empty() || active[static_cast<std::size_t>(cell)] != 0; }
   double inflow_c = 0.5;     // c_l of the material entering at x = 0
   bool has_x_flux = false;   // 2D: streamwise advection/diffusion present
   bool terms[3] = {false, false, false};  // indexed by Term

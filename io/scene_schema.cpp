@@ -143,8 +143,8 @@ const Schema& scene_schema() {
       integer("calibrate.jobs", "points run at once on this machine", 1, 1, 256),
       integer("calibrate.threads_per_point", "OpenMP threads of each point's DEM run", 1, 1, 256),
       // ---- continuum ---- (advection-diffusion-segregation, physics.md 4)
-      choice("continuum.kinematics", "prescribed flow: DEM-like shear layer, periodic chute, 2D chute, 2D heap",
-             "shear_layer", {"shear_layer", "chute_periodic", "chute_2d", "heap_2d"}),
+      choice("continuum.kinematics", "prescribed flow: DEM-like shear layer, periodic chute, 2D chute, 2D heap, "
+             "rotating tumbler", "shear_layer", {"shear_layer", "chute_periodic", "chute_2d", "heap_2d", "tumbler_2d"}),
       list("continuum.terms", "terms of the transport equation that are evaluated", {"segregation", "diffusion"},
            {"advection", "segregation", "diffusion"}),
       real("continuum.c_mean", "", "mean (1D) or inflow (2D) large-species concentration c_l", 0.5, 0.0, 1.0, true, true),
@@ -156,6 +156,12 @@ const Schema& scene_schema() {
       real("continuum.shear_rate", "1/s", "shear layer: gammadot; chute: u_surface / h", 10.0, 0.0, kMaxShearRate, true),
       real("continuum.heap_inflow", "m^2/s", "heap feed rate per unit width q0 (industrial heaps: ~1e-2)", 2e-3, 0.0, 1.0, true),
       real("continuum.heap_decay", "", "k of u ~ exp(k z / delta) in the heap's flowing layer (measured: 2-3)", 2.3, 0.0, 50.0, true),
+      real("continuum.drum_radius", "m", "tumbler: drum radius R", 0.1, 0.0, 100.0, true),
+      real("continuum.drum_fill", "", "tumbler: filled fraction of the drum's area, 0.1-0.5 (a flowing layer on a flat "
+           "surface), or 1 (a full drum turning as a solid body)", 0.5, 0.1, 1.0),
+      real("continuum.rotation_rate", "rad/s", "tumbler: angular velocity omega", 1.0, 0.0, 1e3, true),
+      real("continuum.layer_thickness", "m", "tumbler: flowing-layer thickness delta_0 at the surface's middle (the "
+           "layer's shear rate follows from its flux balance)", 0.01, 0.0, 100.0, true),
       choice("continuum.drag", "segregation coefficient K: constant, kappa gammadot, the Lueptow preset "
              "S gammadot/(F_l0 - 1), S = 0.26 d_s ln R, or the mu(I) Stokes drag", "lueptow",
              {"constant", "shear_rate", "lueptow", "mu_I"}),

@@ -19,7 +19,7 @@ segflow_target_defaults(segflow_tests)
 # A build without MPI reports the mpirun test as skipped, never as passed.
 catch_discover_tests(segflow_tests PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED: segflow was built without MPI")
 
-add_executable(segflow_continuum_tests continuum/test_continuum.cpp continuum/test_hard_cases.cpp)
+add_executable(segflow_continuum_tests continuum/test_continuum.cpp continuum/test_hard_cases.cpp continuum/test_tumbler.cpp)
 target_link_libraries(segflow_continuum_tests PRIVATE segflow_test_main segflow_continuum segflow_closures Catch2::Catch2)
 segflow_target_defaults(segflow_continuum_tests)
 catch_discover_tests(segflow_continuum_tests)
