@@ -74,6 +74,11 @@ void write_fields(const fs::path& h5, const io::Scene& scene, const Operator& m,
   if (g.nx == 1) {
     w.write("/series/segregation_index", s.index, "1");
   } else {
+    // 2D: of the outflow (open domains) or of the whole domain (closed: the tumbler), per output
+    std::vector<double> series;
+    for (const auto& f : s.traj.fields)
+      series.push_back(m.closed_domain() ? domain_segregation_index(m.physics(), f) : outflow_segregation_index(m.physics(), f));
+    w.write("/series/segregation_index", series, "1");
     w.write("/profiles/x", xc, "m");
     w.write("/profiles/segregation_index", s.index, "1");
     w.attribute("/profiles/segregation_index", "outflow_segregation_index", s.outflow_index);

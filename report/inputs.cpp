@@ -118,6 +118,10 @@ Fields read_fields(const io::H5Reader& r, const std::string& file) {
   f.z = r.doubles("/grid/z");
   if (f.time.size() != f.nt || f.x.size() != f.nx || f.z.size() != f.nz || f.nt == 0)
     throw io::H5Error(file + ": /fields/c does not match /fields/time, /grid/x, /grid/z (a partial file?)");
+  if (r.exists("/fields/active")) {
+    f.active = r.integers("/fields/active");
+    if (f.active.size() != f.nx * f.nz) throw io::H5Error(file + ": /fields/active does not match /grid/x, /grid/z");
+  }
   f.series_time = r.doubles("/series/time");
   f.segregation_index = r.doubles("/series/segregation_index");
   require_same_length(file, "/series", f.series_time.size(), f.segregation_index);

@@ -46,6 +46,7 @@ struct Fields {
   std::size_t nt = 0, nx = 0, nz = 0;
   std::vector<double> time, x, z, c;              // c[t][x][z]
   std::vector<double> series_time, segregation_index;
+  std::vector<std::int64_t> active;               // /fields/active [x][z] (empty: every cell)
   double wall_seconds = 0.0, mass_drift = 0.0;
   std::int64_t steps = 0, rhs_evals = 0, steady = 0;
 };

@@ -223,20 +223,28 @@ def fig_continuum(h, out, name):
         ax.set_title("difference at the end")
         ax.legend(fontsize=7)
     else:
+        # a domain with cells outside it (the tumbler's drum) is drawn masked, to scale
+        closed = any("active" in r for _, r in runs)
         for ax, (m, r) in zip(axes, runs):
             c, x, z = r["c"][()], r["x"][()], r["z"][()]
-            im = ax.pcolormesh(x, z * 1e3, c[-1].T, cmap="cividis", vmin=0, vmax=1, shading="auto")
-            ax.set_title("%s, t = %.3g s" % (m, r["time"][()][-1]))
+            final = c[-1].T
+            if "active" in r:
+                final = np.ma.masked_where(r["active"][()].T == 0, final)
+            im = ax.pcolormesh(x, z * 1e3, final, cmap="cividis", vmin=0, vmax=1, shading="auto")
+            ax.set_title("%s, %s" % (m, "steady" if closed else "t = %.3g s" % r["time"][()][-1]))
             ax.set_xlabel("x [m]")
             ax.set_ylabel("z [mm]")
+            if closed:
+                ax.set_aspect(1e-3)
         fig.colorbar(im, ax=list(axes[:-1]), label="$c_l$ [–]", shrink=0.8)
         ax = axes[-1]
         for m, r in runs:
             c, z = r["c"][()], r["z"][()]
-            ax.plot(c[-1, -1, :], z * 1e3, color=MODEL_COLOUR.get(m, "k"), ls=MODEL_STYLE.get(m, "-"), lw=1.6, label=m)
-        ax.set_xlabel("$c_l$ at the outlet column [–]")
+            col = c.shape[1] // 2 if closed else -1
+            ax.plot(c[-1, col, :], z * 1e3, color=MODEL_COLOUR.get(m, "k"), ls=MODEL_STYLE.get(m, "-"), lw=1.6, label=m)
+        ax.set_xlabel("$c_l$ on the drum's vertical diameter [–]" if closed else "$c_l$ at the outlet column [–]")
         ax.set_ylabel("z [mm]")
-        ax.set_title("final profile at the last x")
+        ax.set_title("final profile through the centre" if closed else "final profile at the last x")
         ax.legend(fontsize=7)
     if not two_d:
         fig.tight_layout()

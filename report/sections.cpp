@@ -423,6 +423,7 @@ void write_report_data(const ReportData& d, const Inputs& in, const std::vector<
       w.write(rg + "/x", f->x, "m");
       w.write(rg + "/z", f->z, "m");
       w.write(rg + "/c", f->c, "1", {f->nt, f->nx, f->nz});
+      if (!f->active.empty()) w.write(rg + "/active", f->active, "1", {f->nx, f->nz});
       w.write(rg + "/series_time", f->series_time, "s");
       w.write(rg + "/segregation_index", f->segregation_index, "1");
       order.push_back(f->closure);
