@@ -74,6 +74,13 @@ ContinuumSetup continuum_from_scene(const io::Scene& s) {
   n.steady_tol = s.real("continuum.solver.steady_tol");
   n.positivity_constraints = s.boolean("continuum.solver.positivity_constraints");
   n.steady_method = steady_method_from_name(s.string("continuum.solver.steady_method"));
+  n.implicit_terms.clear();
+  for (const std::string& t : s.string_list("continuum.solver.implicit_terms")) {
+    const auto listed = s.string_list("continuum.terms");
+    if (std::find(listed.begin(), listed.end(), t) == listed.end())
+      throw s.error("continuum.solver.implicit_terms", "names \"" + t + "\", which continuum.terms does not list");
+    n.implicit_terms.push_back(t == "advection" ? Term::advection : t == "segregation" ? Term::segregation : Term::diffusion);
+  }
 
   RunPlan& p = out.plan;
   p.until_steady = s.string("continuum.solver.mode") == "steady";

@@ -1,4 +1,5 @@
 #include "continuum/integrate.hpp"
+#include "continuum/jacobian_assembly.hpp"
 #include "continuum/line_preconditioner.hpp"
 #include "continuum/steady_solver.hpp"
 
@@ -24,73 +25,6 @@ namespace segflow::continuum {
 
 namespace {
 
-// ---- Jacobian sinks over SUNDIALS matrices ------------------------------------------------------
-
-class BandSink : public JacobianSink {
- public:
-  BandSink(SUNMatrix J, double scale) : J_(J), scale_(scale) {}
-  void add(int r, int c, double v) override { SM_ELEMENT_B(J_, r, c) += scale_ * v; }
-
- private:
-  SUNMatrix J_;
-  double scale_;
-};
-
-// CSR pattern of the cross stencil of radius r (r = 1: the 5-point first-order scheme; r = 2: the
-// reconstructed fluxes, which reach two cells along the row and the column). add() finds the entry
-// in its row (at most 9 to scan).
-class SparsePattern {
- public:
-  SparsePattern(const Grid& g, int radius) : g_(g), radius_(radius) {
-    ptr_.push_back(0);
-    for (int i = 0; i < g.nx; ++i)
-      for (int j = 0; j < g.nz; ++j) {
-        for (int di = -radius; di < 0; ++di)
-          if (i + di >= 0) idx_.push_back(g.index(i + di, j));
-        for (int dj = -radius; dj <= radius; ++dj)
-          if (j + dj >= 0 && j + dj < g.nz) idx_.push_back(g.index(i, j + dj));
-        for (int di = 1; di <= radius; ++di)
-          if (i + di < g.nx) idx_.push_back(g.index(i + di, j));
-        ptr_.push_back(static_cast<int>(idx_.size()));
-      }
-  }
-  std::size_t nnz() const { return idx_.size(); }
-  int radius() const { return radius_; }
-  const Grid& grid() const { return g_; }
-  void install(SUNMatrix J) const {
-    sunindextype* p = SUNSparseMatrix_IndexPointers(J);
-    sunindextype* ix = SUNSparseMatrix_IndexValues(J);
-    for (std::size_t k = 0; k < ptr_.size(); ++k) p[k] = ptr_[k];
-    for (std::size_t k = 0; k < idx_.size(); ++k) ix[k] = idx_[k];
-    std::fill(SUNSparseMatrix_Data(J), SUNSparseMatrix_Data(J) + idx_.size(), 0.0);
-  }
-  int position(int r, int c) const {
-    for (int k = ptr_[static_cast<std::size_t>(r)]; k < ptr_[static_cast<std::size_t>(r) + 1]; ++k)
-      if (idx_[static_cast<std::size_t>(k)] == c) return k;
-    return -1;
-  }
-
- private:
-  Grid g_;
-  int radius_;
-  std::vector<int> ptr_, idx_;
-};
-
-class SparseSink : public JacobianSink {
- public:
-  SparseSink(SUNMatrix J, const SparsePattern& p, double scale) : data_(SUNSparseMatrix_Data(J)), p_(p), scale_(scale) {}
-  void add(int r, int c, double v) override {
-    const int k = p_.position(r, c);
-    if (k < 0) throw std::logic_error("continuum: Jacobian entry outside the 5-point pattern");
-    data_[k] += scale_ * v;
-  }
-
- private:
-  double* data_;
-  const SparsePattern& p_;
-  double scale_;
-};
-
 // ---- what the SUNDIALS callbacks see ------------------------------------------------------------
 
 struct Context {
@@ -99,68 +33,12 @@ struct Context {
   const SparsePattern* pattern = nullptr;
   bool one_d = true;
   bool difference_quotients = false;
+  bool dq_implicit = false;  // imex: an implicit term is reconstructed (its first-order Jacobian is not exact)
   bool closed = false;  // no flux crosses the boundary: the Jacobian's columns sum to zero
   double rtol = 1e-6, atol = 1e-10;
   LinePreconditioner line;
-  std::vector<double> f0, f1, y1, colsum;  // scratch for the coloured difference quotients
+  DqScratch dq;  // scratch for the coloured difference quotients
 };
-
-// Coloured difference quotients of the full (reconstructed) right-hand side on the radius-2 cross
-// stencil: cells sharing a colour never feed the same row, so one perturbed evaluation per colour
-// fills their columns. colour = (i + 5 j) mod 13 separates any two cells whose crosses overlap
-// (same row or column within 4 cells, or both offsets within 2); a column uses j mod 5.
-void coloured_dq_jacobian(Context& cx, const double* y, SUNMatrix J) {
-  const Grid& g = cx.model->physics().grid;
-  const int n = g.cells();
-  const int colours = g.nx == 1 ? 5 : 13;
-  auto colour = [&](int i, int j) { return g.nx == 1 ? j % 5 : (i + 5 * j) % 13; };
-  cx.f0.resize(static_cast<std::size_t>(n));
-  cx.f1.resize(static_cast<std::size_t>(n));
-  cx.y1.assign(y, y + n);
-  cx.model->rhs(y, cx.f0.data(), cx.all_terms);
-  if (cx.one_d) SUNMatZero(J);
-  else cx.pattern->install(J);
-  const int r = 2;
-  std::vector<double>& colsum = cx.colsum;
-  colsum.assign(static_cast<std::size_t>(n), 0.0);
-  auto set = [&](int row, int k, double v) {
-    if (cx.one_d) SM_ELEMENT_B(J, row, k) = v;
-    else SUNSparseMatrix_Data(J)[cx.pattern->position(row, k)] = v;
-    colsum[static_cast<std::size_t>(k)] += v;
-  };
-  for (int col = 0; col < colours; ++col) {
-    for (int i = 0; i < g.nx; ++i)
-      for (int j = 0; j < g.nz; ++j)
-        if (colour(i, j) == col) {
-          const int k = g.index(i, j);
-          cx.y1[static_cast<std::size_t>(k)] = y[k] + 1.5e-8 * std::max(std::fabs(y[k]), 1e-3);
-        }
-    cx.model->rhs(cx.y1.data(), cx.f1.data(), cx.all_terms);
-    for (int i = 0; i < g.nx; ++i)
-      for (int j = 0; j < g.nz; ++j) {
-        if (colour(i, j) != col) continue;
-        const int k = g.index(i, j);
-        const double inc = cx.y1[static_cast<std::size_t>(k)] - y[k];
-        auto put = [&](int row) {
-          set(row, k, (cx.f1[static_cast<std::size_t>(row)] - cx.f0[static_cast<std::size_t>(row)]) / inc);
-        };
-        for (int d = -r; d <= r; ++d) {
-          if (j + d >= 0 && j + d < g.nz) put(g.index(i, j + d));
-          if (d != 0 && i + d >= 0 && i + d < g.nx) put(g.index(i + d, j));
-        }
-        cx.y1[static_cast<std::size_t>(k)] = y[k];
-      }
-  }
-  // A closed domain conserves mass exactly, so every column of the exact Jacobian sums to zero.
-  // Difference quotients miss that by round-off / increment (~1e-8 relative), enough for Newton to
-  // leak mass at 1e-10; restore the zero sums on the diagonal, where the error is smallest.
-  if (cx.closed)
-    for (int k = 0; k < n; ++k) {
-      const double fix = -colsum[static_cast<std::size_t>(k)];
-      if (cx.one_d) SM_ELEMENT_B(J, k, k) += fix;
-      else SUNSparseMatrix_Data(J)[cx.pattern->position(k, k)] += fix;
-    }
-}
 
 // Error weights symmetric in the two species: 1 / (rtol min(c, 1 - c) + atol). With the usual
 // rtol |c| + atol, a cell near c = 1 may err by rtol while a cell near 0 errs by atol, and BDF then
@@ -252,8 +130,8 @@ template <bool Implicit>
 int jac(sunrealtype, N_Vector y, N_Vector, SUNMatrix J, void* ud, N_Vector, N_Vector, N_Vector) {
   auto* cx = static_cast<Context*>(ud);
   const std::vector<Term>& terms = Implicit ? cx->implicit_terms : cx->all_terms;
-  if (cx->difference_quotients && !Implicit) {
-    coloured_dq_jacobian(*cx, N_VGetArrayPointer(y), J);
+  if (cx->difference_quotients && (!Implicit || cx->dq_implicit)) {
+    coloured_dq_jacobian(*cx->model, terms, N_VGetArrayPointer(y), J, cx->one_d ? nullptr : cx->pattern, cx->closed, cx->dq);
   } else if (cx->one_d) {
     SUNMatZero(J);
     BandSink sink(J, 1.0);
@@ -459,10 +337,20 @@ Trajectory integrate(const Operator& model, const Numerics& num, std::vector<dou
   cx.one_d = g.nx == 1;
   cx.difference_quotients = !num.analytic_jacobian && model.reconstruction() != Reconstruction::upwind;
   cx.closed = model.closed_domain();
-  for (Term t : cx.all_terms) (t == Term::diffusion ? cx.implicit_terms : cx.explicit_terms).push_back(t);
+  for (Term t : cx.all_terms) {
+    const bool implicit = std::find(num.implicit_terms.begin(), num.implicit_terms.end(), t) != num.implicit_terms.end();
+    (implicit ? cx.implicit_terms : cx.explicit_terms).push_back(t);
+  }
+  // segregation and advection are reconstructed (nonlinear through the limiter) unless upwind
+  auto reconstructed = [&](Term t) { return t != Term::diffusion && model.reconstruction() != Reconstruction::upwind; };
+  const bool implicit_nonlinear = std::any_of(cx.implicit_terms.begin(), cx.implicit_terms.end(),
+                                              [&](Term t) { return !Operator::is_linear(t) || reconstructed(t); });
+  cx.dq_implicit = cx.difference_quotients && implicit_nonlinear;
+  const bool dq_used = cx.difference_quotients && (num.integrator == Integrator::bdf ||
+                                                   (num.integrator == Integrator::imex && cx.dq_implicit));
   std::unique_ptr<SparsePattern> pattern;
   if (!cx.one_d) {
-    pattern = std::make_unique<SparsePattern>(g, cx.difference_quotients && num.integrator == Integrator::bdf ? 2 : 1);
+    pattern = std::make_unique<SparsePattern>(g, dq_used ? 2 : 1);
     cx.pattern = pattern.get();
   }
 
@@ -474,7 +362,7 @@ Trajectory integrate(const Operator& model, const Numerics& num, std::vector<dou
   auto make_linear_solver = [&](bool implicit_only) {
     if (cx.one_d) {
       // mu = ml = 2 covers the 5-point stencil of the reconstructed fluxes (difference quotients).
-      const sunindextype bw = (cx.difference_quotients && !implicit_only) ? 2 : 1;
+      const sunindextype bw = (cx.difference_quotients && (!implicit_only || cx.dq_implicit)) ? 2 : 1;
       o.A = SUNBandMatrix(n, bw, bw, sunctx);
       o.LS = SUNLinSol_Band(o.y, o.A, sunctx);
     } else {
@@ -540,7 +428,8 @@ Trajectory integrate(const Operator& model, const Numerics& num, std::vector<dou
       make_linear_solver(true);
       check(ARKStepSetLinearSolver(o.ark, o.LS, o.A), "ARKStepSetLinearSolver");
       check(ARKStepSetJacFn(o.ark, jac<true>), "ARKStepSetJacFn");
-      check(ARKStepSetLinear(o.ark, 0), "ARKStepSetLinear");  // diffusion is linear with a constant Jacobian
+      // linear implicit terms (diffusion; upwind advection) have a constant Jacobian: one Newton iteration
+      if (!implicit_nonlinear) check(ARKStepSetLinear(o.ark, 0), "ARKStepSetLinear");
     }
     check(ARKStepSetMaxNumSteps(o.ark, num.max_steps), "ARKStepSetMaxNumSteps");
     check(ARKStepSetStabilityFn(o.ark, explicit_stability, &cx), "ARKStepSetStabilityFn");

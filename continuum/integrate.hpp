@@ -2,8 +2,8 @@
 //   bdf   CVODE BDF (orders 1-5), Newton with a banded direct solver (1D), and in 2D either
 //         Newton-Krylov (GMRES with a line-implicit preconditioner, default) or sparse KLU;
 //         Jacobians by coloured difference quotients of the full scheme or from dG/dc
-//   imex  ARKODE ARKStep additive Runge-Kutta: diffusion implicit (exact linear Jacobian),
-//         segregation and advection explicit
+//   imex  ARKODE ARKStep additive Runge-Kutta: the scene's implicit terms (Numerics::implicit_terms,
+//         diffusion by default: an exact linear Jacobian) implicit, the others explicit
 //   erk   ARKODE explicit Runge-Kutta on every term, the reference for smooth cases
 // Outputs are hit exactly (stop time set before each output). Optionally (Numerics::
 // positivity_constraints) c >= 0 is enforced with the integrators' inequality constraints.

@@ -90,6 +90,8 @@ struct Numerics {
   // Steady when every cell is within steady_tol of its steady value, estimated as |dc/dt| / |J_kk|.
   double steady_tol = 1e-8;
   SteadyMethod steady_method = SteadyMethod::march;
+  // imex: the terms integrated implicitly (the others explicitly, held to their stability limit)
+  std::vector<Term> implicit_terms = {Term::diffusion};
   int max_pseudo_steps = 300;  // newton: pseudo steps before it gives up and marches
 };
 

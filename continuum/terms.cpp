@@ -129,30 +129,40 @@ void Operator::row_slopes(const double* c, int j) const {
   slope_[static_cast<std::size_t>(n - 1)] = -bounded_end_slope(at(n - 1), at(n - 2));
 }
 
+namespace {
+
+// The terms as units: what rhs() and jacobian() dispatch to, listed once.
+struct TermUnit {
+  void (Operator::*rhs)(const double*, double*) const;
+  void (Operator::*jac)(const double*, JacobianSink&) const;
+};
+const TermUnit& unit(Term t) {
+  static const TermUnit units[3] = {
+      {&Operator::add_advection, &Operator::jac_advection},      // Term::advection
+      {&Operator::add_segregation, &Operator::jac_segregation},  // Term::segregation
+      {&Operator::add_diffusion, &Operator::jac_diffusion},      // Term::diffusion
+  };
+  return units[static_cast<int>(t)];
+}
+
+}  // namespace
+
 void Operator::rhs(const double* c, double* dcdt, const std::vector<Term>& which) const {
   std::fill(dcdt, dcdt + size(), 0.0);
   const std::vector<Term>& terms = which.empty() ? listed_ : which;  // no copy: this is the RHS
   for (Term t : terms) {
     if (!phys_.has(t)) continue;  // never evaluate what the scene did not list
     ++counters_.rhs[static_cast<std::size_t>(t)];
-    switch (t) {
-      case Term::segregation: add_segregation(c, dcdt); break;
-      case Term::diffusion: add_diffusion(c, dcdt); break;
-      case Term::advection: add_advection(c, dcdt); break;
-    }
+    (this->*unit(t).rhs)(c, dcdt);
   }
 }
 
 void Operator::jacobian(const double* c, JacobianSink& sink, const std::vector<Term>& which) const {
-  const std::vector<Term>& terms = which.empty() ? listed_ : which;  // no copy: this is the RHS
+  const std::vector<Term>& terms = which.empty() ? listed_ : which;
   for (Term t : terms) {
     if (!phys_.has(t)) continue;
     ++counters_.jac[static_cast<std::size_t>(t)];
-    switch (t) {
-      case Term::segregation: jac_segregation(c, sink); break;
-      case Term::diffusion: jac_diffusion(sink); break;
-      case Term::advection: jac_advection(sink); break;
-    }
+    (this->*unit(t).jac)(c, sink);
   }
 }
 
@@ -215,7 +225,7 @@ void Operator::add_diffusion(const double* c, double* dcdt) const {
     }
 }
 
-void Operator::jac_diffusion(JacobianSink& sink) const {
+void Operator::jac_diffusion(const double*, JacobianSink& sink) const {
   const Grid& g = phys_.grid;
   const double inv_dz2 = 1.0 / (g.dz() * g.dz());
   for (int i = 0; i < g.nx; ++i) {
@@ -288,7 +298,7 @@ void Operator::add_advection(const double* c, double* dcdt) const {
   }
 }
 
-void Operator::jac_advection(JacobianSink& sink) const {
+void Operator::jac_advection(const double*, JacobianSink& sink) const {
   const Grid& g = phys_.grid;
   const double inv_dz = 1.0 / g.dz();
   if (!phys_.w_z.empty()) {

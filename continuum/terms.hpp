@@ -40,12 +40,16 @@ class Operator {
   void rhs(const double* c, double* dcdt, const std::vector<Term>& which = {}) const;
   void jacobian(const double* c, JacobianSink& sink, const std::vector<Term>& which = {}) const;
 
+  // Each term is one unit: its right-hand side adds to dcdt, its Jacobian contribution goes to the
+  // sink, both with the same signature (the linear terms ignore c in their Jacobian).
   void add_segregation(const double* c, double* dcdt) const;
   void add_diffusion(const double* c, double* dcdt) const;
   void add_advection(const double* c, double* dcdt) const;
   void jac_segregation(const double* c, JacobianSink& sink) const;
-  void jac_diffusion(JacobianSink& sink) const;
-  void jac_advection(JacobianSink& sink) const;
+  void jac_diffusion(const double* c, JacobianSink& sink) const;
+  void jac_advection(const double* c, JacobianSink& sink) const;
+  // Whether a term is linear in c (its Jacobian does not depend on the state).
+  static bool is_linear(Term t) { return t != Term::segregation; }
 
   std::vector<Term> listed_terms() const;
   const TermCounters& counters() const { return counters_; }

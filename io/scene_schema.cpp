@@ -186,6 +186,8 @@ const Schema& scene_schema() {
       real("continuum.solver.rtol", "", "relative tolerance", 1e-6, 0.0, 0.5, true),
       real("continuum.solver.atol", "", "absolute tolerance on c", 1e-10, 0.0, 0.5, true),
       choice("continuum.solver.mode", "solve for the steady state, or integrate to end_time", "steady", {"steady", "transient"}),
+      list("continuum.solver.implicit_terms", "imex: the terms integrated implicitly (the rest explicitly)", {"diffusion"},
+           {"advection", "segregation", "diffusion"}),
       choice("continuum.solver.steady_method", "steady mode: Newton-Krylov with pseudo-transient continuation (the "
              "time march if it stalls), or march the transient until it stops changing", "newton", {"newton", "march"}),
       real("continuum.solver.end_time", "s", "transient: final time; steady: give up after this time", 1e5, 0.0,

@@ -123,7 +123,9 @@ TEST_CASE("segflow solve writes fields, series and solver statistics that read b
   CHECK(r.attribute_string("/fields/c", "unit") == "1");
   CHECK(r.attribute_int("/solver", "steady") == 1);
   CHECK(r.attribute_int("/solver", "steps") > 0);
-  CHECK_THAT(r.attribute_string("/solver", "sundials_statistics"), Catch::Contains("Steps"));
+  // steady mode solves for the steady state (KINSOL's counts), the march's table otherwise
+  CHECK(r.attribute_string("/solver", "method") == "newton");
+  CHECK_THAT(r.attribute_string("/solver", "sundials_statistics"), Catch::Contains("Newton iterations"));
   CHECK(r.attribute_string("/closure", "model") == "tanh");
   const auto S = r.doubles("/series/segregation_index");
   CHECK(S.front() == Approx(0.0).margin(1e-12));  // starts mixed

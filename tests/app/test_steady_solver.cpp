@@ -151,3 +151,34 @@ TEST_CASE("a looser tolerance is never the slower one: explicit steps held to th
       CHECK(static_cast<double>(loose) <= 1.2 * static_cast<double>(tight));
     }
 }
+
+TEST_CASE("IMEX: the scene chooses the implicit terms; every split reaches the same steady state",
+          "[continuum][imex]") {
+  auto final_field = [](std::vector<std::string> overrides) {
+    io::SceneOptions opt;
+    opt.scene_path = std::string(SEGFLOW_SOURCE_DIR) + "/cases/chute_1d.toml";
+    overrides.push_back("closure.models=[\"tanh\"]");
+    opt.overrides = overrides;
+    const io::Scene scene = io::load_scene(opt);
+    const app::ClosureSetup cs = app::closures_from_scene(scene, "");
+    const app::ContinuumSetup setup = app::continuum_from_scene(scene);
+    const closures::Closure& cl = cs.closures.front();
+    const Operator m(build_physics(setup.flow, cl), cl, setup.numerics.reconstruction);
+    const Trajectory tr =
+        integrate(m, setup.numerics, initial_field(m.physics().grid, setup.initial, setup.flow.c_mean), setup.plan);
+    REQUIRE(tr.steady);
+    return tr.fields.back();
+  };
+  const auto bdf = final_field({});
+  for (const char* split : {"[\"diffusion\"]", "[\"segregation\"]", "[\"diffusion\", \"segregation\"]"}) {
+    INFO("implicit " << split);
+    const auto imex = final_field({"continuum.solver.integrator=imex", std::string("continuum.solver.implicit_terms=") + split});
+    CHECK(max_diff(imex, bdf) <= 1e-5);
+  }
+  // a term the scene does not list cannot be implicit
+  io::SceneOptions bad;
+  bad.scene_path = std::string(SEGFLOW_SOURCE_DIR) + "/cases/chute_1d.toml";
+  bad.overrides = {"continuum.solver.implicit_terms=[\"advection\"]"};
+  CHECK_THROWS_WITH(app::continuum_from_scene(io::load_scene(bad)),
+                    Catch::Contains("continuum.solver.implicit_terms") && Catch::Contains("does not list"));
+}
