@@ -5,6 +5,7 @@
 // is open.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <functional>
 
 #include "app/continuum_setup.hpp"
 #include "app/closure_setup.hpp"
@@ -17,29 +18,31 @@ using namespace segflow::continuum;
 
 namespace {
 
-struct Solved {
-  Trajectory newton, march;
-};
-
-// One case file with its tanh closure, solved both ways (extra --set overrides optional).
-Solved solve_both(const std::string& case_file, const std::vector<std::string>& overrides = {}) {
+// One shipped case with its tanh closure (and extra --set overrides), solved with its numerics as
+// `tweak` leaves them.
+Trajectory solve_case(const std::string& case_file, std::vector<std::string> overrides,
+                      const std::function<void(Numerics&)>& tweak = {}) {
   io::SceneOptions opt;
   opt.scene_path = std::string(SEGFLOW_SOURCE_DIR) + "/cases/" + case_file;
+  overrides.push_back("closure.models=[\"tanh\"]");
   opt.overrides = overrides;
-  opt.overrides.push_back("closure.models=[\"tanh\"]");
   const io::Scene scene = io::load_scene(opt);
   const app::ClosureSetup cs = app::closures_from_scene(scene, "");
   const app::ContinuumSetup setup = app::continuum_from_scene(scene);
   const closures::Closure& cl = cs.closures.front();
   const Operator m(build_physics(setup.flow, cl), cl, setup.numerics.reconstruction);
-  const auto c0 = initial_field(m.physics().grid, setup.initial, setup.flow.c_mean);
-  Solved s;
   Numerics num = setup.numerics;
-  num.steady_method = SteadyMethod::newton;
-  s.newton = integrate(m, num, c0, setup.plan);
-  num.steady_method = SteadyMethod::march;
-  s.march = integrate(m, num, c0, setup.plan);
-  return s;
+  if (tweak) tweak(num);
+  return integrate(m, num, initial_field(m.physics(), setup.initial, setup.flow.c_mean), setup.plan);
+}
+
+struct Solved {
+  Trajectory newton, march;
+};
+
+Solved solve_both(const std::string& case_file, const std::vector<std::string>& overrides = {}) {
+  return {solve_case(case_file, overrides, [](Numerics& n) { n.steady_method = SteadyMethod::newton; }),
+          solve_case(case_file, overrides, [](Numerics& n) { n.steady_method = SteadyMethod::march; })};
 }
 
 double max_diff(const std::vector<double>& a, const std::vector<double>& b) {
@@ -80,18 +83,10 @@ TEST_CASE("steady solver: a stall falls back to the march, and says so", "[conti
   const Solved s = solve_both("shear_layer_1d.toml", {"continuum.solver.steady_tol=1e-10"});
   REQUIRE(s.newton.method == "newton");
   // the same case with a budget of one pseudo step cannot converge: the march takes over from c0
-  io::SceneOptions opt;
-  opt.scene_path = std::string(SEGFLOW_SOURCE_DIR) + "/cases/shear_layer_1d.toml";
-  opt.overrides = {"closure.models=[\"tanh\"]", "continuum.solver.steady_tol=1e-10"};
-  const io::Scene scene = io::load_scene(opt);
-  const app::ClosureSetup cs = app::closures_from_scene(scene, "");
-  const app::ContinuumSetup setup = app::continuum_from_scene(scene);
-  const closures::Closure& cl = cs.closures.front();
-  const Operator m(build_physics(setup.flow, cl), cl, setup.numerics.reconstruction);
-  Numerics num = setup.numerics;
-  num.steady_method = SteadyMethod::newton;
-  num.max_pseudo_steps = 1;
-  const Trajectory tr = integrate(m, num, initial_field(m.physics().grid, setup.initial, setup.flow.c_mean), setup.plan);
+  const Trajectory tr = solve_case("shear_layer_1d.toml", {"continuum.solver.steady_tol=1e-10"}, [](Numerics& n) {
+    n.steady_method = SteadyMethod::newton;
+    n.max_pseudo_steps = 1;
+  });
   CHECK_THAT(tr.method, Catch::StartsWith("march after newton stalled"));
   CHECK(tr.steady);
   CHECK(tr.fields.size() > 2);  // a real trajectory in physical time
@@ -125,17 +120,9 @@ TEST_CASE("a looser tolerance is never the slower one: explicit steps held to th
           "[continuum][tolerance]") {
   // the march to steady state with the explicit integrators; step counts, not times
   auto steps = [](const char* file, const char* integrator, const char* rtol) {
-    io::SceneOptions opt;
-    opt.scene_path = std::string(SEGFLOW_SOURCE_DIR) + "/cases/" + file;
-    opt.overrides = {"closure.models=[\"tanh\"]", std::string("continuum.solver.integrator=") + integrator,
-                     std::string("continuum.solver.rtol=") + rtol, "continuum.solver.steady_method=march"};
-    const io::Scene scene = io::load_scene(opt);
-    const app::ClosureSetup cs = app::closures_from_scene(scene, "");
-    const app::ContinuumSetup setup = app::continuum_from_scene(scene);
-    const closures::Closure& cl = cs.closures.front();
-    const Operator m(build_physics(setup.flow, cl), cl, setup.numerics.reconstruction);
-    const Trajectory tr =
-        integrate(m, setup.numerics, initial_field(m.physics().grid, setup.initial, setup.flow.c_mean), setup.plan);
+    const Trajectory tr = solve_case(file, {std::string("continuum.solver.integrator=") + integrator,
+                                            std::string("continuum.solver.rtol=") + rtol,
+                                            "continuum.solver.steady_method=march"});
     INFO(file << ", " << integrator << ", rtol " << rtol << ": " << tr.stats.steps << " steps, "
               << tr.stats.err_test_fails << " failed error tests, t = " << tr.times.back());
     CHECK(tr.steady);
@@ -154,18 +141,8 @@ TEST_CASE("a looser tolerance is never the slower one: explicit steps held to th
 
 TEST_CASE("IMEX: the scene chooses the implicit terms; every split reaches the same steady state",
           "[continuum][imex]") {
-  auto final_field = [](std::vector<std::string> overrides) {
-    io::SceneOptions opt;
-    opt.scene_path = std::string(SEGFLOW_SOURCE_DIR) + "/cases/chute_1d.toml";
-    overrides.push_back("closure.models=[\"tanh\"]");
-    opt.overrides = overrides;
-    const io::Scene scene = io::load_scene(opt);
-    const app::ClosureSetup cs = app::closures_from_scene(scene, "");
-    const app::ContinuumSetup setup = app::continuum_from_scene(scene);
-    const closures::Closure& cl = cs.closures.front();
-    const Operator m(build_physics(setup.flow, cl), cl, setup.numerics.reconstruction);
-    const Trajectory tr =
-        integrate(m, setup.numerics, initial_field(m.physics().grid, setup.initial, setup.flow.c_mean), setup.plan);
+  auto final_field = [](const std::vector<std::string>& overrides) {
+    const Trajectory tr = solve_case("chute_1d.toml", overrides);
     REQUIRE(tr.steady);
     return tr.fields.back();
   };
