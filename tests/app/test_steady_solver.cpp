@@ -54,12 +54,15 @@ double max_diff(const std::vector<double>& a, const std::vector<double>& b) {
 }  // namespace
 
 TEST_CASE("steady solver: the march's answer on every shipped steady case", "[continuum][steady]") {
-  for (const char* file : {"shear_layer_1d.toml", "chute_1d.toml", "chute_2d.toml", "heap_2d.toml"}) {
+  for (const char* file : {"shear_layer_1d.toml", "chute_1d.toml", "chute_2d.toml", "heap_2d.toml", "tumbler_2d.toml"}) {
     INFO(file);
-    const Solved s = solve_both(file);
+    // the tumbler on a coarser grid: its march follows ~20 000 steps of the transient
+    const bool tumbler = std::string(file) == "tumbler_2d.toml";
+    const Solved s = solve_both(file, tumbler ? std::vector<std::string>{"continuum.solver.cells_x=40", "continuum.solver.cells_z=20"}
+                                              : std::vector<std::string>{});
     REQUIRE(s.newton.method == "newton");
     CHECK(s.newton.steady);
-    // the march stops at rtol 1e-6 accuracy (measured differences 1e-8 to 2e-6)
+    // the march stops at rtol 1e-6 accuracy (measured differences 1e-8 to 2e-6; the tumbler 7e-6)
     CHECK(max_diff(s.newton.fields.back(), s.march.fields.back()) <= 1e-5);
     // KINSOL's counts are kept: pseudo steps, Newton and linear iterations
     CHECK(s.newton.stats.steps == s.newton.pseudo_steps);
