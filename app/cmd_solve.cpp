@@ -182,20 +182,30 @@ int solve(SceneOptions opt, const std::vector<std::string>& models, const std::s
               "rhs", "mass err", "wall/s");
   std::ostringstream csv;
   csv.precision(10);
-  csv << "closure,segregation_index,t_final,steady,steps,rhs_evals,jac_evals,mass_drift,flux_imbalance,wall_seconds\n";
+  csv << "closure,segregation_index,t_final,steady,steps,rhs_evals,jac_evals,mass_drift,flux_imbalance,wall_seconds,"
+         "method\n";
   for (std::size_t k = 0; k < done.size(); ++k) {
     const Solved& s = done[k];
     const bool one_d = models_built[k]->physics().grid.nx == 1;
     const double S = one_d ? s.index.back() : s.outflow_index;
     const double err = models_built[k]->closed_domain() ? s.traj.mass_drift : s.traj.flux_imbalance;
-    std::printf("  %-13s %-9.4f %-10.4g %-8s %-8ld %-9ld %-10.2e %.3f\n", s.model.c_str(), S, s.traj.times.back(),
+    // the steady solver has no physical time: its row says so instead of printing the pseudo time
+    const bool newton = s.traj.method == "newton";
+    char t_final[32];
+    std::snprintf(t_final, sizeof t_final, newton ? "(newton)" : "%.4g", s.traj.times.back());
+    std::printf("  %-13s %-9.4f %-10s %-8s %-8ld %-9ld %-10.2e %.3f\n", s.model.c_str(), S, t_final,
                 s.traj.steady ? "yes" : "no", s.traj.stats.steps, s.traj.stats.rhs_explicit + s.traj.stats.rhs_implicit,
                 err, s.traj.wall_seconds);
-    csv << s.model << "," << S << "," << s.traj.times.back() << "," << s.traj.steady << "," << s.traj.stats.steps << ","
+    csv << s.model << "," << S << ",";
+    if (!newton) csv << s.traj.times.back();
+    csv << "," << s.traj.steady << "," << s.traj.stats.steps << ","
         << s.traj.stats.rhs_explicit + s.traj.stats.rhs_implicit << "," << s.traj.stats.jac_evals << ","
-        << s.traj.mass_drift << "," << s.traj.flux_imbalance << "," << s.traj.wall_seconds << "\n";
+        << s.traj.mass_drift << "," << s.traj.flux_imbalance << "," << s.traj.wall_seconds << ",\"" << s.traj.method
+        << "\"\n";
     write_fields(dir / ("fields_" + s.model + ".h5"), scene, *models_built[k], cs.closures[k], s, setup);
   }
+  if (setup.plan.until_steady && setup.numerics.steady_method == SteadyMethod::newton)
+    std::printf("  ((newton): solved for the steady state directly; its steps are pseudo steps, with no physical time)\n");
   std::printf("  (S_final: segregation index of the final %s; mass err: %s)\n",
               setup.flow.kinematics == Kinematics::tumbler_2d ? "field over the drum"
               : setup.flow.nx > 1 ? "outflow, weighted by its flux (for the heap: the deposit)" : "profile",

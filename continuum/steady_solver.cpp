@@ -23,7 +23,6 @@ struct PseudoStep {
   double dtau = 0.0;
   LinePreconditioner line;
   std::vector<double> scratch;
-  bool bad_value = false;
 };
 
 // G(u) = u - c_n - dtau L(u)
@@ -35,10 +34,7 @@ int residual(N_Vector uu, N_Vector gg, void* ud) {
   const std::size_t n = p->c_n.size();
   for (std::size_t k = 0; k < n; ++k) {
     g[k] = u[k] - p->c_n[k] - p->dtau * g[k];
-    if (!std::isfinite(g[k])) {
-      p->bad_value = true;
-      return 1;  // recoverable: KINSOL backtracks
-    }
+    if (!std::isfinite(g[k])) return 1;  // recoverable: KINSOL backtracks
   }
   return 0;
 }
@@ -178,7 +174,6 @@ SteadySolution solve_steady(const Operator& model, const Numerics& num, const st
     const double start = ps.dtau * out.distance;
     check(KINSetFuncNormTol(o.kin, std::max(0.5 * num.steady_tol, 1e-2 * std::min(start, out.distance))),
           "KINSetFuncNormTol");
-    ps.bad_value = false;
     const int flag = KINSol(o.kin, o.u, KIN_LINESEARCH, o.uscale, o.fscale);
     long v = 0;
     KINGetNumNonlinSolvIters(o.kin, &v);
