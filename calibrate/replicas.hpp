@@ -46,8 +46,8 @@ struct ReplicaStats {
   double se_autocorr = 0.0;     // sqrt(sum se_k^2) / n
   double se_replica = 0.0;      // t_{n-1} scatter / sqrt(n) (0 for n = 1)
   double se_pooled = NAN;       // t_nu k se_autocorr with the fit's pooled k (NaN: not pooled)
-  double sigma = 0.0;           // max(se_autocorr, se_pooled) once pooled (before: max(se_autocorr,
-                                // se_replica)): the point's 1-sigma error
+  double sigma = 0.0;           // the point's 1-sigma error: max(se_autocorr, se_replica) from
+                                // combine_replicas, max(se_autocorr, se_pooled) after apply_pooled_scale
   bool replica_backed() const { return n >= 2; }
 };
 

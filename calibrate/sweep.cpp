@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <map>
 #include <sstream>
 
 #include "dem/scene_spec.hpp"
@@ -219,20 +220,21 @@ std::vector<MeasuredPoint> measured_points(const std::vector<SweepPoint>& pts,
     if (has_l) m.large = combine_replicas(Fl, sl);
     if (has_s) m.small = combine_replicas(Fs, ss);
   }
-  // one error scale per fit: the mixtures of one size ratio and shear rate
-  for (const MeasuredPoint& a : out) {
-    std::vector<const ReplicaStats*> l, s;
-    for (const MeasuredPoint& b : out)
-      if (b.usable() && b.size_ratio == a.size_ratio && b.shear_rate == a.shear_rate) {
-        l.push_back(&b.large);
-        s.push_back(&b.small);
-      }
-    const PooledScale kl = pooled_error_scale(l), ks = pooled_error_scale(s);
-    for (MeasuredPoint& b : out)
-      if (b.size_ratio == a.size_ratio && b.shear_rate == a.shear_rate && b.scale_l.dof == 0 && b.scale_s.dof == 0) {
-        b.scale_l = kl;
-        b.scale_s = ks;
-      }
+  // one error scale per fit: the usable mixtures of one size ratio and shear rate
+  std::map<std::pair<double, double>, std::pair<std::vector<const ReplicaStats*>, std::vector<const ReplicaStats*>>> fit;
+  for (const MeasuredPoint& m : out)
+    if (m.usable()) {
+      auto& [l, s] = fit[{m.size_ratio, m.shear_rate}];
+      l.push_back(&m.large);
+      s.push_back(&m.small);
+    }
+  std::map<std::pair<double, double>, std::pair<PooledScale, PooledScale>> scale;
+  for (const auto& [key, lists] : fit) scale[key] = {pooled_error_scale(lists.first), pooled_error_scale(lists.second)};
+  for (MeasuredPoint& m : out) {
+    const auto it = scale.find({m.size_ratio, m.shear_rate});
+    if (it == scale.end()) continue;
+    m.scale_l = it->second.first;
+    m.scale_s = it->second.second;
   }
   for (MeasuredPoint& m : out) {
     if (!m.usable()) continue;

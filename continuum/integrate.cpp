@@ -244,7 +244,7 @@ double characteristic_time(const Operator& model) {
 namespace {
 
 // Closed domains conserve mass exactly; open ones balance inflow and outflow at steady state.
-void measure_balance(const Operator& model, const std::vector<double>& c0, Trajectory& tr) {
+void measure_balance(const Operator& model, Trajectory& tr) {
   const Grid& g = model.physics().grid;
   const double m0 = tr.mass.front();
   if (model.closed_domain()) {
@@ -262,7 +262,6 @@ void measure_balance(const Operator& model, const std::vector<double>& c0, Traje
                 std::fabs(p.w_z[static_cast<std::size_t>(i) * static_cast<std::size_t>(g.nz + 1) + static_cast<std::size_t>(g.nz)])) *
                (g.nx > 1 ? g.dx() : 1.0);
   tr.flux_imbalance = std::fabs(model.boundary_inflow_rate(tr.fields.back().data())) / std::max(scale, 1e-300);
-  (void)c0;
 }
 
 // The steady solver's answer as a trajectory: the initial field at t = 0 and the steady one at
@@ -299,7 +298,7 @@ Trajectory steady_trajectory(const Operator& model, const std::vector<double>& c
                 s.pseudo_steps, s.failed_solves, s.pseudo_time, s.newton_iters, s.lin_iters, s.residual_evals,
                 s.prec_setups, s.backtracks, s.distance);
   st.table = buf;
-  measure_balance(model, c0, tr);
+  measure_balance(model, tr);
   return tr;
 }
 
@@ -492,7 +491,7 @@ Trajectory integrate(const Operator& model, const Numerics& num, std::vector<dou
     st.table = capture_stats([&](FILE* fp) { ARKStepPrintAllStats(o.ark, fp, SUN_OUTPUTFORMAT_TABLE); });
   }
 
-  measure_balance(model, c0, tr);
+  measure_balance(model, tr);
   if (!stalled.empty()) tr.method = stalled;
   tr.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return tr;

@@ -116,5 +116,8 @@ struct LinePreconditioner {
 // at very different rates (the heap tail relaxes a thousand times slower than its head). Cells
 // that do not evolve at all (J_kk = 0 and dc/dt = 0) are skipped.
 double steady_distance(const Operator& model, const double* c, const std::vector<double>& f);
+// The same from rates already at hand: relaxation_rates(c) = |J_kk| of the first-order Jacobian.
+std::vector<double> relaxation_rates(const Operator& model, const double* c);
+double steady_distance(const std::vector<double>& f, const std::vector<double>& rate);
 
 }  // namespace segflow::continuum

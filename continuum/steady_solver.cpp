@@ -73,16 +73,6 @@ double rms_distance(const std::vector<double>& f, const std::vector<double>& rat
   return n ? std::sqrt(s / static_cast<double>(n)) : 0.0;
 }
 
-// The diagonal relaxation rates |J_kk| of the first-order Jacobian.
-std::vector<double> relaxation_rates(const Operator& m, const double* c) {
-  const std::size_t n = static_cast<std::size_t>(m.size());
-  std::vector<double> lo(n, 0.0), di(n, 0.0), up(n, 0.0);
-  ColumnTridiagonalSink sink(m.physics().grid.nz, lo, di, up);
-  m.jacobian(c, sink);
-  for (double& d : di) d = std::fabs(d);
-  return di;
-}
-
 // A closed domain's mass is fixed, but each Newton solve leaves sum_k G_k = mass change at its
 // residual (~1e-11 relative per step). The defect is put back where both species are present,
 //   u_k += (M_n - M_u) w_k / sum_j w_j,   w_k = u_k (1 - u_k)   (uniform cells),
@@ -125,7 +115,8 @@ SteadySolution solve_steady(const Operator& model, const Numerics& num, const st
   out.c = c0;
   std::vector<double> f(static_cast<std::size_t>(n));
   model.rhs(out.c.data(), f.data());
-  out.distance = steady_distance(model, out.c.data(), f);
+  std::vector<double> rate = relaxation_rates(model, out.c.data());  // of out.c, kept current below
+  out.distance = steady_distance(f, rate);
   if (out.distance <= num.steady_tol) {
     out.converged = true;
     return out;
@@ -160,7 +151,7 @@ SteadySolution solve_steady(const Operator& model, const Numerics& num, const st
   const bool closed = model.closed_domain();
   const double tau0 = opt.first_step > 0.0 ? opt.first_step : 0.1 * characteristic_time(model);
   ps.dtau = tau0;
-  double d_prev = rms_distance(f, relaxation_rates(model, out.c.data()));
+  double d_prev = rms_distance(f, rate);
   double* u = N_VGetArrayPointer(o.u);
   double* fs = N_VGetArrayPointer(o.fscale);
   while (out.pseudo_steps < opt.max_steps) {
@@ -168,7 +159,6 @@ SteadySolution solve_steady(const Operator& model, const Numerics& num, const st
     std::copy(out.c.begin(), out.c.end(), u);
     // G_k / (1 + dtau |J_kk|): a change of concentration while dtau is small, the distance to
     // steady state |L_k| / |J_kk| once it is large, so one tolerance serves both ends
-    const std::vector<double> rate = relaxation_rates(model, out.c.data());
     for (int k = 0; k < n; ++k) fs[k] = 1.0 / (1.0 + ps.dtau * rate[static_cast<std::size_t>(k)]);
     // inexact early steps: a hundredth of the step's own starting residual, never below the goal
     const double start = ps.dtau * out.distance;
@@ -203,14 +193,15 @@ SteadySolution solve_steady(const Operator& model, const Numerics& num, const st
     out.pseudo_time += ps.dtau;
     ++out.pseudo_steps;
     model.rhs(out.c.data(), f.data());
-    out.distance = steady_distance(model, out.c.data(), f);
+    rate = relaxation_rates(model, out.c.data());
+    out.distance = steady_distance(f, rate);
     out.distance_history.push_back(out.distance);
     if (progress) progress(out.pseudo_time, out.distance);
     if (out.distance <= num.steady_tol) {
       out.converged = true;
       return out;
     }
-    const double d_rms = rms_distance(f, relaxation_rates(model, out.c.data()));
+    const double d_rms = rms_distance(f, rate);
     ps.dtau *= std::clamp(d_prev / std::max(d_rms, 1e-300), 1.0, 10.0);
     d_prev = d_rms;
   }
