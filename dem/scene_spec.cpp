@@ -45,6 +45,7 @@ ShearCellSpec shear_cell_spec(const io::Scene& sc) {
   }
   if (sc.has("dem.restoring_spring.stiffness")) s.physics.K_r = sc.real("dem.restoring_spring.stiffness");
   else s.spring_kappa = sc.real("dem.restoring_spring.kappa");
+  s.release_spring_at_shear = sc.string("dem.restoring_spring.acts") == "prepare";
   s.numerics.steps_per_collision = static_cast<int>(sc.integer("dem.numerics.steps_per_collision"));
   s.numerics.skin = sc.real("dem.numerics.skin") * d_s;
   s.overburden_depth = sc.real("dem.walls.overburden_depth") * d_l;
@@ -78,6 +79,9 @@ ShearCellSpec shear_cell_spec(const io::Scene& sc) {
   if (s.effects.restoring_spring && std::isfinite(s.spring_kappa) && s.physics.gravity == 0.0)
     throw sc.error("dem.restoring_spring.kappa", "sizes K_r by the bed's weight, which needs g > 0; without gravity "
                                                  "give dem.restoring_spring.stiffness [N/m] instead");
+  if (s.release_spring_at_shear && !s.effects.restoring_spring)
+    throw sc.error("dem.restoring_spring.acts", "is \"prepare\", but \"restoring_spring\" is not in dem.effects; list it "
+                                                "(it holds the bed mixed while it settles) or leave this key out");
   if (s.effects.walls && s.physics.gravity == 0.0)
     throw sc.error("dem.flow.gravity", "the lid load rho phi g H_w needs g > 0 when \"walls\" is listed");
   // The lightest sphere under one gain K_s relaxes in m_min / K_s: the same bound as above.

@@ -55,6 +55,7 @@ ShearCell::ShearCell(ShearCellSpec spec) : spec_(std::move(spec)), sys_(make_sys
 void ShearCell::prepare(const Progress& progress, const StepHook& after_step) {
   if (phase_ != Phase::prepare) return;
   sys_.set_shearing(false);
+  sys_.set_restoring_spring(true);
   const auto steps = static_cast<std::int64_t>(std::llround(spec_.settle_time / sys_.dt()));
   while (phase_step_ < steps) {
     sys_.step();
@@ -112,6 +113,7 @@ void ShearCell::accumulate_profiles() {
 void ShearCell::shear(const Progress& progress, const StepHook& after_step) {
   if (phase_ != Phase::shear) return;
   sys_.set_shearing(true);
+  sys_.set_restoring_spring(!spec_.release_spring_at_shear);
   const double dt = sys_.dt();
   const auto steps = static_cast<std::int64_t>(std::llround(spec_.shear_time / dt));
   const auto every = std::max<std::int64_t>(1, std::llround(spec_.sample_interval / dt));

@@ -32,6 +32,9 @@ struct ShearCellSpec {
   // stretch <Delta> / d_l = c_l (F_hat_l - 1) / kappa is the same in every box. NaN: physics.K_r
   // as given.
   double spring_kappa = NAN;               // [-]
+  // The spring holds the bed mixed while it settles and is released at shear onset: the bed
+  // then segregates freely (no restoring force during shear).
+  bool release_spring_at_shear = false;
   double overburden_depth = 0.08;          // H_w [m]
   bool bumpy_walls = false;                // glued spheres on floor and lid (glued_wall.hpp)
   double bumpy_diameter = 0.004;           // their diameter [m]

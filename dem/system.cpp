@@ -309,7 +309,7 @@ void System::final_kick() {
 
 void System::body_and_walls(bool update_history) {
   const std::size_t n = p_.size();
-  const bool grav = effects_.gravity, stab = effects_.shear_stabilizer, spring = effects_.restoring_spring, walls = effects_.walls;
+  const bool grav = effects_.gravity, stab = effects_.shear_stabilizer, spring = restoring_spring_acts(), walls = effects_.walls;
   st_.spring = spring ? restoring_spring(phys_.K_r, st_.Z_l, st_.Z_s, static_cast<double>(bed_.n_l), static_cast<double>(bed_.n_s))
                    : SpringForces{0.0, 0.0, st_.Z_l - st_.Z_s};
   const double gd = current_shear_rate();

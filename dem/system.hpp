@@ -108,6 +108,10 @@ class System {
   void set_shearing(bool on) { shearing_ = on; }
   bool shearing() const { return shearing_; }
   double current_shear_rate() const { return shearing_ ? phys_.shear_rate : 0.0; }
+  // The restoring spring acts only while it is listed and held on: a free-segregation run holds
+  // the bed mixed with it while it settles and releases it at shear onset.
+  void set_restoring_spring(bool on) { spring_on_ = on; }
+  bool restoring_spring_acts() const { return effects_.restoring_spring && spring_on_; }
 
   double time() const { return st_.time; }
   void set_time(double t) { st_.time = t; }
@@ -214,6 +218,7 @@ class System {
   int threads_ = 1;
   std::vector<std::vector<double>> spills_;  // per-thread pair forces on the next blocks' particles
   bool shearing_ = false;
+  bool spring_on_ = true;
   GluedWalls glued_;
   AcceleratorSlot accel_;
 };

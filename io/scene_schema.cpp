@@ -175,6 +175,14 @@ const Schema& scene_schema() {
       choice("continuum.diffusion", "D = 0.042 gammadot d_bar^2, or a constant continuum.D", "shear_rate",
              {"shear_rate", "constant"}),
       real("continuum.D", "m^2/s", "constant diffusivity (continuum.diffusion = \"constant\"; granular: ~1e-6)", 1e-6, 0.0, 1.0),
+      real("continuum.lueptow_coefficient", "", "a of the Lueptow preset's segregation length S = a d_s ln R "
+           "(continuum.drag = \"lueptow\"; fitted: 0.26)", 0.26, 0.0, 10.0, true),
+      real("continuum.lueptow_coefficient_error", "", "its standard error (0: exact; > 0: carried into the bands)",
+           0.0, 0.0, 10.0),
+      real("continuum.diffusion_coefficient", "", "b of D = b gammadot d_bar^2 (continuum.diffusion = \"shear_rate\"; "
+           "fitted: 0.042)", 0.042, 0.0, 10.0, true),
+      real("continuum.diffusion_coefficient_error", "", "its standard error (0: exact; > 0: carried into the bands)",
+           0.0, 0.0, 10.0),
       choice("continuum.solver.integrator", "CVODE BDF, ARKODE IMEX (implicit diffusion), or explicit RK", "bdf",
              {"bdf", "imex", "erk"}),
       choice("continuum.solver.reconstruction", "face states: first-order upwind or MUSCL with a limiter", "vanleer",
@@ -246,6 +254,9 @@ const Schema& scene_schema() {
                      "dem.restoring_spring.stiffness"),
       optional(real("dem.restoring_spring.stiffness", "N/m", "K_r of F_res,l = -K_r Delta / N_l, fixed (instead of "
                     "dem.restoring_spring.kappa)", std::nullopt, 0.0, std::nullopt)),
+      choice("dem.restoring_spring.acts", "when the spring acts: the whole run (the force meter), or only while the bed "
+             "settles, released at shear onset (free segregation from a mixed bed)",
+             "always", {"always", "prepare"}),
       real("dem.run.settle_time", "s", "bed preparation: settling and compression, spring on, no shear", 0.5, 0.0,
            std::nullopt),
       real("dem.run.shear_time", "s", "shear duration", 5.0, 0.0, std::nullopt, true),

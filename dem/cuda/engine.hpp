@@ -243,7 +243,7 @@ class DeviceEngine final : public Accelerator {
       st_.build_time = st_.time + law_.dt;
       st_.build_shear = gd;
     }
-    forces(gd, ph, s.lid_load(), /*update_history=*/true, /*final_kick=*/true);
+    forces(gd, ph, s.restoring_spring_acts(), s.lid_load(), /*update_history=*/true, /*final_kick=*/true);
     st_.time += law_.dt;
   }
 
@@ -270,7 +270,7 @@ class DeviceEngine final : public Accelerator {
       st_.build_time = st_.time;
       st_.build_shear = s.current_shear_rate();
     }
-    forces(s.current_shear_rate(), s.physics(), s.lid_load(), false, false);
+    forces(s.current_shear_rate(), s.physics(), s.restoring_spring_acts(), s.lid_load(), false, false);
   }
 
   // The kernels; public because CUDA's extended lambdas may not live in private member functions.
@@ -325,8 +325,8 @@ class DeviceEngine final : public Accelerator {
     st_.rebuild_due = effects_.contacts && verlet_list_expired(a_max, red.c > a_max * a_max, gd, st_.build_shear);
   }
 
-  void forces(double gd, const Physics& ph, const LidLoad& load, bool update_history, bool final_kick) {
-    const bool grav = effects_.gravity, stab = effects_.shear_stabilizer, spring = effects_.restoring_spring, walls = effects_.walls,
+  void forces(double gd, const Physics& ph, bool spring, const LidLoad& load, bool update_history, bool final_kick) {
+    const bool grav = effects_.gravity, stab = effects_.shear_stabilizer, walls = effects_.walls,
                pairs = effects_.contacts;
     if (spring) {
       st_.spring = restoring_spring(ph.K_r, st_.Z_l, st_.Z_s, static_cast<double>(bed_.n_l), static_cast<double>(bed_.n_s));
