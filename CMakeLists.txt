@@ -28,7 +28,7 @@ endif()
 
 # --- dependencies (Debian 12 packages; see README "Set-up") ---------------------------------
 find_package(SUNDIALS 6.4 REQUIRED CONFIG COMPONENTS
-  cvode arkode kinsol nvecserial sunmatrixband sunmatrixdense sunmatrixsparse
+  cvodes arkode kinsol nvecserial sunmatrixband sunmatrixdense sunmatrixsparse
   sunlinsolband sunlinsoldense sunlinsolklu sunlinsolspgmr)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)

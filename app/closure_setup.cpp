@@ -56,8 +56,11 @@ ClosureSetup closures_from_scene(const io::Scene& scene, const std::string& clos
     const Model m = closures::model_from_name(name);
     if (const Closure* c = from_file(m)) {
       out.closures.push_back(*c);
+      const auto cov = fitted.covariance.find(m);
+      out.covariance.push_back(cov == fitted.covariance.end() ? std::vector<double>{} : cov->second);
       continue;
     }
+    out.covariance.emplace_back();
     switch (m) {
       case Model::tanh: out.closures.push_back(Closure::tanh(out.limits.F_l0, out.limits.F_s0)); break;
       case Model::linear: out.closures.push_back(Closure::linear(B)); break;

@@ -15,6 +15,8 @@ struct ClosureSetup {
   closures::IntruderLimits limits;
   std::string limits_source;      // "builtin (Jing et al. 2020)", "scene", or the closure file
   std::vector<closures::Closure> closures;  // in the order of closure.models
+  // each closure's parameter covariance from the closure file (row-major; empty: none given)
+  std::vector<std::vector<double>> covariance;
 };
 
 // Throws io::SceneError for inconsistent keys (naming the key) or a bad closure file.

@@ -59,6 +59,15 @@ ContinuumSetup continuum_from_scene(const io::Scene& s) {
   f.density = s.real("continuum.density");
   f.solid_fraction = s.real("continuum.solid_fraction");
   f.top_pressure = s.real("continuum.top_pressure");
+  f.lueptow_coefficient = s.real("continuum.lueptow_coefficient");
+  f.diffusion_coefficient = s.real("continuum.diffusion_coefficient");
+  out.lueptow_coefficient_error = s.real("continuum.lueptow_coefficient_error");
+  out.diffusion_coefficient_error = s.real("continuum.diffusion_coefficient_error");
+  if (out.lueptow_coefficient_error > 0.0 && f.drag != Drag::lueptow)
+    throw s.error("continuum.lueptow_coefficient_error",
+                  "is only used with continuum.drag = \"lueptow\" (it is \"" + s.string("continuum.drag") + "\")");
+  if (out.diffusion_coefficient_error > 0.0 && !f.diffusion_from_shear)
+    throw s.error("continuum.diffusion_coefficient_error", "is only used with continuum.diffusion = \"shear_rate\"");
   // A continuum layer is many grains thick; one thinner than a grain has no concentration field.
   if (f.depth < f.d_l)
     throw s.error("continuum.depth", "is thinner than one large grain (continuum.d_l = " + std::to_string(f.d_l) + " m)");
@@ -93,6 +102,41 @@ ContinuumSetup continuum_from_scene(const io::Scene& s) {
   if (two_d && out.initial != InitialState::uniform)
     throw s.error("continuum.initial", "2D flows start from the inflow state; only \"uniform\" is allowed");
   return out;
+}
+
+UncertainModel uncertain_model(const ContinuumSetup& setup, const closures::Closure& closure,
+                               const std::vector<double>& closure_covariance) {
+  UncertainModel u;
+  continuum::ParameterSet& p = u.parameters;
+  const auto fitted = closure.parameters();
+  const std::size_t m = fitted.size();
+  if (!closure_covariance.empty()) {
+    if (closure_covariance.size() != m * m)
+      throw std::invalid_argument(std::string(closure.name()) + ": covariance does not match its parameters");
+    for (const auto& [name, value] : fitted) {
+      p.names.push_back(name);
+      p.values.push_back(value);
+    }
+    p.covariance = closure_covariance;
+  }
+  const std::size_t n_closure = p.size();
+  const bool lueptow = setup.lueptow_coefficient_error > 0.0, diffusion = setup.diffusion_coefficient_error > 0.0;
+  if (lueptow) p.add_independent("lueptow_coefficient", setup.flow.lueptow_coefficient, setup.lueptow_coefficient_error);
+  if (diffusion)
+    p.add_independent("diffusion_coefficient", setup.flow.diffusion_coefficient, setup.diffusion_coefficient_error);
+  const FlowSpec flow = setup.flow;
+  const Reconstruction recon = setup.numerics.reconstruction;
+  u.factory = [flow, recon, closure, n_closure, lueptow, diffusion](const std::vector<double>& v) {
+    FlowSpec f = flow;
+    const closures::Closure cl =
+        n_closure ? closure.with_parameters(std::vector<double>(v.begin(), v.begin() + static_cast<long>(n_closure)))
+                  : closure;
+    std::size_t k = n_closure;
+    if (lueptow) f.lueptow_coefficient = v[k++];
+    if (diffusion) f.diffusion_coefficient = v[k++];
+    return Operator(build_physics(f, cl), cl, recon);
+  };
+  return u;
 }
 
 }  // namespace segflow::app

@@ -169,6 +169,21 @@ std::vector<std::pair<std::string, double>> Closure::parameters() const {
   return {};
 }
 
+Closure Closure::with_parameters(const std::vector<double>& v) const {
+  if (v.size() != parameters().size())
+    throw std::invalid_argument(std::string(name()) + " closure has " + std::to_string(parameters().size()) +
+                                " parameters, not " + std::to_string(v.size()));
+  switch (model_) {
+    case Model::tanh: return tanh(v[0], v[1]);
+    case Model::linear: return linear(v[0]);
+    case Model::quadratic: return quadratic(v[0], v[1]);
+    case Model::size_weighted: return size_weighted(v[0]);
+    case Model::volume_weighted: return volume_weighted(v[0]);
+    case Model::monodisperse: return monodisperse();
+  }
+  return *this;
+}
+
 std::vector<Closure> all_closures(double R, IntruderLimits lim, double B) {
   return {Closure::tanh(lim.F_l0, lim.F_s0), Closure::linear(B),
           Closure::quadratic_matching(lim),   Closure::size_weighted(R),

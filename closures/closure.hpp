@@ -65,6 +65,9 @@ class Closure {
 
   // Parameters as (name, value) pairs, in the order a fit reports them.
   std::vector<std::pair<std::string, double>> parameters() const;
+  // The same model with other values of those parameters (same order); throws
+  // std::invalid_argument for a count that differs or values the model refuses.
+  Closure with_parameters(const std::vector<double>& values) const;
 
   double excess_l(double c) const;  // F_hat_l - 1
   double excess_s(double c) const;  // F_hat_s - 1

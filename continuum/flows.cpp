@@ -116,17 +116,19 @@ struct Transport {
       case Drag::constant: return s.K;
       case Drag::shear_rate: return s.kappa * gammadot;
       case Drag::lueptow: {
-        // S = 0.26 d_s ln R: the segregation length fitted to DEM of bidisperse heap flows
+        // S = a d_s ln R, a = 0.26: the segregation length fitted to DEM of bidisperse heap flows
         // (w_l = S gammadot c_s), Schlick et al., AIChE J. 61, 1524 (2015).
-        const double S = 0.26 * d_s * std::log(s.size_ratio);
+        const double S = s.lueptow_coefficient * d_s * std::log(s.size_ratio);
         return excess_l0 > 0.0 ? S * gammadot / excess_l0 : 0.0;
       }
     }
     return 0.0;
   }
-  // D = 0.042 gammadot d_bar^2: the shear-induced diffusivity fitted to DEM of bidisperse
+  // D = b gammadot d_bar^2, b = 0.042: the shear-induced diffusivity fitted to DEM of bidisperse
   // heap flows by Fan et al., JFM 749, 252 (2014), used by the same group's continuum models.
-  double D(double gammadot) const { return s.diffusion_from_shear ? 0.042 * gammadot * d_bar * d_bar : s.D; }
+  double D(double gammadot) const {
+    return s.diffusion_from_shear ? s.diffusion_coefficient * gammadot * d_bar * d_bar : s.D;
+  }
 };
 
 }  // namespace

@@ -29,7 +29,7 @@
 // Transport:
 //   drag  constant       K [m/s]
 //         shear_rate     K = kappa gammadot                         (kappa [m])
-//         lueptow        K = S gammadot / (F_l0 - 1), S = 0.26 d_s ln R: the Lueptow-group
+//         lueptow        K = S gammadot / (F_l0 - 1), S = a d_s ln R, a = 0.26: the Lueptow-group
 //                        velocity w_l = S gammadot c_s for the linear closure, and the same
 //                        large-intruder velocity for every other closure
 //         mu_I           Stokes-like drag with the mu(I) rheology (Duan et al., JFM 2025):
@@ -39,7 +39,7 @@
 //                        lithostatic pressure below an overburden P_top. At a free surface p -> 0 and
 //                        the formula diverges; p is floored at the weight of one large-grain layer,
 //                        rho phi g d_l, where a continuum pressure stops meaning anything.
-//   diffusion            D = 0.042 gammadot d_bar^2, d_bar = c_l d_l + c_s d_s at the mean
+//   diffusion            D = b gammadot d_bar^2, b = 0.042, d_bar = c_l d_l + c_s d_s at the mean
 //                        concentration; or a constant D [m^2/s]
 #pragma once
 
@@ -83,6 +83,8 @@ struct FlowSpec {
   double gravity = 9.81;           // [m/s^2]
   bool diffusion_from_shear = true;  // false: constant D below
   double D = 1e-6;           // [m^2/s]
+  double lueptow_coefficient = 0.26;     // a of S = a d_s ln R
+  double diffusion_coefficient = 0.042;  // b of D = b gammadot d_bar^2
 };
 
 // Face and cell fields for `spec`, with the closure's intruder limit for the lueptow drag.

@@ -4,7 +4,7 @@
 #include "continuum/steady_solver.hpp"
 
 #include <arkode/arkode_arkstep.h>
-#include <cvode/cvode.h>
+#include <cvodes/cvodes.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.hpp>
 #include <sunlinsol/sunlinsol_band.h>
@@ -38,6 +38,7 @@ struct Context {
   double rtol = 1e-6, atol = 1e-10;
   LinePreconditioner line;
   DqScratch dq;  // scratch for the coloured difference quotients
+  const ParameterPerturbations* sens = nullptr;
 };
 
 // Error weights symmetric in the two species: 1 / (rtol min(c, 1 - c) + atol). With the usual
@@ -60,6 +61,16 @@ int rhs_all(sunrealtype, N_Vector y, N_Vector ydot, void* ud) {
   cx->model->rhs(N_VGetArrayPointer(y), N_VGetArrayPointer(ydot), cx->all_terms);
   for (int k = 0; k < cx->model->size(); ++k)
     if (!std::isfinite(N_VGetArrayPointer(ydot)[k])) return 1;  // recoverable: the step is retried smaller
+  return 0;
+}
+
+// CVODES' sensitivity right-hand sides: ds_i/dt = J s_i + df/dp_i (sensitivity.hpp).
+int sensitivity_rhs(int Ns, sunrealtype, N_Vector y, N_Vector, N_Vector* yS, N_Vector* ySdot, void* ud, N_Vector,
+                    N_Vector) {
+  auto* cx = static_cast<Context*>(ud);
+  for (int i = 0; i < Ns; ++i)
+    cx->sens->tangent(static_cast<std::size_t>(i), N_VGetArrayPointer(y), N_VGetArrayPointer(yS[i]),
+                      N_VGetArrayPointer(ySdot[i]));
   return 0;
 }
 
@@ -210,8 +221,11 @@ struct Owned {
   SUNLinearSolver LS = nullptr;
   void* cvode = nullptr;
   void* ark = nullptr;
+  N_Vector* yS = nullptr;
+  int ns = 0;
   ~Owned() {
     if (cvode) CVodeFree(&cvode);
+    if (yS) N_VDestroyVectorArray(yS, ns);
     if (ark) ARKStepFree(&ark);
     if (LS) SUNLinSolFree(LS);
     if (A) SUNMatDestroy(A);
@@ -311,6 +325,12 @@ Trajectory integrate(const Operator& model, const Numerics& num, std::vector<dou
   const int n = g.cells();
   if (static_cast<int>(c0.size()) != n) throw std::invalid_argument("continuum: initial field has the wrong size");
 
+  const ParameterPerturbations* sens = plan.sensitivities && plan.sensitivities->size() ? plan.sensitivities : nullptr;
+  if (sens && num.integrator != Integrator::bdf)
+    throw std::invalid_argument(std::string("continuum: sensitivities (uncertainty bands) need integrator = \"bdf\" "
+                                            "(CVODES); this scene uses \"") + integrator_name(num.integrator) + "\"");
+  auto zero_sensitivities = [&] { return std::vector<std::vector<double>>(sens->size(), std::vector<double>(c0.size(), 0.0)); };
+
   std::string stalled;
   if (plan.until_steady && num.steady_method == SteadyMethod::newton) {
     SteadyOptions so;
@@ -320,6 +340,7 @@ Trajectory integrate(const Operator& model, const Numerics& num, std::vector<dou
     });
     if (s.converged) {
       Trajectory tr = steady_trajectory(model, c0, s);
+      if (sens) tr.sensitivities = {zero_sensitivities(), steady_sensitivities(model, *sens, s.c)};
       tr.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
       return tr;
     }
@@ -414,6 +435,20 @@ Trajectory integrate(const Operator& model, const Numerics& num, std::vector<dou
       check(CVodeSetJacFn(o.cvode, jac<false>), "CVodeSetJacFn");
     }
     check(CVodeSetMaxNumSteps(o.cvode, num.max_steps), "CVodeSetMaxNumSteps");
+    if (sens) {
+      // s_i(0) = 0; the error of sigma_i s_i is held to the state's tolerances: atol_i = atol / sigma_i
+      cx.sens = sens;
+      o.ns = static_cast<int>(sens->size());
+      o.yS = N_VCloneVectorArray(o.ns, o.y);
+      if (!o.yS) throw std::runtime_error("SUNDIALS: cannot allocate the sensitivity vectors");
+      for (int i = 0; i < o.ns; ++i) N_VConst(0.0, o.yS[i]);
+      check(CVodeSensInit(o.cvode, o.ns, CV_STAGGERED, sensitivity_rhs, o.yS), "CVodeSensInit");
+      std::vector<double> atol_s;
+      for (std::size_t i = 0; i < sens->size(); ++i) atol_s.push_back(num.atol / sens->parameters().sigma(i));
+      check(CVodeSensSStolerances(o.cvode, num.rtol, atol_s.data()), "CVodeSensSStolerances");
+      check(CVodeSetSensErrCon(o.cvode, SUNTRUE), "CVodeSetSensErrCon");
+      tr.sensitivities.push_back(zero_sensitivities());
+    }
     if (num.positivity_constraints) check(CVodeSetConstraints(o.cvode, o.constraints), "CVodeSetConstraints");
   } else {
     const bool imex = num.integrator == Integrator::imex;
@@ -446,6 +481,13 @@ Trajectory integrate(const Operator& model, const Numerics& num, std::vector<dou
     if (o.cvode) {
       check(CVodeSetStopTime(o.cvode, tout), "CVodeSetStopTime");
       check(CVode(o.cvode, tout, o.y, &t, CV_NORMAL), "CVode");
+      if (sens) {
+        double ts = 0.0;
+        check(CVodeGetSens(o.cvode, &ts, o.yS), "CVodeGetSens");
+        std::vector<std::vector<double>> out;
+        for (int i = 0; i < o.ns; ++i) out.emplace_back(N_VGetArrayPointer(o.yS[i]), N_VGetArrayPointer(o.yS[i]) + n);
+        tr.sensitivities.push_back(std::move(out));
+      }
     } else {
       check(ARKStepSetStopTime(o.ark, tout), "ARKStepSetStopTime");
       check(ARKStepEvolve(o.ark, tout, o.y, &t, ARK_NORMAL), "ARKStepEvolve");

@@ -5,6 +5,8 @@
 //   imex  ARKODE ARKStep additive Runge-Kutta: the scene's implicit terms (Numerics::implicit_terms,
 //         diffusion by default: an exact linear Jacobian) implicit, the others explicit
 //   erk   ARKODE explicit Runge-Kutta on every term, the reference for smooth cases
+// With RunPlan::sensitivities, BDF runs on CVODES and integrates the forward sensitivities with the
+// state (staggered corrector, their errors controlled at the state's tolerances; sensitivity.hpp).
 // Outputs are hit exactly (stop time set before each output). Optionally (Numerics::
 // positivity_constraints) c >= 0 is enforced with the integrators' inequality constraints.
 #pragma once
@@ -13,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "continuum/sensitivity.hpp"
 #include "continuum/terms.hpp"
 
 namespace segflow::continuum {
@@ -38,6 +41,8 @@ struct Trajectory {
   int pseudo_steps = 0;
   double wall_seconds = 0.0;
   SolverStats stats;
+  // dc/dp_i at each output, [output][parameter][cell], when the plan asked for them
+  std::vector<std::vector<std::vector<double>>> sensitivities;
 };
 
 struct RunPlan {
@@ -45,6 +50,9 @@ struct RunPlan {
   bool until_steady = false;
   double t_max = 1e9;        // [s] give up marching to steady after this time
   double first_output = 0.0; // [s] steady mode: first output time (0: from the problem's time scales)
+  // Follow the sensitivities to these parameters (null: none): CVODES with BDF on the transient,
+  // one linear solve per parameter at a steady state found by Newton. Refused for imex and erk.
+  const ParameterPerturbations* sensitivities = nullptr;
 };
 
 // Called after each output with the time, the final time and the distance to steady state.

@@ -182,6 +182,31 @@ ClosureFile read_closure_file(const std::string& path) {
   } catch (const std::invalid_argument& e) {
     throw SceneError(path + ": " + e.what());
   }
+  for (const auto& [model, closure] : out.closures) {
+    const std::string table = closures::model_name(model);
+    const auto params = closure.parameters();
+    std::vector<double> sd;
+    std::string missing;
+    for (const auto& [name, value] : params) {
+      const std::string key = table + "." + name + "_error";
+      if (s.has(key)) sd.push_back(s.real(key));
+      else if (missing.empty()) missing = key;
+    }
+    if (sd.empty()) continue;  // no errors given: no band
+    if (!missing.empty()) throw s.error(missing, "missing: give every parameter's error or none");
+    const std::size_t m = params.size();
+    std::vector<double> cov(m * m, 0.0);
+    for (std::size_t i = 0; i < m; ++i) cov[i * m + i] = sd[i] * sd[i];
+    if (m == 2) {
+      const std::string key = table + ".covariance";
+      if (!s.has(key)) throw s.error(key, "missing: two parameters with errors need their covariance");
+      const double c = s.real(key);
+      if (std::fabs(c) > sd[0] * sd[1] * (1.0 + 1e-12))
+        throw s.error(key, "exceeds the product of the two errors (|correlation| must be <= 1)");
+      cov[1] = cov[2] = c;
+    }
+    out.covariance.emplace(model, std::move(cov));
+  }
   out.model = closures::model_from_name(s.string("closure.model"));
   const bool parameter_free = out.model == Model::size_weighted || out.model == Model::volume_weighted ||
                               out.model == Model::monodisperse;

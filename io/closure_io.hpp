@@ -23,6 +23,9 @@ std::vector<closures::ForcePoint> read_force_points(const std::string& path);
 struct ClosureFile {
   closures::Model model = closures::Model::tanh;  // the closure later stages use by default
   std::map<closures::Model, closures::Closure> closures;
+  // The fitted parameters' covariance (row-major, Closure::parameters() order), for each model whose
+  // table gives every parameter's _error (and, with two parameters, their covariance).
+  std::map<closures::Model, std::vector<double>> covariance;
   std::optional<double> size_ratio;
   std::string resolved_text;  // the file as validated, defaults filled in
 };
