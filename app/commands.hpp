@@ -30,6 +30,7 @@ void register_calibrate_commands(CLI::App& app, int& status);  // segflow calibr
 void register_dem_commands(CLI::App& app, int& status);  // segflow dem (and bench dem)
 void register_report_commands(CLI::App& app, int& status);  // segflow report
 void register_pipeline_commands(CLI::App& app, int& status);  // segflow pipeline (the main job)
+void register_segregate_commands(CLI::App& app, int& status);  // segflow segregate (free segregation)
 
 // The `segflow bench` group, created by whichever benchmark registers first.
 CLI::App* bench_group(CLI::App& app);

@@ -192,6 +192,8 @@ void section_critical(std::ostringstream& o, const PageInputs& p) {
   o << "</p>\n";
 }
 
+void band_table(std::ostringstream& o, const ContinuumComparison& cc);
+
 void section_continuum(std::ostringstream& o, const PageInputs& p) {
   const ReportData& d = *p.data;
   o << "<h2 id=\"continuum\">5. Continuum predictions per closure</h2>\n";
@@ -215,12 +217,67 @@ void section_continuum(std::ostringstream& o, const PageInputs& p) {
         << src_cell(r.mass_drift, r.file, "/solver@mass_drift", "%.1e")
         << src_cell(r.wall_seconds, r.file, "/solver@wall_seconds", "%.3g") << "</tr>\n";
     o << "</table>\n";
+    band_table(o, cc);
+  }
+}
+
+// The closures' bands: what each parameter alone contributes to the final segregation index.
+void band_table(std::ostringstream& o, const ContinuumComparison& cc) {
+  bool any = false;
+  for (const Fields* f : cc.runs) any = any || !f->band_sigma.empty();
+  if (!any) return;
+  o << "<p>Uncertainty of the final segregation index from the calibrated parameters' covariance (first order, "
+       "CVODES sensitivities; the bands in the figures are one and two sigma): what each parameter alone contributes, "
+       "σ<sub>i</sub>·|∂S/∂p<sub>i</sub>|.</p>\n<table><tr><th>closure</th><th>S final</th><th>σ(S)</th><th>contributions</th></tr>\n";
+  for (const Fields* f : cc.runs) {
+    if (f->band_sigma.empty()) continue;
+    std::string parts;
+    std::size_t top = 0;
+    for (std::size_t i = 0; i < f->band_parameters.size(); ++i)
+      if (f->index_contribution[i] > f->index_contribution[top]) top = i;
+    for (std::size_t i = 0; i < f->band_parameters.size(); ++i)
+      parts += (i ? ", " : "") + std::string(i == top ? "<b>" : "") + html_escape(f->band_parameters[i]) + " " +
+               num(f->index_contribution[i], "%.2g") + (i == top ? "</b>" : "");
+    o << "<tr>" << cell(f->closure) << cell(num(f->segregation_index.back(), "%.4f"), true)
+      << cell(num(f->index_sigma.back(), "%.2g"), true) << "<td>" << parts << "</td></tr>\n";
+  }
+  o << "</table>\n";
+}
+
+void section_free_segregation(std::ostringstream& o, const PageInputs& p) {
+  o << "<h2 id=\"freeseg\">6. Does the closure predict segregation?</h2>\n";
+  const auto& all = p.inputs->free_segregation;
+  if (all.empty()) {
+    o << "<p class=\"notice\">No free-segregation comparison in the inputs (run <code>segflow segregate</code> on the "
+         "DEM runs of <code>cases/free_segregation_R2.toml</code>, or pass its shipped comparison.h5).</p>\n";
+    return;
+  }
+  for (std::size_t k = 0; k < all.size(); ++k) {
+    const FreeSegregation& f = all[k];
+    o << "<p>The restoring spring released at shear onset, the bed un-mixes; the 1D shear-layer model predicts it from "
+         "the same size ratio, shear rate, depth and mean concentration, with the diffusivity the DEM measured "
+         "(D = " << num(f.D, "%.3g") << " ± " << num(f.D_se, "%.1g") << " m²/s, D/(γ̇ d̄²) = " << num(f.b, "%.4f") << " ± "
+      << num(f.b_se, "%.4f") << ", against 0.042 in the Fan et al. model). Errors: root-mean-square difference from the DEM "
+         "over the bins of the profile averaged over " << num(f.steady_from, "%.0f") << "–" << num(f.steady_to, "%.0f")
+      << " s, and over time of the segregation index, each ± its uncertainty from the DEM's replica errors and the "
+         "prediction's band. DEM cost: " << num(f.dem_wall, "%.0f") << " s of wall time.</p>\n";
+    figures_of(o, p, "freeseg", "freeseg_" + std::to_string(k));
+    o << "<table><tr><th>rank</th><th>closure + drag</th><th>steady profile rms error</th><th>segregation index rms error"
+         "</th><th>S at the end</th><th>wall time [s]</th></tr>\n";
+    for (const auto& q : f.predictions)
+      o << "<tr>" << cell(std::to_string(q.rank), true) << cell(q.label)
+        << cell(num(q.profile_error, "%.3f") + " ± " + num(q.profile_error_sigma, "%.3f"), true)
+        << cell(num(q.index_error, "%.3f") + " ± " + num(q.index_error_sigma, "%.3f"), true)
+        << cell(num(q.index.back(), "%.3f") + " ± " + num(q.index_sigma.back(), "%.3f"), true)
+        << cell(num(q.wall_seconds, "%.3g"), true) << "</tr>\n";
+    o << "<tr>" << cell("") << cell("DEM") << cell("") << cell("")
+      << cell(num(f.index.back(), "%.3f") + " ± " + num(f.index_se.back(), "%.3f"), true) << cell("") << "</tr>\n</table>\n";
   }
 }
 
 void section_cost(std::ostringstream& o, const PageInputs& p) {
   const ReportData& d = *p.data;
-  o << "<h2 id=\"cost\">6. What accuracy costs</h2>\n";
+  o << "<h2 id=\"cost\">7. What accuracy costs</h2>\n";
   if (d.dem_cost.empty() && d.continuum_cost.empty() && p.inputs->studies.empty()) {
     o << "<p class=\"notice\">No DEM points and no continuum benchmark in the inputs.</p>\n";
     return;
@@ -276,7 +333,7 @@ void section_cost(std::ostringstream& o, const PageInputs& p) {
 }
 
 void section_provenance(std::ostringstream& o, const PageInputs& p) {
-  o << "<h2 id=\"provenance\">7. Provenance</h2>\n<table><tr><th>file</th><th>kind</th><th>segflow</th><th>git revision</th>"
+  o << "<h2 id=\"provenance\">8. Provenance</h2>\n<table><tr><th>file</th><th>kind</th><th>segflow</th><th>git revision</th>"
        "<th>created (UTC)</th><th>command</th></tr>\n";
   for (const Provenance& pr : p.inputs->provenance)
     o << "<tr>" << cell(pr.file) << cell(pr.kind) << cell(pr.version) << cell(pr.git_revision) << cell(pr.created)
@@ -306,8 +363,8 @@ std::string render_html(const PageInputs& p) {
        "(Duan et al. 2022), from DEM measurements to continuum predictions. Generated "
     << html_escape(p.generated_utc) << " by <code>" << html_escape(p.command) << "</code>.</p>\n";
   o << "<nav><a href=\"#forces\">1 forces</a><a href=\"#partition\">2 pressure fractions</a><a href=\"#ccrit\">3 c_crit</a>"
-       "<a href=\"#flux\">4 flux</a><a href=\"#continuum\">5 continuum</a><a href=\"#cost\">6 cost</a>"
-       "<a href=\"#provenance\">7 provenance</a></nav>\n";
+       "<a href=\"#flux\">4 flux</a><a href=\"#continuum\">5 continuum</a><a href=\"#freeseg\">6 free segregation</a>"
+       "<a href=\"#cost\">7 cost</a><a href=\"#provenance\">8 provenance</a></nav>\n";
   for (const std::string& n : p.notices) o << "<p class=\"notice\">" << html_escape(n) << "</p>\n";
   section_forces(o, p);
   o << "<h2 id=\"partition\">2. Pressure fractions</h2>\n";
@@ -327,6 +384,7 @@ std::string render_html(const PageInputs& p) {
     o << "</table>\n";
   }
   section_continuum(o, p);
+  section_free_segregation(o, p);
   section_cost(o, p);
   section_provenance(o, p);
   o << "</body></html>\n";

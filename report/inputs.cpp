@@ -130,6 +130,66 @@ Fields read_fields(const io::H5Reader& r, const std::string& file) {
   f.steps = r.attribute_int("/solver", "steps");
   f.rhs_evals = r.attribute_int("/solver", "rhs_evals_implicit") + r.attribute_int("/solver", "rhs_evals_explicit");
   f.steady = r.attribute_int("/solver", "steady");
+  if (r.exists("/bands/sigma")) {
+    f.band_sigma = r.doubles("/bands/sigma");
+    f.index_sigma = r.doubles("/series/segregation_index_sigma");
+    if (f.band_sigma.size() != f.c.size()) throw io::H5Error(file + ": /bands/sigma does not match /fields/c");
+    require_same_length(file, "/series", f.series_time.size(), f.index_sigma);
+    f.band_parameters = r.strings("/bands/parameters");
+    const auto grad = r.doubles("/bands/index_gradient"), cov = r.doubles("/bands/covariance");
+    const std::size_t m = f.band_parameters.size();
+    if (grad.size() != m || cov.size() != m * m) throw io::H5Error(file + ": /bands/index_gradient or /bands/covariance has the wrong size");
+    for (std::size_t i = 0; i < m; ++i) f.index_contribution.push_back(std::sqrt(std::max(cov[i * m + i], 0.0)) * std::fabs(grad[i]));
+  }
+  return f;
+}
+
+FreeSegregation read_free_segregation(const io::H5Reader& r, const std::string& file) {
+  FreeSegregation f;
+  f.file = file;
+  f.z = r.doubles("/dem/z");
+  f.time = r.doubles("/dem/time");
+  f.c = r.doubles("/dem/c_l");
+  f.c_se = r.doubles("/dem/c_l_se");
+  f.index = r.doubles("/dem/index");
+  f.index_se = r.doubles("/dem/index_se");
+  f.steady_c = r.doubles("/dem/steady_c_l");
+  f.steady_se = r.doubles("/dem/steady_c_l_se");
+  if (f.c.size() != f.time.size() * f.z.size() || f.c_se.size() != f.c.size() || f.steady_c.size() != f.z.size() ||
+      f.steady_se.size() != f.z.size())
+    throw io::H5Error(file + ": /dem arrays do not match /dem/time and /dem/z");
+  require_same_length(file, "/dem/index", f.time.size(), f.index);
+  require_same_length(file, "/dem/index_se", f.time.size(), f.index_se);
+  f.steady_from = r.attribute_double("/dem", "steady_from");
+  f.steady_to = r.attribute_double("/dem", "steady_to");
+  f.D = r.attribute_double("/dem", "D");
+  f.D_se = r.attribute_double("/dem", "D_se");
+  f.b = r.attribute_double("/dem", "D_over_gammadot_dbar2");
+  f.b_se = r.attribute_double("/dem", "D_over_gammadot_dbar2_se");
+  f.dem_wall = r.attribute_double("/dem", "wall_seconds");
+  for (const std::string& name : r.children("/predictions")) {
+    const std::string g = "/predictions/" + name;
+    FreeSegregation::Prediction p;
+    p.name = name;
+    p.label = r.attribute_string(g, "label");
+    p.rank = r.attribute_int(g, "rank");
+    p.time = r.doubles(g + "/time");
+    p.c = r.doubles(g + "/c_l");
+    p.c_sigma = r.doubles(g + "/c_l_sigma");
+    p.index = r.doubles(g + "/index");
+    p.index_sigma = r.doubles(g + "/index_sigma");
+    if (p.c.size() != p.time.size() * f.z.size() || p.c_sigma.size() != p.c.size())
+      throw io::H5Error(file + ": " + g + "/c_l does not match its time and /dem/z");
+    require_same_length(file, g + "/index", p.time.size(), p.index);
+    require_same_length(file, g + "/index_sigma", p.time.size(), p.index_sigma);
+    p.profile_error = r.attribute_double(g, "profile_rms_error");
+    p.profile_error_sigma = r.attribute_double(g, "profile_rms_error_sigma");
+    p.index_error = r.attribute_double(g, "index_rms_error");
+    p.index_error_sigma = r.attribute_double(g, "index_rms_error_sigma");
+    p.wall_seconds = r.attribute_double(g, "wall_seconds");
+    f.predictions.push_back(std::move(p));
+  }
+  std::sort(f.predictions.begin(), f.predictions.end(), [](const auto& a, const auto& b) { return a.rank < b.rank; });
   return f;
 }
 
@@ -206,6 +266,11 @@ void read_one(const fs::path& path, const std::string& shown, Inputs& in) {
     } else if (r.exists("/study/F_hat_l")) {
       in.studies.push_back(read_study(r, shown));
       in.provenance.push_back(provenance_of(r, shown, "DEM " + in.studies.back().kind + " study"));
+    } else if (r.exists("/dem/steady_c_l") && r.exists("/predictions")) {
+      in.free_segregation.push_back(read_free_segregation(r, shown));
+      in.provenance.push_back(provenance_of(r, shown, "free segregation: DEM vs continuum"));
+    } else if (r.exists("/free_segregation/z")) {
+      in.provenance.push_back(provenance_of(r, shown, "free segregation: DEM profiles"));
     } else if (r.exists("/closures/c_l")) {
       const Provenance p = provenance_of(r, shown, "closure table");
       const double R = scene_size_ratio(p.scene);

@@ -49,6 +49,25 @@ struct Fields {
   std::vector<std::int64_t> active;               // /fields/active [x][z] (empty: every cell)
   double wall_seconds = 0.0, mass_drift = 0.0;
   std::int64_t steps = 0, rhs_evals = 0, steady = 0;
+  // the uncertainty band (solve with a closure file that has errors): one sigma of c per output
+  // [t][x][z] and of the segregation index per output; empty when the run has none
+  std::vector<double> band_sigma, index_sigma;
+  std::vector<std::string> band_parameters;
+  std::vector<double> index_contribution;  // sigma_i |dS_final / dp_i| per parameter
+};
+
+// comparison.h5 (segflow segregate): free segregation in the DEM against each closure's prediction.
+struct FreeSegregation {
+  std::string file;
+  std::vector<double> z, time, c, c_se, index, index_se, steady_c, steady_se;  // c: [window][bin]
+  double steady_from = 0.0, steady_to = 0.0, D = 0.0, D_se = 0.0, b = 0.0, b_se = 0.0, dem_wall = 0.0;
+  struct Prediction {
+    std::string name, label;
+    std::int64_t rank = 0;
+    std::vector<double> time, c, c_sigma, index, index_sigma;  // c: [output][bin]
+    double profile_error = 0, profile_error_sigma = 0, index_error = 0, index_error_sigma = 0, wall_seconds = 0;
+  };
+  std::vector<Prediction> predictions;  // by rank
 };
 
 // bench_continuum.h5 (segflow bench continuum): error and cost per integrator x grid x rtol.
@@ -80,6 +99,7 @@ struct Inputs {
   std::vector<BenchTable> benches;
   std::vector<DemRun> dem_runs;
   std::vector<Study> studies;
+  std::vector<FreeSegregation> free_segregation;
   std::vector<double> closure_table_ratios;  // size ratios of closure tables found (segflow closure table)
   std::vector<Provenance> provenance;        // one per file used
   std::vector<std::string> notices;          // files skipped and why

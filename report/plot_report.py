@@ -191,6 +191,74 @@ def fig_ccrit(h, out, name):
     save(fig, out, name)
 
 
+def band(ax, y, sigma, x, colour, vertical=False):
+    """One- and two-sigma bands about y (drawn along x; vertical: y is the abscissa, x the height)."""
+    for k, alpha in ((2, 0.12), (1, 0.25)):
+        lo, hi = y - k * sigma, y + k * sigma
+        if vertical:
+            ax.fill_betweenx(x, lo, hi, color=colour, alpha=alpha, lw=0)
+        else:
+            ax.fill_between(x, lo, hi, color=colour, alpha=alpha, lw=0)
+
+
+def fig_freeseg(h, out, name):
+    g = h["free_segregation"][name.split("_", 1)[1]]
+    z = g["z"][()] * 1e3
+    order = strings(g["order"])
+    preds = [(m, g["predictions"][m]) for m in order]
+    fig, axes = plt.subplots(1, 3, figsize=(WIDTH * 1.25, 4.6))
+    # left: the steady window's profile
+    ax = axes[0]
+    t0, t1 = g.attrs["steady_from"], g.attrs["steady_to"]
+    ax.errorbar(g["steady_c"][()], z, xerr=g["steady_se"][()], fmt="ko", ms=4, capsize=2, label="DEM", zorder=5)
+    for m, p in preds:
+        closure, drag = m.rsplit("_", 1) if m.count("_") == 1 else (m.split("_")[0], "_".join(m.split("_")[1:]))
+        t = p["time"][()]
+        sel = (t > t0 + 1e-9) & (t <= t1 + 1e-9)
+        c, sg = p["c"][()][sel].mean(axis=0), p["c_sigma"][()][sel].mean(axis=0)
+        col = MODEL_COLOUR.get(closure, "k")
+        ls = "-" if drag == "mu_I" else "--"
+        ax.plot(c, z, color=col, ls=ls, lw=1.5, label=s(p.attrs["label"]))
+        band(ax, c, sg, z, col, vertical=True)
+    ax.set_xlim(-0.02, 1.02)
+    ax.set_xlabel("$c_l$ [–], %.0f–%.0f s" % (t0, t1))
+    ax.set_ylabel("height z [mm]")
+    ax.set_title("steady profile")
+    ax.legend(fontsize=6.5, loc="lower right")
+    # middle: segregation index against time
+    ax = axes[1]
+    ax.errorbar(g["time"][()], g["index"][()], yerr=g["index_se"][()], fmt="ko", ms=3, capsize=1.5, label="DEM")
+    for m, p in preds:
+        closure = m.split("_")[0]
+        drag = "mu_I" if m.endswith("mu_I") else "lueptow"
+        col = MODEL_COLOUR.get(closure, "k")
+        t, si, sg = p["time"][()], p["index"][()], p["index_sigma"][()]
+        ax.plot(t, si, color=col, ls="-" if drag == "mu_I" else "--", lw=1.4)
+        band(ax, si, sg, t, col)
+    ax.set_xlabel("time since shear onset [s]")
+    ax.set_ylabel("segregation index [–]")
+    ax.set_ylim(-0.02, 1.02)
+    ax.set_title("approach to steady state")
+    # right: profiles at several times, DEM against the best-ranked prediction
+    ax = axes[2]
+    best_name, best = preds[0]
+    tw, c, cse = g["time"][()], g["c"][()], g["c_se"][()]
+    frames = sorted(set(int(round(k * (len(tw) - 1) / 3)) for k in range(4)))
+    cmap = plt.get_cmap("viridis")
+    tp, cp = best["time"][()], best["c"][()]
+    for j, k in enumerate(frames):
+        colr = cmap(j / max(1, len(frames) - 1))
+        ax.errorbar(c[k], z, xerr=cse[k], fmt="o", color=colr, ms=3, capsize=1.5, label="DEM, %.1f s" % tw[k])
+        i = int(np.argmin(np.abs(tp - tw[k])))
+        ax.plot(cp[i], z, color=colr, lw=1.4)
+    ax.set_xlim(-0.02, 1.02)
+    ax.set_xlabel("$c_l$ [–]")
+    ax.set_title("in time: DEM and %s" % s(best.attrs["label"]))
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    save(fig, out, name)
+
+
 def runs_of(g):
     return [(m, g["runs"][m]) for m in strings(g["order"])]
 
@@ -209,6 +277,8 @@ def fig_continuum(h, out, name):
             cmap = plt.get_cmap("viridis")
             for j, k in enumerate(frames):
                 ax.plot(c[k, 0, :], z * 1e3, color=cmap(j / max(1, len(frames) - 1)), lw=1.6, label="t = %.3g s" % t[k])
+            if "band_sigma" in r:
+                band(ax, c[-1, 0, :], r["band_sigma"][()][-1, 0, :], z * 1e3, "k", vertical=True)
             ax.set_xlim(-0.02, 1.02)
             ax.set_xlabel("$c_l$ [–]")
             ax.set_ylabel("height z [mm]")
@@ -216,8 +286,10 @@ def fig_continuum(h, out, name):
             ax.legend(fontsize=7)
         ax = axes[-1]
         for m, r in runs:
-            ax.plot(r["c"][()][-1, 0, :] - ref_c[-1, 0, :], r["z"][()] * 1e3, color=MODEL_COLOUR.get(m, "k"),
-                    ls=MODEL_STYLE.get(m, "-"), lw=1.6, label=m)
+            diff = r["c"][()][-1, 0, :] - ref_c[-1, 0, :]
+            ax.plot(diff, r["z"][()] * 1e3, color=MODEL_COLOUR.get(m, "k"), ls=MODEL_STYLE.get(m, "-"), lw=1.6, label=m)
+            if "band_sigma" in r:  # is the difference larger than what the calibration leaves open?
+                band(ax, diff, r["band_sigma"][()][-1, 0, :], r["z"][()] * 1e3, MODEL_COLOUR.get(m, "k"), vertical=True)
         ax.set_xlabel("final $c_l$ − %s [–]" % ref)
         ax.set_ylabel("height z [mm]")
         ax.set_title("difference at the end")
@@ -242,6 +314,8 @@ def fig_continuum(h, out, name):
             c, z = r["c"][()], r["z"][()]
             col = c.shape[1] // 2 if closed else -1
             ax.plot(c[-1, col, :], z * 1e3, color=MODEL_COLOUR.get(m, "k"), ls=MODEL_STYLE.get(m, "-"), lw=1.6, label=m)
+            if "band_sigma" in r:
+                band(ax, c[-1, col, :], r["band_sigma"][()][-1, col, :], z * 1e3, MODEL_COLOUR.get(m, "k"), vertical=True)
         ax.set_xlabel("$c_l$ on the drum's vertical diameter [–]" if closed else "$c_l$ at the outlet column [–]")
         ax.set_ylabel("z [mm]")
         ax.set_title("final profile through the centre" if closed else "final profile at the last x")
@@ -258,6 +332,8 @@ def fig_segindex(h, out, name):
         t, si = r["series_time"][()], r["segregation_index"][()]
         keep = t > 0
         ax.plot(t[keep], si[keep], color=MODEL_COLOUR.get(m, "k"), ls=MODEL_STYLE.get(m, "-"), lw=1.8, label=m)
+        if "index_sigma" in r:
+            band(ax, si[keep], r["index_sigma"][()][keep], t[keep], MODEL_COLOUR.get(m, "k"))
     ax.set_xscale("log")
     ax.set_xlabel("time t [s]")
     ax.set_ylabel("segregation index [–]")
@@ -361,7 +437,7 @@ def fig_study_cost(h, out, name):
 
 DRAW = {"forces": fig_forces, "partition": fig_partition, "flux": fig_flux, "ccrit": fig_ccrit,
         "continuum": fig_continuum, "segindex": fig_segindex, "cost_dem": fig_cost_dem,
-        "cost_continuum": fig_cost_continuum, "study_cost": fig_study_cost}
+        "cost_continuum": fig_cost_continuum, "study_cost": fig_study_cost, "freeseg": fig_freeseg}
 
 
 def main(argv):

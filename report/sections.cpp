@@ -329,6 +329,13 @@ std::vector<FigureSpec> figure_list(const ReportData& d, const Inputs& in) {
     f.push_back({"segindex_" + std::to_string(k), "continuum",
                  "Segregation index vs time for each closure (" + d.continuum[k].name + ")."});
   }
+  for (std::size_t k = 0; k < in.free_segregation.size(); ++k)
+    f.push_back({"freeseg_" + std::to_string(k), "freeseg",
+                 "Free segregation: DEM (symbols: the mean of independent beds, error bars one standard error of "
+                 "that mean) against each closure's 1D continuum prediction (curves; shaded: one and two sigma of the "
+                 "calibrated parameters and of the measured diffusivity). Left: the profile averaged over the steady "
+                 "window; middle: the segregation index of the 1 s window profiles against time; right: the profile at "
+                 "several times for the best-ranked prediction."});
   if (!d.dem_cost.empty())
     f.push_back({"cost_dem", "cost", "DEM: standard error of F̂_l vs wall time per point. Each point is one run at its own concentration, "
                  "so this shows what each point cost (low c_l: more, smaller grains); the cost study below "
@@ -426,7 +433,38 @@ void write_report_data(const ReportData& d, const Inputs& in, const std::vector<
       if (!f->active.empty()) w.write(rg + "/active", f->active, "1", {f->nx, f->nz});
       w.write(rg + "/series_time", f->series_time, "s");
       w.write(rg + "/segregation_index", f->segregation_index, "1");
+      if (!f->band_sigma.empty()) {
+        w.write(rg + "/band_sigma", f->band_sigma, "1", {f->nt, f->nx, f->nz});
+        w.write(rg + "/index_sigma", f->index_sigma, "1");
+      }
       order.push_back(f->closure);
+    }
+    w.write(g + "/order", order);
+  }
+  for (std::size_t k = 0; k < in.free_segregation.size(); ++k) {
+    const FreeSegregation& f = in.free_segregation[k];
+    const std::string g = "/free_segregation/" + std::to_string(k);
+    const std::size_t nb = f.z.size();
+    w.write(g + "/z", f.z, "m");
+    w.write(g + "/time", f.time, "s");
+    w.write(g + "/c", f.c, "1", {f.time.size(), nb});
+    w.write(g + "/c_se", f.c_se, "1", {f.time.size(), nb});
+    w.write(g + "/index", f.index, "1");
+    w.write(g + "/index_se", f.index_se, "1");
+    w.write(g + "/steady_c", f.steady_c, "1");
+    w.write(g + "/steady_se", f.steady_se, "1");
+    w.attribute(g, "steady_from", f.steady_from);
+    w.attribute(g, "steady_to", f.steady_to);
+    std::vector<std::string> order;
+    for (const FreeSegregation::Prediction& p : f.predictions) {
+      const std::string pg = g + "/predictions/" + p.name;
+      w.write(pg + "/time", p.time, "s");
+      w.write(pg + "/c", p.c, "1", {p.time.size(), nb});
+      w.write(pg + "/c_sigma", p.c_sigma, "1", {p.time.size(), nb});
+      w.write(pg + "/index", p.index, "1");
+      w.write(pg + "/index_sigma", p.index_sigma, "1");
+      w.attribute(pg, "label", p.label);
+      order.push_back(p.name);
     }
     w.write(g + "/order", order);
   }

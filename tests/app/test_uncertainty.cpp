@@ -278,6 +278,18 @@ TEST_CASE("uncertainty: no covariance, no band", "[continuum][uncertainty][cli]"
   const auto sigma = r.doubles("/bands/sigma");
   CHECK(max_abs_of(sigma) > 0.0);
   for (double v : sigma) CHECK(std::isfinite(v));
+  // the report draws a band only where the fields carry one
+  REQUIRE(segflow::testing::run_command(std::string(SEGFLOW_BIN) + " report " + (dir / "none").string() + " " +
+                                        (dir / "fitted").string() + " -o " + (dir / "report").string() + " -q")
+              .status == 0);
+  const io::H5Reader rep(dir / "report" / "report_data.h5");
+  bool with = false, without = false;
+  for (const std::string& k : rep.children("/continuum")) {
+    const std::string g = "/continuum/" + k + "/runs/tanh";
+    (rep.exists(g + "/band_sigma") ? with : without) = true;
+  }
+  CHECK(with);
+  CHECK(without);
   // a covariance in the file that no correlation can have is refused, naming the key
   {
     std::ofstream f(closure);
@@ -287,4 +299,38 @@ TEST_CASE("uncertainty: no covariance, no band", "[continuum][uncertainty][cli]"
   const auto bad = segflow::testing::run_command(base + " --closure " + closure.string() + " -o " + (dir / "bad").string());
   CHECK(bad.status != 0);
   CHECK_THAT(bad.output, Catch::Contains("tanh.covariance"));
+}
+
+TEST_CASE("segregate: the shipped DEM profiles give back the shipped ranking; a force-meter run is refused",
+          "[segregate][cli]") {
+  namespace fs = std::filesystem;
+  const fs::path dir = segflow::testing::fresh_dir("segregate");
+  const fs::path data = fs::path(SEGFLOW_SOURCE_DIR) / "calibrate" / "data" / "free_segregation_R2";
+  const auto run = segflow::testing::run_command(std::string(SEGFLOW_BIN) + " segregate " +
+                                                 (data / "dem_profiles.h5").string() + " --closure " + kClosure +
+                                                 " -o " + dir.string());
+  INFO(run.output);
+  REQUIRE(run.status == 0);
+  const io::H5Reader shipped(data / "comparison.h5"), again(dir / "comparison.h5");
+  for (const std::string& p : shipped.children("/predictions")) {
+    INFO(p);
+    const std::string g = "/predictions/" + p;
+    CHECK(again.attribute_int(g, "rank") == shipped.attribute_int(g, "rank"));
+    CHECK(again.attribute_double(g, "profile_rms_error") ==
+          Approx(shipped.attribute_double(g, "profile_rms_error")).epsilon(1e-6));
+  }
+  // a bed held mixed by the spring during shear did not segregate freely: refused, naming the key
+  const fs::path meter = dir / "meter";
+  REQUIRE(segflow::testing::run_command(std::string(SEGFLOW_BIN) + " dem " + SEGFLOW_SOURCE_DIR +
+                                        "/cases/shear_cell_quick.toml --set dem.box.length=4 --set dem.box.width=3 "
+                                        "--set dem.box.depth=3 --set dem.run.settle_time=0.01 --set dem.run.shear_time=0.05 "
+                                        "--set dem.run.average_start=0.02 --set dem.run.snapshot_interval=0.01 --threads 1 -o " +
+                                        meter.string())
+              .status == 0);
+  const auto bad = segflow::testing::run_command(std::string(SEGFLOW_BIN) + " segregate " + (meter / "dem_run.h5").string() +
+                                                 " " + (meter / "dem_run.h5").string() + " --closure " + kClosure +
+                                                 " -o " + (dir / "bad").string());
+  CHECK(bad.status == 2);
+  CHECK_THAT(bad.output, Catch::Contains("dem.restoring_spring.acts"));
+  CHECK_FALSE(fs::exists(dir / "bad"));
 }
