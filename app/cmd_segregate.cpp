@@ -219,6 +219,8 @@ std::vector<Bed> read_beds(const fs::path& path, Setting& st, std::vector<double
     b.msd.lag = r.doubles(p + "/msd_lag");
     b.msd.msd_large = r.doubles(p + "/msd_large");
     b.msd.msd_small = r.doubles(p + "/msd_small");
+    if (b.time.empty() || b.c_l_z.size() != b.time.size() || b.phi_z.size() != b.time.size())
+      throw io::SceneError(path.string() + ": " + p + "/c_l does not match its time and /free_segregation/z");
     beds.push_back(std::move(b));
   }
   return beds;
@@ -405,12 +407,8 @@ int run_segregate(const std::vector<std::string>& inputs, const std::string& clo
       line.update(static_cast<double>(k + 1) / static_cast<double>(inputs.size()), inputs[k]);
     }
     line.finish(std::to_string(inputs.size()) + " beds");
-    // bin centres, from the first bed's height (concentration_history's rule)
-    dem::SnapshotSeries one;
-    one.time = {0.0};
-    one.large = {{}};
-    one.small = {{}};
-    z = dem::concentration_history(one, st.bin, st.height, st.area).z;
+    const std::vector<double> edges = dem::profile_bin_edges(st.bin, st.height);  // as the beds were binned
+    for (std::size_t b = 0; b + 1 < edges.size(); ++b) z.push_back(0.5 * (edges[b] + edges[b + 1]));
   }
   if (beds.size() < 2) throw io::SceneError("segflow segregate: the replicas' scatter needs at least two beds");
   const io::ClosureFile cf = io::read_closure_file(closure_file);

@@ -148,7 +148,7 @@ void write_fields(const fs::path& h5, const io::Scene& scene, const Operator& m,
   }
   if (s.band) {
     const Band& b = *s.band;
-    const std::size_t m = b.parameters.size();
+    const std::size_t np = b.parameters.size();
     std::vector<double> sig, sens;
     for (const auto& f : b.sigma) sig.insert(sig.end(), f.begin(), f.end());
     for (const auto& f : s.traj.sensitivities.back()) sens.insert(sens.end(), f.begin(), f.end());
@@ -157,8 +157,8 @@ void write_fields(const fs::path& h5, const io::Scene& scene, const Operator& m,
                                                           "covariance: sqrt(s^T Sigma s), s = dc/dp (CVODES)"));
     w.write("/bands/parameters", b.parameters.names);
     w.write("/bands/values", b.parameters.values, "1");
-    w.write("/bands/covariance", b.parameters.covariance, "1", {m, m});
-    w.write("/bands/sensitivity", sens, "1", {m, nx, nz});
+    w.write("/bands/covariance", b.parameters.covariance, "1", {np, np});
+    w.write("/bands/sensitivity", sens, "1", {np, nx, nz});
     w.attribute("/bands/sensitivity", "definition", std::string("dc/dp_i of the final field, per parameter"));
     w.write("/bands/index_gradient", b.index_gradient, "1");
     w.write("/series/segregation_index_sigma", b.index_sigma, "1");

@@ -88,7 +88,10 @@ std::vector<SweepPoint> sweep_points(const io::SceneOptions& opt, const fs::path
           o.overrides.push_back("dem.c_l=" + fmt(c));
           o.overrides.push_back("dem.seed=" + std::to_string(seed0 + k));
           const io::Scene s = io::load_scene(o);
-          if (validate_dem) (void)dem::shear_cell_spec(s);  // before any run starts
+          // before any run starts; a spring released at shear onset measures no force
+          if (validate_dem && dem::shear_cell_spec(s).release_spring_at_shear)
+            throw s.error("dem.restoring_spring.acts", "is \"prepare\": the force meter needs the spring during "
+                                                       "shear (\"always\"); this scene is for free segregation");
           SweepPoint p;
           p.size_ratio = R;
           p.shear_rate = gd;

@@ -444,7 +444,7 @@ Trajectory integrate(const Operator& model, const Numerics& num, std::vector<dou
       for (int i = 0; i < o.ns; ++i) N_VConst(0.0, o.yS[i]);
       check(CVodeSensInit(o.cvode, o.ns, CV_STAGGERED, sensitivity_rhs, o.yS), "CVodeSensInit");
       std::vector<double> atol_s;
-      for (std::size_t i = 0; i < sens->size(); ++i) atol_s.push_back(num.atol / sens->parameters().sigma(i));
+      for (std::size_t i = 0; i < sens->size(); ++i) atol_s.push_back(num.atol / sens->scale(i));
       check(CVodeSensSStolerances(o.cvode, num.rtol, atol_s.data()), "CVodeSensSStolerances");
       check(CVodeSetSensErrCon(o.cvode, SUNTRUE), "CVodeSetSensErrCon");
       tr.sensitivities.push_back(zero_sensitivities());

@@ -75,8 +75,7 @@ ParameterPerturbations::ParameterPerturbations(const OperatorFactory& factory, c
   params_.validate();
   for (std::size_t i = 0; i < params_.size(); ++i) {
     const double s = params_.sigma(i);
-    if (!(s > 0.0)) throw std::invalid_argument("parameter " + params_.names[i] + " has no uncertainty (sigma = 0)");
-    h_.push_back(1e-4 * s);
+    h_.push_back(s > 0.0 ? 1e-4 * s : 1e-6 * std::max(std::fabs(params_.values[i]), 1e-3));
     std::vector<double> p = params_.values;
     p[i] += h_[i];
     plus_.push_back(factory(p));

@@ -9,7 +9,8 @@
 // fixed whatever p is. The products J s_i + df/dp_i are central difference quotients of the
 // right-hand side with the parameters perturbed along with the state,
 //   [f(c + h_i s_i; p + h_i e_i) - f(c - h_i s_i; p - h_i e_i)] / (2 h_i),   error O(h_i^2),
-// with h_i = 1e-4 sigma_i, so the perturbation stays far inside the range the linearisation uses.
+// with h_i = 1e-4 sigma_i (1e-6 |p_i| for a parameter without uncertainty), far inside the range
+// the linearisation uses.
 //
 // First-order (delta-method) variance of any output y(c) with dy/dp_i = g_i:
 //   var y = sum_ij g_i Sigma_ij g_j,
@@ -58,6 +59,9 @@ class ParameterPerturbations {
   ParameterPerturbations(const OperatorFactory& factory, const ParameterSet& params);
   std::size_t size() const { return h_.size(); }
   double step(std::size_t i) const { return h_[i]; }
+  // The scale of parameter i: its sigma, or for a parameter given without uncertainty 1 % of its
+  // magnitude (its sensitivity is still computed; it contributes nothing to the variance).
+  double scale(std::size_t i) const { return h_[i] * 1e4; }
   const ParameterSet& parameters() const { return params_; }
   // out = J(c) s + df/dp_i (s = nullptr: df/dp_i alone).
   void tangent(std::size_t i, const double* c, const double* s, double* out) const;

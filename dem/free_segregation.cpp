@@ -17,15 +17,20 @@ double slab_volume(double z, double r, double a, double b) {
   return kPi * (r * r * (u - v) - (pu * pu * pu - pv * pv * pv) / 3.0);
 }
 
-ConcentrationHistory concentration_history(const SnapshotSeries& s, double bin, double height, double area) {
-  if (!(bin > 0.0) || !(height >= bin) || !(area > 0.0))
-    throw std::invalid_argument("concentration_history: need 0 < bin <= height and area > 0");
-  auto nb = static_cast<std::size_t>(std::floor(height / bin));
+std::vector<double> profile_bin_edges(double bin, double height) {
+  if (!(bin > 0.0) || !(height >= bin)) throw std::invalid_argument("profile bins: need 0 < bin <= height");
+  const auto nb = static_cast<std::size_t>(std::floor(height / bin));
   std::vector<double> edges;
   for (std::size_t b = 0; b <= nb; ++b) edges.push_back(static_cast<double>(b) * bin);
   if (height - edges.back() >= 0.5 * bin) edges.push_back(height);
   else edges.back() = height;
-  nb = edges.size() - 1;
+  return edges;
+}
+
+ConcentrationHistory concentration_history(const SnapshotSeries& s, double bin, double height, double area) {
+  if (!(area > 0.0)) throw std::invalid_argument("concentration_history: area must be > 0");
+  const std::vector<double> edges = profile_bin_edges(bin, height);
+  const std::size_t nb = edges.size() - 1;
   ConcentrationHistory h;
   for (std::size_t b = 0; b < nb; ++b) h.z.push_back(0.5 * (edges[b] + edges[b + 1]));
   h.time = s.time;

@@ -35,6 +35,9 @@ struct ConcentrationHistory {
   std::vector<double> time;                  // [s]
   std::vector<std::vector<double>> c_l, phi; // [snapshot][bin]
 };
+// Bin edges of width `bin` from the floor (z = 0) up to `height` (the last bin is the remainder if
+// it is at least half a bin; else it joins the one below).
+std::vector<double> profile_bin_edges(double bin, double height);
 // Bins of width `bin` from the floor (z = 0) up to `height` (the last bin is the remainder if it is
 // at least half a bin; else it joins the one below). `area`: the box's L W.
 ConcentrationHistory concentration_history(const SnapshotSeries& s, double bin, double height, double area);

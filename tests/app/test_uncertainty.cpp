@@ -278,6 +278,18 @@ TEST_CASE("uncertainty: no covariance, no band", "[continuum][uncertainty][cli]"
   const auto sigma = r.doubles("/bands/sigma");
   CHECK(max_abs_of(sigma) > 0.0);
   for (double v : sigma) CHECK(std::isfinite(v));
+  // errors of zero: a band, and it is zero everywhere
+  {
+    std::ofstream f(dir / "zero.toml");
+    f << "[closure]\nmodel = \"tanh\"\n[tanh]\nF_l0 = 1.84\nF_l0_error = 0.0\nF_s0 = 0.06\nF_s0_error = 0.0\n"
+         "covariance = 0.0\n";
+  }
+  REQUIRE(segflow::testing::run_command(base + " --closure " + (dir / "zero.toml").string() + " -o " + (dir / "zero").string())
+              .status == 0);
+  const io::H5Reader z(dir / "zero" / "fields_tanh.h5");
+  REQUIRE(z.exists("/bands/sigma"));
+  CHECK(max_abs_of(z.doubles("/bands/sigma")) == 0.0);
+  CHECK(max_abs_of(z.doubles("/series/segregation_index_sigma")) == 0.0);
   // the report draws a band only where the fields carry one
   REQUIRE(segflow::testing::run_command(std::string(SEGFLOW_BIN) + " report " + (dir / "none").string() + " " +
                                         (dir / "fitted").string() + " -o " + (dir / "report").string() + " -q")
@@ -317,7 +329,7 @@ TEST_CASE("segregate: the shipped DEM profiles give back the shipped ranking; a 
     const std::string g = "/predictions/" + p;
     CHECK(again.attribute_int(g, "rank") == shipped.attribute_int(g, "rank"));
     CHECK(again.attribute_double(g, "profile_rms_error") ==
-          Approx(shipped.attribute_double(g, "profile_rms_error")).epsilon(1e-6));
+          Approx(shipped.attribute_double(g, "profile_rms_error")).epsilon(1e-4));  // the solves agree to ~rtol
   }
   // a bed held mixed by the spring during shear did not segregate freely: refused, naming the key
   const fs::path meter = dir / "meter";
