@@ -276,9 +276,10 @@ DemAnswer dem_answer(const std::vector<Bed>& beds, std::size_t nb) {
     if (per_bed.size() < 2) break;
     std::vector<double> c, se;
     replica_mean(per_bed, c, se);
-    // the index of the mean profile (one bed's 1 s profile alone carries a noise floor of ~0.15 from
-    // the ~10 large grains per bin; averaging the beds first lowers it), its error by the jackknife
-    // over the beds: se^2 = (n - 1) / n sum_k (S_(-k) - mean S_(-)))^2
+    // the index of the mean profile, not the mean of the beds' indices: the index grows with a
+    // profile's noise (measured on the shipped beds: one bed's 1 s index is 0.012 above that of the
+    // six-bed mean in the first second, 0.003 at 30 s); its error by the jackknife over the beds:
+    // se^2 = (n - 1) / n sum_k (S_(-k) - mean S_(-))^2
     const double n = static_cast<double>(per_bed.size());
     std::vector<double> loo;
     for (std::size_t k = 0; k < per_bed.size(); ++k) {
@@ -311,23 +312,23 @@ struct Prediction {
   double profile_error = 0.0, profile_error_sigma = 0.0, index_error = 0.0, index_error_sigma = 0.0;
 };
 
-// Cell averages of a 1D field over the DEM's bins (cells are much finer than bins).
-std::vector<double> to_bins(const Grid& g, const std::vector<double>& f, const std::vector<double>& z, double bin,
-                            double height) {
-  std::vector<double> out(z.size(), 0.0), w(z.size(), 0.0);
+// Cell averages of a 1D field over the DEM's bins (`edges`, dem::profile_bin_edges; cells are much
+// finer than bins); a cell above the last edge counts in the last bin.
+std::vector<double> to_bins(const Grid& g, const std::vector<double>& f, const std::vector<double>& edges) {
+  const std::size_t nb = edges.size() - 1;
+  std::vector<double> out(nb, 0.0), w(nb, 0.0);
   for (int j = 0; j < g.nz; ++j) {
-    const double zc = g.zc(j);
-    auto b = static_cast<std::size_t>(std::min(zc / bin, static_cast<double>(z.size() - 1)));
-    if (zc > height) b = z.size() - 1;
+    const auto up = std::upper_bound(edges.begin() + 1, edges.end() - 1, g.zc(j));
+    const auto b = static_cast<std::size_t>(up - (edges.begin() + 1));
     out[b] += f[static_cast<std::size_t>(j)];
     w[b] += 1.0;
   }
-  for (std::size_t b = 0; b < z.size(); ++b) out[b] = w[b] > 0 ? out[b] / w[b] : 0.0;
+  for (std::size_t b = 0; b < nb; ++b) out[b] = w[b] > 0 ? out[b] / w[b] : 0.0;
   return out;
 }
 
 Prediction predict(const Setting& st, double c_mean, const closures::Closure& closure, const std::vector<double>& cov,
-                   Drag drag, double b_diff, double b_diff_sigma, const std::vector<double>& z, double t_end) {
+                   Drag drag, double b_diff, double b_diff_sigma, double t_end) {
   FlowSpec f;
   f.kinematics = Kinematics::shear_layer;
   f.terms = {Term::segregation, Term::diffusion};
@@ -371,12 +372,13 @@ Prediction predict(const Setting& st, double c_mean, const closures::Closure& cl
   p.parameters = P.names;
   p.wall_seconds = tr.wall_seconds;
   const Grid& g = m.physics().grid;
+  const std::vector<double> edges = dem::profile_bin_edges(st.bin, st.height);
   for (std::size_t t = 0; t < tr.fields.size(); ++t) {
     p.time.push_back(tr.times[t]);
-    p.c.push_back(to_bins(g, tr.fields[t], z, st.bin, st.height));
+    p.c.push_back(to_bins(g, tr.fields[t], edges));
     // the band of the binned profile: sensitivities binned the same way (binning is linear)
     std::vector<std::vector<double>> sb;
-    for (const auto& s : tr.sensitivities[t]) sb.push_back(to_bins(g, s, z, st.bin, st.height));
+    for (const auto& s : tr.sensitivities[t]) sb.push_back(to_bins(g, s, edges));
     p.c_sigma.push_back(standard_deviation(sb, P));
     const auto idx = [&](const std::vector<double>& c) { return segregation_index(c.data(), static_cast<int>(c.size())); };
     p.index.push_back(idx(p.c.back()));
@@ -430,7 +432,11 @@ int run_segregate(const std::vector<std::string>& inputs, const std::string& clo
     Ds_v.push_back(b.D_small);
   }
   const double c_mean = mean_of(c_mean_v);
-  const double d_s = st.d_l / st.R, d_bar = c_mean * st.d_l + (1.0 - c_mean) * d_s;
+  FlowSpec mixture;
+  mixture.d_l = st.d_l;
+  mixture.size_ratio = st.R;
+  mixture.c_mean = c_mean;
+  const double d_bar = mean_diameter(mixture);  // the continuum's, so b_diff gives back the DEM's D
   const double D = mean_of(D_v), D_se = se_of(D_v);
   const double b_diff = D / (st.shear_rate * d_bar * d_bar), b_sigma = D_se / (st.shear_rate * d_bar * d_bar);
 
@@ -472,7 +478,7 @@ int run_segregate(const std::vector<std::string>& inputs, const std::string& clo
     std::size_t done = 0;
     for (Drag drag : {Drag::lueptow, Drag::mu_I})
       for (const auto& [cl, cov] : closures_used) {
-        preds.push_back(predict(st, c_mean, cl, cov, drag, b_diff, b_sigma, z, t_last));
+        preds.push_back(predict(st, c_mean, cl, cov, drag, b_diff, b_sigma, t_last));
         line.update(static_cast<double>(++done) / (2.0 * static_cast<double>(closures_used.size())), preds.back().label);
       }
     line.finish(std::to_string(preds.size()) + " predictions");

@@ -107,7 +107,7 @@ struct Transport {
   double d_s, d_bar, excess_l0;
   Transport(const FlowSpec& spec, const closures::Closure& closure, double surface)
       : s(spec), top(surface), d_s(spec.d_l / spec.size_ratio),
-        d_bar(spec.c_mean * spec.d_l + (1.0 - spec.c_mean) * spec.d_l / spec.size_ratio),
+        d_bar(mean_diameter(spec)),
         excess_l0(closure.limits().F_l0 - 1.0) {}
   double pressure(double z) const { return s.top_pressure + s.density * s.solid_fraction * s.gravity * (top - z); }
   double K(double gammadot, double z) const {
@@ -133,9 +133,11 @@ struct Transport {
 
 }  // namespace
 
+double mean_diameter(const FlowSpec& s) { return s.c_mean * s.d_l + (1.0 - s.c_mean) * s.d_l / s.size_ratio; }
+
 double mu_I_drag(const FlowSpec& s, double gammadot, double p) {
   constexpr double mu_s = 0.364, mu_2 = 0.772, I_c = 0.434;
-  const double d_s = s.d_l / s.size_ratio, d_bar = s.c_mean * s.d_l + (1.0 - s.c_mean) * d_s;
+  const double d_bar = mean_diameter(s);
   const double p_floor = s.density * s.solid_fraction * s.gravity * s.d_l;
   const double pp = std::max(p, p_floor);
   if (gammadot <= 0.0) return 0.0;

@@ -90,6 +90,9 @@ struct FlowSpec {
 // Face and cell fields for `spec`, with the closure's intruder limit for the lueptow drag.
 Physics build_physics(const FlowSpec& spec, const closures::Closure& closure);
 
+// d_bar = c_mean d_l + (1 - c_mean) d_s: the mean diameter the diffusivity and mu(I) use [m].
+double mean_diameter(const FlowSpec& spec);
+
 // The mu(I) drag coefficient K [m/s] at shear rate gammadot [1/s] and pressure p [Pa].
 double mu_I_drag(const FlowSpec& spec, double gammadot, double p);
 
