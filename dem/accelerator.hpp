@@ -12,19 +12,21 @@
 namespace segflow::dem {
 
 class System;
+struct StepInputs;
+struct Timers;
 
 class Accelerator {
  public:
   virtual ~Accelerator() = default;
-  // One velocity-Verlet step of the accelerator's state, with the System's current parameters
-  // (shearing on or off, physics). The System counts the step and advances its clock itself.
-  virtual void step(const System& host) = 0;
+  // One step (step_driver.hpp) of the accelerator's state with the System's parameters of this
+  // step, its phases timed into `timers`. The System counts the step and advances its clock itself.
+  virtual void step(const StepInputs& in, Timers& timers) = 0;
   // Writes the state (particles in the accelerator's order, lid, species heights, spring,
   // counters, rebuild state) into `host`; with_list also the half neighbour list with its springs.
   virtual void download(System& host, bool with_list) = 0;
   // System::refresh() there: predicted velocities = current ones, a fresh neighbour list, forces
   // without a history update.
-  virtual void refresh(const System& host) = 0;
+  virtual void refresh(const StepInputs& in, Timers& timers) = 0;
   virtual double kinetic_energy() = 0;  // reduced where the state lives [J]
   virtual const char* name() const = 0;
   virtual std::size_t bytes() const = 0;  // memory held where the state lives

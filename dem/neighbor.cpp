@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "dem/cell_grid.hpp"
 #include "dem/integrator.hpp"
 
 namespace segflow::dem {
@@ -17,17 +18,6 @@ std::size_t NeighborList::bytes() const {
 }
 
 namespace {
-
-struct Grid {
-  int nx = 1, ny = 1, nz = 1;
-  double cx = 1.0, cy = 1.0, cz = 1.0, z0 = 0.0;
-  int cell(double x, double y, double z) const {
-    const int ix = std::min(nx - 1, std::max(0, static_cast<int>(x / cx)));
-    const int iy = std::min(ny - 1, std::max(0, static_cast<int>(y / cy)));
-    const int iz = std::min(nz - 1, std::max(0, static_cast<int>((z - z0) / cz)));
-    return (iz * ny + iy) * nx + ix;
-  }
-};
 
 // Old contacts with a non-zero spring, grouped by the lower id: partner id and the spring
 // oriented from the lower id to the higher.
@@ -82,19 +72,8 @@ void build_neighbor_list(Particles& p, const Box& box, NeighborList& nl) {
     zmax = k ? std::max(zmax, p.z[k]) : p.z[k];
   }
   const double cut = 2.0 * rmax + nl.skin;  // largest pair cutoff
-  if (box.length < 2.0 * cut || box.width < 2.0 * cut)
-    throw std::invalid_argument("periodic box " + std::to_string(box.length) + " x " + std::to_string(box.width) +
-                                " m is narrower than twice the neighbour cutoff " + std::to_string(cut) + " m");
-  Grid g;
-  g.nx = std::max(1, static_cast<int>(box.length / cut));
-  g.ny = std::max(1, static_cast<int>(box.width / cut));
-  g.cx = box.length / g.nx;
-  g.cy = box.width / g.ny;
-  g.z0 = zmin;
-  const double span = zmax - zmin;
-  g.nz = std::max(1, std::min(1 << 16, static_cast<int>(span / cut)));
-  g.cz = std::max(cut, span / g.nz);
-  const auto ncell = static_cast<std::size_t>(g.nx) * static_cast<std::size_t>(g.ny) * static_cast<std::size_t>(g.nz);
+  const CellGrid g = make_cell_grid(box.length, box.width, zmin, zmax, cut);
+  const std::size_t ncell = g.cells();
 
   // Counting sort by cell; the new order puts each cell's particles together.
   std::vector<std::int32_t> cell_of(n), cell_start(ncell + 1, 0);
@@ -113,80 +92,73 @@ void build_neighbor_list(Particles& p, const Box& box, NeighborList& nl) {
     p.z0[k] = p.z[k];
   }
 
-  const double L = box.length, W = box.width, hL = 0.5 * L, hW = 0.5 * W;
-  // Visits the partners b > a of particle a within the cutoff; neighbour cells deduplicated
-  // so that boxes only one or two cells wide visit each cell once.
-  auto for_partners = [&](std::size_t a, auto&& f) {
-    const int c = g.cell(p.x[a], p.y[a], p.z[a]);
-    const int ix = c % g.nx, iy = (c / g.nx) % g.ny, iz = c / (g.nx * g.ny);
-    int seen[27];
-    int nseen = 0;
-    for (int dz = -1; dz <= 1; ++dz) {
-      const int jz = iz + dz;
-      if (jz < 0 || jz >= g.nz) continue;
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int jc = (jz * g.ny + (iy + dy + g.ny) % g.ny) * g.nx + (ix + dx + g.nx) % g.nx;
-          bool dup = false;
-          for (int q = 0; q < nseen; ++q) dup |= seen[q] == jc;
-          if (dup) continue;
-          seen[nseen++] = jc;
-          for (std::int32_t b = std::max(cell_start[static_cast<std::size_t>(jc)], static_cast<std::int32_t>(a + 1));
-               b < cell_start[static_cast<std::size_t>(jc) + 1]; ++b) {
-            const auto bb = static_cast<std::size_t>(b);
-            const double ddx = min_image(p.x[a] - p.x[bb], L, hL);
-            const double ddy = min_image(p.y[a] - p.y[bb], W, hW);
-            const double ddz = p.z[a] - p.z[bb];
-            const double rc = p.radius[a] + p.radius[bb] + nl.skin;
-            if (ddx * ddx + ddy * ddy + ddz * ddz < rc * rc) f(bb);
-          }
-        }
-    }
-  };
+  const double L = box.length, W = box.width, hL = 0.5 * L, hW = 0.5 * W, skin = nl.skin;
+  std::int32_t most_in_a_cell = 0;
+  for (std::size_t c = 0; c < ncell; ++c) most_in_a_cell = std::max(most_in_a_cell, cell_start[c + 1] - cell_start[c]);
+  const std::size_t most_partners = 27 * static_cast<std::size_t>(most_in_a_cell);  // per particle
 
-  // One walk over the cells: each thread lists its own block of particles into a buffer of its
-  // own, then the buffers are laid end to end (a counting pass first would walk the cells twice).
+  // One parallel region: each thread lists its own block of particles into a buffer of its own
+  // (one walk over the cells: a counting pass first would walk them twice), the buffers are laid
+  // end to end, and each thread fills its entries' reduced masses and carried springs.
   nl.start.assign(n + 1, 0);
   const int T = n >= 1024 ? std::max(1, omp_get_max_threads()) : 1;
   std::vector<std::vector<std::int32_t>> partners(static_cast<std::size_t>(T));
-  std::vector<std::size_t> block_begin(static_cast<std::size_t>(T) + 1, n);
 #pragma omp parallel num_threads(T)
   {
     const auto nt = static_cast<std::size_t>(omp_get_num_threads());
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
     const auto [k0, k1] = thread_block(n, t, nt);
-    block_begin[t] = k0;
+    const double *px = p.x.data(), *py = p.y.data(), *pz = p.z.data(), *pr = p.radius.data();
+    const std::int32_t* cs = cell_start.data();
     std::vector<std::int32_t>& J = partners[t];
-    J.reserve(8 * (k1 - k0));
+    std::size_t used = 0;
     for (std::size_t a = k0; a < k1; ++a) {
-      const std::size_t before = J.size();
-      for_partners(a, [&](std::size_t b) { J.push_back(static_cast<std::int32_t>(b)); });
-      nl.start[a + 1] = static_cast<std::int32_t>(J.size() - before);
-    }
-  }
-  for (std::size_t a = 1; a <= n; ++a) nl.start[a] += nl.start[a - 1];
-  const auto total = static_cast<std::size_t>(nl.start[n]);
-  nl.j.resize(total);
-  nl.m_eff.resize(total);
-  nl.xi.assign(3 * total, 0.0);
-  for (std::size_t t = 0; t < partners.size(); ++t)
-    if (!partners[t].empty())
-      std::copy(partners[t].begin(), partners[t].end(),
-                nl.j.begin() + nl.start[block_begin[t]]);
-#pragma omp parallel for schedule(static) if (n >= 1024)
-  for (std::size_t a = 0; a < n; ++a) {
-    for (auto e = static_cast<std::size_t>(nl.start[a]); e < static_cast<std::size_t>(nl.start[a + 1]); ++e) {
-      const auto b = static_cast<std::size_t>(nl.j[e]);
-      nl.m_eff[e] = p.mass[a] * p.mass[b] / (p.mass[a] + p.mass[b]);
-      const bool forward = p.id[a] < p.id[b];
-      const auto lo = static_cast<std::size_t>(forward ? p.id[a] : p.id[b]);
-      const std::int32_t hi = forward ? p.id[b] : p.id[a];
-      for (std::int32_t q = hist.start[lo]; q < hist.start[lo + 1]; ++q)
-        if (hist.partner[static_cast<std::size_t>(q)] == hi) {
-          const double sign = forward ? 1.0 : -1.0;
-          for (std::size_t c = 0; c < 3; ++c) nl.xi[3 * e + c] = sign * hist.xi[3 * static_cast<std::size_t>(q) + c];
-          break;
+      if (J.size() < used + most_partners) J.resize(2 * (used + most_partners));
+      std::int32_t* out = J.data() + used;
+      std::size_t count = 0;
+      const double xa = px[a], ya = py[a], za = pz[a], ra = pr[a] + skin;
+      // The partners b > a within the cut-off, in the stencil's distinct cells. Every candidate
+      // is written to the next slot and kept only when listed: no branch on a pair's distance.
+      for_each_stencil_cell(g, g.cell(xa, ya, za), [&](int jc) {
+        const std::int32_t b1 = cs[jc + 1];
+        for (std::int32_t b = std::max(cs[jc], static_cast<std::int32_t>(a + 1)); b < b1; ++b) {
+          const double dx = min_image(xa - px[b], L, hL);
+          const double dy = min_image(ya - py[b], W, hW);
+          const double dz = za - pz[b];
+          const double rc = ra + pr[b];
+          out[count] = b;
+          count += dx * dx + dy * dy + dz * dz < rc * rc ? 1 : 0;
         }
+      });
+      nl.start[a + 1] = static_cast<std::int32_t>(count);
+      used += count;
+    }
+#pragma omp barrier
+#pragma omp single
+    {
+      for (std::size_t a = 1; a <= n; ++a) nl.start[a] += nl.start[a - 1];
+      const auto total = static_cast<std::size_t>(nl.start[n]);
+      nl.j.resize(total);
+      nl.m_eff.resize(total);
+      nl.xi.resize(3 * total);  // every entry is written below
+    }
+    std::copy(J.begin(), J.begin() + static_cast<std::ptrdiff_t>(used), nl.j.begin() + nl.start[k0]);
+    for (std::size_t a = k0; a < k1; ++a) {
+      for (auto e = static_cast<std::size_t>(nl.start[a]); e < static_cast<std::size_t>(nl.start[a + 1]); ++e) {
+        const auto b = static_cast<std::size_t>(nl.j[e]);
+        nl.m_eff[e] = p.mass[a] * p.mass[b] / (p.mass[a] + p.mass[b]);
+        const bool forward = p.id[a] < p.id[b];
+        const auto lo = static_cast<std::size_t>(forward ? p.id[a] : p.id[b]);
+        const std::int32_t hi = forward ? p.id[b] : p.id[a];
+        double* xi = &nl.xi[3 * e];
+        xi[0] = xi[1] = xi[2] = 0.0;
+        for (std::int32_t q = hist.start[lo]; q < hist.start[lo + 1]; ++q)
+          if (hist.partner[static_cast<std::size_t>(q)] == hi) {
+            const double sign = forward ? 1.0 : -1.0;
+            for (std::size_t c = 0; c < 3; ++c) xi[c] = sign * hist.xi[3 * static_cast<std::size_t>(q) + c];
+            break;
+          }
+      }
     }
   }
   ++nl.builds;

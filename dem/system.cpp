@@ -21,7 +21,6 @@ using Clock = std::chrono::steady_clock;
 // cost more than they save (and much more on a machine shared with other jobs).
 constexpr std::size_t kParallelMin = 1024;
 constexpr int kMaxThreads = 256;  // per-thread partial sums live on the stack: teams are capped at this
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 }  // namespace
 
 namespace {
@@ -91,31 +90,6 @@ System::System(Particles p, Box box, Effects effects, Physics phys, Numerics num
   refresh();
 }
 
-void System::refresh() {
-  if (accel_.p) {
-    accel_.p->refresh(*this);
-    accel_.stale = accel_.list_stale = true;
-    return;
-  }
-  // Outside changes: the predicted velocities are the current ones.
-  p_.pvx = p_.vx; p_.pvy = p_.vy; p_.pvz = p_.vz;
-  p_.pwx = p_.wx; p_.pwy = p_.wy; p_.pwz = p_.wz;
-  st_.lid.pvz = st_.lid.vz;
-  double zl = 0.0, zs = 0.0;
-  for (std::size_t k = 0; k < p_.size(); ++k) (p_.species[k] == kLarge ? zl : zs) += p_.z[k] * p_.volume[k];
-  st_.Z_l = bed_.vol_l > 0.0 ? zl / bed_.vol_l : 0.0;
-  st_.Z_s = bed_.vol_s > 0.0 ? zs / bed_.vol_s : 0.0;
-  if (effects_.contacts) {
-    const auto t0 = Clock::now();
-    build_neighbor_list(p_, box_, nl_);
-    ++st_.counters.neighbor_builds;
-    timers_.neighbor += seconds_since(t0);
-    st_.build_time = st_.time;
-    st_.build_shear = current_shear_rate();
-  }
-  compute_forces(false);
-}
-
 namespace {
 
 // Runs body(t, k0, k1) on thread t's contiguous block of [0, n), as schedule(static) would,
@@ -149,20 +123,15 @@ int parallel_blocks(std::size_t n, Body&& body) {
 
 struct KickDriftArrays {
   double *x, *y, *z, *vx, *vy, *vz, *wx, *wy, *wz, *pvx, *pvy, *pvz, *pwx, *pwy, *pwz;
-  const double *fx, *fy, *fz, *tx, *ty, *tz, *inv_mass, *inv_inertia, *volume, *x0, *y0, *z0;
+  double *fx, *fy, *fz, *tx, *ty, *tz;
+  const double *inv_mass, *inv_inertia, *volume, *x0, *y0, *z0;
   const std::uint8_t* species;
 };
-struct KickDriftStep {
-  double half_dt, dt, L, W, shift;  // shift: gammadot (t - t_build) of the last build's shear
-  double limit2;                    // squared non-affine displacement that invalidates the list
-};
-struct DriftTotals {
-  double zv_large = 0.0, zv_small = 0.0;
-  bool moved_too_far = false;
-};
 
-// kick by dt/2, predict the full-step velocities, drift and wrap, for particles [k0, k1).
-// Branch-free (selects), so the main loop vectorizes; ivdep: the arrays are distinct.
+// kick by dt/2, predict the full-step velocities, drift and wrap, for particles [k0, k1); then
+// clear the force accumulators, whose F(t) this pass was the last to read (a separate clearing
+// pass would stream them through memory once more). Branch-free (selects), so the main loop
+// vectorizes; ivdep: the arrays are distinct.
 SEGFLOW_VECTOR_CLONES DriftTotals kick_drift_block(const KickDriftArrays& A, const KickDriftStep S, std::size_t k0,
                                                  std::size_t k1) {
   const KickDriftArrays P = A;
@@ -180,6 +149,7 @@ SEGFLOW_VECTOR_CLONES DriftTotals kick_drift_block(const KickDriftArrays& A, con
     kick(pvx, P.fx[k], im, h); kick(pvy, P.fy[k], im, h); kick(pvz, P.fz[k], im, h);
     kick(pwx, P.tx[k], ii, h); kick(pwy, P.ty[k], ii, h); kick(pwz, P.tz[k], ii, h);
     P.pvx[k] = pvx; P.pvy[k] = pvy; P.pvz[k] = pvz; P.pwx[k] = pwx; P.pwy[k] = pwy; P.pwz[k] = pwz;
+    P.fx[k] = 0.0; P.fy[k] = 0.0; P.fz[k] = 0.0; P.tx[k] = 0.0; P.ty[k] = 0.0; P.tz[k] = 0.0;
     double xk = P.x[k], yk = P.y[k], zk = P.z[k];
     drift(xk, vx, dt);
     drift(yk, vy, dt);
@@ -188,7 +158,7 @@ SEGFLOW_VECTOR_CLONES DriftTotals kick_drift_block(const KickDriftArrays& A, con
     yk = wrap(yk, W);
     P.x[k] = xk; P.y[k] = yk; P.z[k] = zk;
     // Non-affine displacement since the build: the imposed shear's own displacement
-    // gammadot z0 (t - t_build) along x is taken out (see the rebuild criterion in kick_drift).
+    // gammadot z0 (t - t_build) along x is taken out (the rebuild criterion, step_driver.hpp).
     const double dx = min_image(xk - P.x0[k] - shift * P.z0[k], L, hL), dy = min_image(yk - P.y0[k], W, hW);
     const double dz = zk - P.z0[k];
     far |= dx * dx + dy * dy + dz * dz > S.limit2 ? 1 : 0;
@@ -200,7 +170,11 @@ SEGFLOW_VECTOR_CLONES DriftTotals kick_drift_block(const KickDriftArrays& A, con
     if (P.species[k] == kLarge) zl += zv;
     else zs += zv;
   }
-  return DriftTotals{zl, zs, far != 0};
+  DriftTotals d;
+  d.zv_large = zl;
+  d.zv_small = zs;
+  d.moved_beyond_limit = far != 0;
+  return d;
 }
 
 struct KickArrays {
@@ -217,9 +191,9 @@ SEGFLOW_VECTOR_CLONES void final_kick_block(const KickArrays& A, double h, std::
   }
 }
 
-// The body effects, one loop each over particles [k0, k1), adding to the force the clearing pass
-// set to zero. Each counts the particles it visits inside its own loop, so a counter reads what
-// ran, not what the scene asked for.
+// The body effects, one loop each over particles [k0, k1), adding to cleared accumulators. Each
+// counts the particles it visits inside its own loop, so a counter reads what ran, not what the
+// scene asked for.
 struct ForceArrays {
   double *fx, *fy, *fz, *tx, *ty, *tz;
 };
@@ -264,118 +238,6 @@ SEGFLOW_VECTOR_CLONES std::int64_t restoring_spring_block(double* __restrict fz,
 }
 
 }  // namespace
-
-void System::kick_drift() {
-  const std::size_t n = p_.size();
-  Particles& p = p_;
-  const KickDriftArrays A{p.x.data(),   p.y.data(),   p.z.data(),   p.vx.data(),  p.vy.data(),  p.vz.data(),
-                          p.wx.data(),  p.wy.data(),  p.wz.data(),  p.pvx.data(), p.pvy.data(), p.pvz.data(),
-                          p.pwx.data(), p.pwy.data(), p.pwz.data(), p.fx.data(),  p.fy.data(),  p.fz.data(),
-                          p.tx.data(),  p.ty.data(),  p.tz.data(),  p.inv_mass.data(), p.inv_inertia.data(),
-                          p.volume.data(), p.x0.data(), p.y0.data(), p.z0.data(), p.species.data()};
-  const double h = law_.half_dt, dt = law_.dt;
-  const double t_since = st_.time + dt - st_.build_time;
-  // The list's lifetime (step_rules.hpp): the non-affine displacement is measured with the
-  // imposed shear's own displacement gammadot z0 (t - t_build) taken out. In a stabilised shear
-  // this rebuilds several times less often than the plain skin/2 rule (top particles move 0.5 m/s).
-  const double a_max = verlet_displacement_limit(nl_.skin, bed_.cut_max, st_.build_shear, t_since);
-  const KickDriftStep S{h, dt, box_.length, box_.width, st_.build_shear * t_since, a_max > 0.0 ? a_max * a_max : -1.0};
-  DriftTotals part[kMaxThreads];
-  const int team = parallel_blocks(n, [&](std::size_t t, std::size_t k0, std::size_t k1) {
-    part[t] = kick_drift_block(A, S, k0, k1);
-  });
-  double zl = 0.0, zs = 0.0;
-  bool moved_too_far = false;
-  for (int t = 0; t < team; ++t) {
-    zl += part[t].zv_large;
-    zs += part[t].zv_small;
-    moved_too_far = moved_too_far || part[t].moved_too_far;
-  }
-  st_.Z_l = bed_.vol_l > 0.0 ? zl / bed_.vol_l : 0.0;
-  st_.Z_s = bed_.vol_s > 0.0 ? zs / bed_.vol_s : 0.0;
-  if (effects_.walls) lid_kick_drift(st_.lid, lid_load(), h, dt, current_shear_rate(), box_.length);
-  st_.rebuild_due = effects_.contacts && verlet_list_expired(a_max, moved_too_far, current_shear_rate(), st_.build_shear);
-}
-
-void System::final_kick() {
-  Particles& p = p_;
-  const KickArrays A{p.vx.data(), p.vy.data(), p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(),
-                     p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(), p.tz.data(),
-                     p.inv_mass.data(), p.inv_inertia.data()};
-  const double h = law_.half_dt;
-  parallel_blocks(p.size(), [&](std::size_t, std::size_t k0, std::size_t k1) { final_kick_block(A, h, k0, k1); });
-  if (effects_.walls) lid_final_kick(st_.lid, lid_load(), h);
-}
-
-void System::body_and_walls(bool update_history) {
-  const std::size_t n = p_.size();
-  const bool grav = effects_.gravity, stab = effects_.shear_stabilizer, spring = restoring_spring_acts(), walls = effects_.walls;
-  st_.spring = spring ? restoring_spring(phys_.K_r, st_.Z_l, st_.Z_s, static_cast<double>(bed_.n_l), static_cast<double>(bed_.n_s))
-                   : SpringForces{0.0, 0.0, st_.Z_l - st_.Z_s};
-  const double gd = current_shear_rate();
-  const BodyForces B =
-      make_body_forces(grav, stab, spring, walls, phys_.gravity, phys_.K_s, phys_.K_s_per_mass, gd, st_.spring, st_.lid.z, st_.lid.vz, st_.lid.pvz);
-  const ContactLaw law = law_;
-  Particles& P = p_;
-  const ForceArrays F{P.fx.data(), P.fy.data(), P.fz.data(), P.tx.data(), P.ty.data(), P.tz.data()};
-  struct Part {
-    double lid_f = 0.0;
-    std::int64_t gravity = 0, shear_stabilizer = 0, restoring_spring = 0, walls = 0;
-    std::exception_ptr error;  // an exception must not leave an OpenMP region
-  };
-  Part part[kMaxThreads];
-  const bool bumpy = walls && !glued_.empty();
-  const LidFrame lid{st_.lid.z, st_.lid.x, B.lid_v, B.lid_pv};
-  const int team = parallel_blocks(n, [&](std::size_t t, std::size_t k0, std::size_t k1) {
-    Part& my = part[t];
-    my = Part{};
-    clear_forces_block(F, k0, k1);
-    if (grav) my.gravity = gravity_block(F.fz, P.mass.data(), B.g, k0, k1);
-    if (stab)
-      my.shear_stabilizer =
-          shear_stabilizer_block(F.fx, P.mass.data(), P.z.data(), P.pvx.data(), B.K_s, B.K_s_per_mass, gd, k0, k1);
-    if (spring) my.restoring_spring = restoring_spring_block(F.fz, P.species.data(), st_.spring, k0, k1);
-    if (!walls) return;
-    // Locals in the loop, stored once: neighbouring threads' Part entries share a cache line.
-    std::int64_t visits = 0;
-    double lid_f = 0.0;
-    try {
-      for (std::size_t k = k0; k < k1; ++k) {
-        ++visits;
-        const bool glued_reach = bumpy && near_glued(glued_, P.radius[k], P.z[k], st_.lid.z);
-        if (!glued_reach && !near_walls(B, P.radius[k], P.z[k])) {
-          P.xib_x[k] = P.xib_y[k] = P.xit_x[k] = P.xit_y[k] = 0.0;  // no wall contact: no wall spring
-          if (bumpy && update_history) forget_glued(glued_, P.id[k]);
-          continue;
-        }
-        Vec3 f{P.fx[k], P.fy[k], P.fz[k]}, tq{0.0, 0.0, 0.0};
-        const SphereMotion m{Vec3{P.vx[k], P.vy[k], P.vz[k]}, Vec3{P.wx[k], P.wy[k], P.wz[k]},
-                             Vec3{P.pvx[k], P.pvy[k], P.pvz[k]}, Vec3{P.pwx[k], P.pwy[k], P.pwz[k]}};
-        lid_f += wall_forces(law, B, P.mass[k], P.radius[k], P.z[k], m.v, m.w, m.pv, m.pw, P.xib_x[k], P.xib_y[k],
-                             P.xit_x[k], P.xit_y[k], update_history, f, tq);
-        if (glued_reach)
-          lid_f += glued_forces(glued_, law, P.id[k], Vec3{P.x[k], P.y[k], P.z[k]}, P.radius[k], P.mass[k], m, lid,
-                                update_history, f, tq);
-        P.fx[k] = f.x; P.fy[k] = f.y; P.fz[k] = f.z;
-        P.tx[k] = tq.x; P.ty[k] = tq.y; P.tz[k] = tq.z;
-      }
-    } catch (...) {
-      my.error = std::current_exception();
-    }
-    my.walls = visits;
-    my.lid_f = lid_f;
-  });
-  double lid_f = 0.0;
-  for (int t = 0; t < team; ++t) {
-    if (part[t].error) std::rethrow_exception(part[t].error);
-    lid_f += part[t].lid_f;
-    st_.counters.gravity += part[t].gravity;
-    st_.counters.shear_stabilizer += part[t].shear_stabilizer;
-    st_.counters.restoring_spring += part[t].restoring_spring;
-    st_.counters.walls += part[t].walls;
-  }
-  st_.lid.fz = lid_f;
-}
 
 namespace {
 
@@ -440,41 +302,231 @@ SEGFLOW_VECTOR_CLONES void evaluate_batch_frozen_history(PairBatch& B, const Mot
   evaluate_batch<false>(B, M, law);
 }
 
-}  // namespace
+// The CPU backend of the step (step_driver.hpp): OpenMP loops over the System's own arrays.
+class CpuBackend {
+ public:
+  CpuBackend(Particles& p, NeighborList& nl, const Box& box, const ContactLaw& law, const Effects& effects,
+             GluedWalls& glued, std::vector<std::vector<double>>& spills, int threads)
+      : p_(p), nl_(nl), box_(box), law_(law), effects_(effects), glued_(glued), spills_(spills), threads_(threads) {}
 
-// Threads: thread t takes a contiguous block [k0, k1) of the particles a and writes their
-// forces in place. A partner b > a of its block lies in the block or above it, within about
-// two cell layers (the list is sorted by cell, z slowest): forces on b >= k1 go to the
-// thread's spill buffer, which is added after the loop, in thread order. So no thread writes
-// another's block while the loop runs, the reduction touches only the few hundred particles
-// at the block edges, and a fixed thread count reproduces itself.
-void System::pair_contacts(bool update_history) {
-  const std::size_t n = p_.size();
-  const int T = n >= kParallelMin ? std::min(threads_, kMaxThreads) : 1;
-  if (spills_.size() < static_cast<std::size_t>(T)) spills_.resize(static_cast<std::size_t>(T));
-  const double L = box_.length, W = box_.width, hL = 0.5 * L, hW = 0.5 * W;
-  const ContactLaw law = law_;
-  const double* x = p_.x.data(); const double* y = p_.y.data(); const double* z = p_.z.data();
-  const double* vx = p_.vx.data(); const double* vy = p_.vy.data(); const double* vz = p_.vz.data();
-  const double* wx = p_.wx.data(); const double* wy = p_.wy.data(); const double* wz = p_.wz.data();
-  const double* pvx = p_.pvx.data(); const double* pvy = p_.pvy.data(); const double* pvz = p_.pvz.data();
-  const double* pwx = p_.pwx.data(); const double* pwy = p_.pwy.data(); const double* pwz = p_.pwz.data();
-  const double* rad = p_.radius.data();
-  const std::int32_t* start = nl_.start.data();
-  const std::int32_t* nj = nl_.j.data();
-  const double* meff = nl_.m_eff.data();
-  double* xi = nl_.xi.data();
-  double* Fx = p_.fx.data(); double* Fy = p_.fy.data(); double* Fz = p_.fz.data();
-  double* Tx = p_.tx.data(); double* Ty = p_.ty.data(); double* Tz = p_.tz.data();
-  const MotionArrays M{vx, vy, vz, wx, wy, wz, pvx, pvy, pvz, pwx, pwy, pwz, rad};
-  std::size_t spill_begin[kMaxThreads], spill_size[kMaxThreads];
-  std::int64_t touching = 0, examined = 0;
-#pragma omp parallel num_threads(T) reduction(+ : touching, examined)
-  {
-    const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+  using Mark = Clock::time_point;
+  Mark mark() const { return Clock::now(); }
+  double seconds_since(Mark m) const { return std::chrono::duration<double>(Clock::now() - m).count(); }
+
+  DriftTotals kick_drift(const KickDriftStep& S) {
+    Particles& p = p_;
+    const KickDriftArrays A{p.x.data(),   p.y.data(),   p.z.data(),   p.vx.data(),  p.vy.data(),  p.vz.data(),
+                            p.wx.data(),  p.wy.data(),  p.wz.data(),  p.pvx.data(), p.pvy.data(), p.pvz.data(),
+                            p.pwx.data(), p.pwy.data(), p.pwz.data(), p.fx.data(),  p.fy.data(),  p.fz.data(),
+                            p.tx.data(),  p.ty.data(),  p.tz.data(),  p.inv_mass.data(), p.inv_inertia.data(),
+                            p.volume.data(), p.x0.data(), p.y0.data(), p.z0.data(), p.species.data()};
+    DriftTotals part[kMaxThreads];
+    const int team = parallel_blocks(p.size(), [&](std::size_t t, std::size_t k0, std::size_t k1) {
+      part[t] = kick_drift_block(A, S, k0, k1);
+    });
+    DriftTotals d;
+    for (int t = 0; t < team; ++t) {
+      d.zv_large += part[t].zv_large;
+      d.zv_small += part[t].zv_small;
+      d.moved_beyond_limit = d.moved_beyond_limit || part[t].moved_beyond_limit;
+    }
+    return d;
+  }
+
+  void build_list() { build_neighbor_list(p_, box_, nl_); }
+
+  void predict_current() {
+    p_.pvx = p_.vx; p_.pvy = p_.vy; p_.pvz = p_.vz;
+    p_.pwx = p_.wx; p_.pwy = p_.wy; p_.pwz = p_.wz;
+  }
+
+  DriftTotals species_sums() const {
+    DriftTotals d;
+    for (std::size_t k = 0; k < p_.size(); ++k) (p_.species[k] == kLarge ? d.zv_large : d.zv_small) += p_.z[k] * p_.volume[k];
+    return d;
+  }
+
+  void clear_forces() {
+    const ForceArrays F{p_.fx.data(), p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data()};
+    parallel_blocks(p_.size(), [&](std::size_t, std::size_t k0, std::size_t k1) { clear_forces_block(F, k0, k1); });
+  }
+
+  // The listed effects at the current state, added to cleared accumulators, and with final_kick
+  // the closing half kick, in ONE parallel region (a region costs as much as a barrier twice on
+  // a small bed): thread t takes its block [k0, k1) of particles through
+  //   1. the body effects and the walls of its own particles (none when none is listed),
+  //   2. the pair contacts of its particles a (the batched loop below); forces on partners
+  //      b >= k1 go to its spill buffer,
+  //   3. after one barrier (every pair loop done: no one still reads the velocities), the spills
+  //      of the lower threads that reach into its block, in thread order, and
+  //   4. the final kick of its block.
+  // Each thread writes only its own block's accumulators, so a fixed thread count reproduces
+  // itself. The phases are timed on thread 0 (its barrier wait counts as contacts).
+  ForceTotals forces(const BodyForces& B, const Lid& lid_state, bool update_history, double kick_half_dt,
+                     Timers& tm) {
+    const std::size_t n = p_.size();
+    const int T = n >= kParallelMin ? std::min(threads_, kMaxThreads) : 1;
+    if (spills_.size() < static_cast<std::size_t>(T)) spills_.resize(static_cast<std::size_t>(T));
+    const bool body = effects_.any_body_effect() || effects_.walls, pairs = effects_.contacts;
+    const bool kick = kick_half_dt != 0.0;
+    Part part[kMaxThreads];
+    double seconds[3] = {0.0, 0.0, 0.0};  // effects, contacts, final kick (thread 0)
+    const Mark m0 = mark();
+    // Thread t of nt takes [split(t), split(t + 1)): with contacts the blocks share the list's
+    // entries equally (the pair loop is most of the work, and the top of the bed, under the
+    // lid, has fewer partners per particle than the core).
+    const std::int32_t* start = nl_.start.data();
+    auto split = [&](std::size_t t, std::size_t nt) -> std::size_t {
+      if (t >= nt) return n;
+      if (!pairs) return thread_block(n, t, nt).first;
+      const auto target = static_cast<std::int32_t>(static_cast<std::int64_t>(start[n]) * static_cast<std::int64_t>(t) /
+                                                    static_cast<std::int64_t>(nt));
+      return static_cast<std::size_t>(std::lower_bound(start, start + n, target) - start);
+    };
+#pragma omp parallel num_threads(T)
+    {
+      const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+      const auto t = static_cast<std::size_t>(omp_get_thread_num());
+      const std::size_t k0 = split(t, nt), k1 = split(t + 1, nt);
+      Part& my = part[t];
+      my = Part{};
+      if (body) body_and_walls(B, lid_state, update_history, k0, k1, my);
+      const Mark m1 = mark();
+      if (pairs) pair_contacts(update_history, k0, k1, my);
+      if (pairs && nt > 1) {
+#pragma omp barrier
+        add_spills(part, t, k0, k1);
+      }
+      const Mark m2 = mark();
+      if (kick) final_kick(kick_half_dt, k0, k1);
+      if (t == 0) {
+        seconds[0] = body ? std::chrono::duration<double>(m1 - m0).count() : 0.0;
+        seconds[1] = std::chrono::duration<double>(m2 - m1).count();
+        seconds[2] = seconds_since(m2);
+      }
+    }
+    tm.effects += seconds[0];
+    tm.contacts += seconds[1];
+    tm.integrate += seconds[2];
+    ForceTotals out;
+    for (int t = 0; t < T; ++t) {
+      if (part[t].error) std::rethrow_exception(part[t].error);
+      out.lid_fz += part[t].lid_f;
+      out.gravity += part[t].gravity;
+      out.shear_stabilizer += part[t].shear_stabilizer;
+      out.restoring_spring += part[t].restoring_spring;
+      out.walls += part[t].walls;
+      out.entries += part[t].entries;
+      out.touching += part[t].touching;
+    }
+    return out;
+  }
+
+ private:
+  // One thread's share of a force evaluation. Written once at the end of each phase (neighbouring
+  // threads' entries share a cache line).
+  struct Part {
+    double lid_f = 0.0;
+    std::int64_t gravity = 0, shear_stabilizer = 0, restoring_spring = 0, walls = 0;
+    std::int64_t entries = 0, touching = 0;
+    std::size_t spill_begin = 0, spill_size = 0;  // the partners [begin, begin + size) in the spill
+    std::exception_ptr error;                     // an exception must not leave an OpenMP region
+  };
+
+  void final_kick(double h, std::size_t k0, std::size_t k1) {
+    Particles& p = p_;
+    const KickArrays A{p.vx.data(), p.vy.data(), p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(),
+                       p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(), p.tz.data(),
+                       p.inv_mass.data(), p.inv_inertia.data()};
+    final_kick_block(A, h, k0, k1);
+  }
+
+  // The spills of threads u < t into t's block [k0, k1), in thread order.
+  void add_spills(const Part* part, std::size_t t, std::size_t k0, std::size_t k1) {
+    double* Fx = p_.fx.data(); double* Fy = p_.fy.data(); double* Fz = p_.fz.data();
+    double* Tx = p_.tx.data(); double* Ty = p_.ty.data(); double* Tz = p_.tz.data();
+    for (std::size_t u = 0; u < t; ++u) {
+      const std::size_t b0 = std::max(k0, part[u].spill_begin);
+      const std::size_t b1 = std::min(k1, part[u].spill_begin + part[u].spill_size);
+      const double* o = spills_[u].data();
+      for (std::size_t k = b0; k < b1; ++k) {
+        const double* q = o + 6 * (k - part[u].spill_begin);
+        Fx[k] += q[0]; Fy[k] += q[1]; Fz[k] += q[2];
+        Tx[k] += q[3]; Ty[k] += q[4]; Tz[k] += q[5];
+      }
+    }
+  }
+
+  // The body effects, one loop each, and the walls, over particles [k0, k1).
+  void body_and_walls(const BodyForces& B, const Lid& lid_state, bool update_history, std::size_t k0, std::size_t k1,
+                      Part& my) {
+    const bool grav = B.gravity, stab = B.shear_stabilizer, spring = B.restoring_spring, walls = B.walls;
+    const SpringForces sp{B.F_l, B.F_s, 0.0};
+    const ContactLaw law = law_;
+    Particles& P = p_;
+    GluedWalls& glued = glued_;
+    const ForceArrays F{P.fx.data(), P.fy.data(), P.fz.data(), P.tx.data(), P.ty.data(), P.tz.data()};
+    const bool bumpy = walls && !glued.empty();
+    const LidFrame lid{lid_state.z, lid_state.x, B.lid_v, B.lid_pv};
+    if (grav) my.gravity = gravity_block(F.fz, P.mass.data(), B.g, k0, k1);
+    if (stab)
+      my.shear_stabilizer = shear_stabilizer_block(F.fx, P.mass.data(), P.z.data(), P.pvx.data(), B.K_s,
+                                                   B.K_s_per_mass, B.shear_rate, k0, k1);
+    if (spring) my.restoring_spring = restoring_spring_block(F.fz, P.species.data(), sp, k0, k1);
+    if (!walls) return;
+    // Locals in the loop, stored once: neighbouring threads' Part entries share a cache line.
+    std::int64_t visits = 0;
+    double lid_f = 0.0;
+    try {
+      for (std::size_t k = k0; k < k1; ++k) {
+        ++visits;
+        const bool glued_reach = bumpy && near_glued(glued, P.radius[k], P.z[k], lid.z);
+        if (!glued_reach && !near_walls(B, P.radius[k], P.z[k])) {
+          P.xib_x[k] = P.xib_y[k] = P.xit_x[k] = P.xit_y[k] = 0.0;  // no wall contact: no wall spring
+          if (bumpy && update_history) forget_glued(glued, P.id[k]);
+          continue;
+        }
+        Vec3 f{P.fx[k], P.fy[k], P.fz[k]}, tq{P.tx[k], P.ty[k], P.tz[k]};
+        const SphereMotion m{Vec3{P.vx[k], P.vy[k], P.vz[k]}, Vec3{P.wx[k], P.wy[k], P.wz[k]},
+                             Vec3{P.pvx[k], P.pvy[k], P.pvz[k]}, Vec3{P.pwx[k], P.pwy[k], P.pwz[k]}};
+        lid_f += wall_forces(law, B, P.mass[k], P.radius[k], P.z[k], m.v, m.w, m.pv, m.pw, P.xib_x[k], P.xib_y[k],
+                             P.xit_x[k], P.xit_y[k], update_history, f, tq);
+        if (glued_reach)
+          lid_f += glued_forces(glued, law, P.id[k], Vec3{P.x[k], P.y[k], P.z[k]}, P.radius[k], P.mass[k], m, lid,
+                                update_history, f, tq);
+        P.fx[k] = f.x; P.fy[k] = f.y; P.fz[k] = f.z;
+        P.tx[k] = tq.x; P.ty[k] = tq.y; P.tz[k] = tq.z;
+      }
+    } catch (...) {
+      my.error = std::current_exception();
+    }
+    my.walls = visits;
+    my.lid_f = lid_f;
+    }
+
+  // Pair contacts of the particles a in [k0, k1) over the half list (the batch passes above).
+  // Forces on partners b >= k1 go to this thread's spill buffer: a partner b > a lies in the
+  // block or above it, within about two cell layers (the list is sorted by cell, z slowest), so
+  // the spill is short and no thread writes another's block while the loops run.
+  void pair_contacts(bool update_history, std::size_t k0, std::size_t k1, Part& my) {
+    const std::size_t n = p_.size();
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
-    const auto block = thread_block(n, t, nt);
-    const std::size_t k0 = block.first, k1 = block.second;  // named: the flush lambda captures k1
+    const double L = box_.length, W = box_.width, hL = 0.5 * L, hW = 0.5 * W;
+    const ContactLaw law = law_;
+    const double* x = p_.x.data(); const double* y = p_.y.data(); const double* z = p_.z.data();
+    const double* vx = p_.vx.data(); const double* vy = p_.vy.data(); const double* vz = p_.vz.data();
+    const double* wx = p_.wx.data(); const double* wy = p_.wy.data(); const double* wz = p_.wz.data();
+    const double* pvx = p_.pvx.data(); const double* pvy = p_.pvy.data(); const double* pvz = p_.pvz.data();
+    const double* pwx = p_.pwx.data(); const double* pwy = p_.pwy.data(); const double* pwz = p_.pwz.data();
+    const double* rad = p_.radius.data();
+    const std::int32_t* start = nl_.start.data();
+    const std::int32_t* nj = nl_.j.data();
+    const double* meff = nl_.m_eff.data();
+    double* xi = nl_.xi.data();
+    double* Fx = p_.fx.data(); double* Fy = p_.fy.data(); double* Fz = p_.fz.data();
+    double* Tx = p_.tx.data(); double* Ty = p_.ty.data(); double* Tz = p_.tz.data();
+    const MotionArrays M{vx, vy, vz, wx, wy, wz, pvx, pvy, pvz, pwx, pwy, pwz, rad};
+    std::int64_t touching = 0, examined = 0;
     // The spill covers [k1, highest partner of the block] (nothing for the last block).
     std::int32_t top = -1;
     if (k1 < n)
@@ -483,8 +535,8 @@ void System::pair_contacts(bool update_history) {
     std::vector<double>& spill = spills_[t];
     if (spill.size() < 6 * m) spill.resize(6 * m);
     std::fill(spill.begin(), spill.begin() + static_cast<std::ptrdiff_t>(6 * m), 0.0);
-    spill_begin[t] = k1;
-    spill_size[t] = m;
+    my.spill_begin = k1;
+    my.spill_size = m;
     double* sp = spill.data();
     PairBatch& B = tls_batch;
     int kept = 0;  // slots in use (a local, not B.size: the batch's int stores could alias it)
@@ -537,28 +589,48 @@ void System::pair_contacts(bool update_history) {
       }
     }
     flush();
+    my.touching = touching;
+    my.entries = examined;
   }
-  for (int t = 0; t < T; ++t) {
-    const double* o = spills_[static_cast<std::size_t>(t)].data();
-    for (std::size_t i = 0; i < spill_size[t]; ++i, o += 6) {
-      const std::size_t k = spill_begin[t] + i;
-      Fx[k] += o[0]; Fy[k] += o[1]; Fz[k] += o[2];
-      Tx[k] += o[3]; Ty[k] += o[4]; Tz[k] += o[5];
-    }
-  }
-  st_.counters.touching = touching;
-  st_.counters.contacts += examined;
+
+  Particles& p_;
+  NeighborList& nl_;
+  const Box& box_;
+  const ContactLaw& law_;
+  const Effects& effects_;
+  GluedWalls& glued_;
+  std::vector<std::vector<double>>& spills_;
+  int threads_;
+};
+
+}  // namespace
+
+StepInputs System::step_inputs() const {
+  StepInputs in;
+  in.law = law_;
+  in.effects = effects_;
+  in.bed = bed_;
+  in.L = box_.length;
+  in.W = box_.width;
+  in.skin = num_.skin;
+  in.shear_rate = current_shear_rate();
+  in.spring_acts = restoring_spring_acts();
+  in.K_r = phys_.K_r;
+  in.g = phys_.gravity;
+  in.K_s = phys_.K_s;
+  in.K_s_per_mass = phys_.K_s_per_mass;
+  in.lid_load = effects_.walls ? lid_load() : LidLoad{0.0, 1.0};
+  return in;
 }
 
-void System::compute_forces(bool update_history) {
-  auto t0 = Clock::now();
-  body_and_walls(update_history);
-  timers_.effects += seconds_since(t0);
-  if (effects_.contacts) {
-    t0 = Clock::now();
-    pair_contacts(update_history);
-    timers_.contacts += seconds_since(t0);
+void System::refresh() {
+  if (accel_.p) {
+    accel_.p->refresh(step_inputs(), timers_);
+    accel_.stale = accel_.list_stale = true;
+    return;
   }
+  CpuBackend b(p_, nl_, box_, law_, effects_, glued_, spills_, threads_);
+  refresh_state(b, st_, timers_, step_inputs());
 }
 
 void System::set_glued_walls(GluedWalls g) {
@@ -598,29 +670,14 @@ void System::pull(bool with_list) {
 
 void System::step() {
   if (accel_.p) {
-    accel_.p->step(*this);
+    accel_.p->step(step_inputs(), timers_);
     accel_.stale = accel_.list_stale = true;
     st_.time += law_.dt;
     ++st_.counters.steps;
     return;
   }
-  auto t0 = Clock::now();
-  kick_drift();
-  timers_.integrate += seconds_since(t0);
-  if (st_.rebuild_due) {
-    t0 = Clock::now();
-    build_neighbor_list(p_, box_, nl_);
-    ++st_.counters.neighbor_builds;
-    timers_.neighbor += seconds_since(t0);
-    st_.build_time = st_.time + law_.dt;
-    st_.build_shear = current_shear_rate();
-  }
-  compute_forces(true);
-  t0 = Clock::now();
-  final_kick();
-  timers_.integrate += seconds_since(t0);
-  st_.time += law_.dt;
-  ++st_.counters.steps;
+  CpuBackend b(p_, nl_, box_, law_, effects_, glued_, spills_, threads_);
+  advance_step(b, st_, timers_, step_inputs());
 }
 
 double System::kinetic_energy() const {

@@ -1,18 +1,11 @@
-// The DEM driver: owns the particles, the neighbour list with its contact history, the walls and
-// the effects a scene lists, and advances them with velocity Verlet (integrator.hpp). Loops and
-// data movement live here once; the physics is the kernels of contact.hpp and effects.hpp.
+// The DEM system: owns the particles, the neighbour list with its contact history, the walls and
+// the effects a scene lists, and advances them one step at a time by the one step of
+// step_driver.hpp, on the CPU (CpuBackend in system.cpp) or on an attached accelerator (the CUDA
+// engine). The physics is the kernels of contact.hpp and effects.hpp.
 //
-// One step (t -> t + dt):
-//   1. kick v, omega by dt/2 with F(t); drift x by dt; wrap x, y; species heights Z_l, Z_s;
-//      largest displacement since the last neighbour build
-//   2. rebuild + re-sort the neighbour list if that displacement, the affine shear removed, passes
-//      the Verlet limit (step_rules.hpp)
-//   3. F(t+dt): clear the accumulators, then each listed body effect and the walls, one loop
-//      each, then the pair contacts over the half list
-//   4. kick v, omega by dt/2 with F(t+dt); the lid likewise with its net force
-// With OpenMP every loop is split into one contiguous block of particles per thread; pair forces
-// on partners beyond a thread's block go to its spill buffer, added in thread order, and sums
-// over particles are combined in thread order, so a fixed thread count reproduces itself and
+// On the CPU every loop is split into one contiguous block of particles per thread (OpenMP); pair
+// forces on partners beyond a thread's block go to its spill buffer, added in thread order, and
+// sums over particles are combined in thread order, so a fixed thread count reproduces itself and
 // one thread is bit-for-bit reproducible. The contact law runs on batches of touching pairs,
 // vectorized across pairs (system.cpp).
 #pragma once
@@ -28,16 +21,11 @@
 #include "dem/glued_wall.hpp"
 #include "dem/neighbor.hpp"
 #include "dem/particles.hpp"
+#include "dem/step_driver.hpp"
 #include "dem/step_rules.hpp"
 
 namespace segflow::dem {
 
-// The effects a scene may list (architecture.md, "Scenes declare their effects").
-struct Effects {
-  bool gravity = false, contacts = false, walls = false, shear_stabilizer = false, restoring_spring = false;
-  static Effects from_names(const std::vector<std::string>& names);  // throws on an unknown name
-  std::vector<std::string> names() const;
-};
 const std::vector<std::string>& effect_names();
 
 // What the world is (SI). Defaults: physics.md 1.2-1.3 and Duan et al. 2022.
@@ -60,40 +48,6 @@ struct Physics {
 struct Numerics {
   int steps_per_collision = 20;  // n_c: dt = t_c / n_c (>= 10)                [-]
   double skin = 4e-4;            // Verlet skin                                [m]
-};
-
-// What each effect's own loop visited, counted inside that loop (system.cpp): particles for the
-// body effects and the walls, neighbour-list entries for the contacts. An absent effect's loop
-// never runs, so its count stays zero. The CUDA engine fuses every effect into one kernel over
-// all particles and adds n per pass of each listed effect (and the list's entries for contacts).
-// Also the time spent in each part of a step.
-struct Counters {
-  std::int64_t gravity = 0, contacts = 0, walls = 0, shear_stabilizer = 0, restoring_spring = 0;
-  std::int64_t steps = 0;
-  std::int64_t neighbor_builds = 0;
-  std::int64_t touching = 0;  // pair contacts at the last force evaluation
-};
-struct Timers {
-  double integrate = 0.0, neighbor = 0.0, contacts = 0.0, effects = 0.0;  // [s] wall time
-};
-
-// What a step advances besides the particles and the neighbour list. The CPU System and the CUDA
-// engine each hold one, and an accelerator hands its copy back whole (System::take_state).
-struct StepState {
-  double time = 0.0;                           // [s]
-  Lid lid;                                     // step_rules.hpp
-  double Z_l = 0.0, Z_s = 0.0;                 // species' volume-weighted mean heights [m]
-  SpringForces spring{0.0, 0.0, 0.0};          // the restoring spring at the last evaluation
-  Counters counters;
-  double build_time = 0.0, build_shear = 0.0;  // time and shear rate of the last neighbour build
-  bool rebuild_due = false;                    // the drift found the list expired
-};
-// The bed's species totals and largest cut-off, fixed when the System is made.
-struct BedTotals {
-  std::size_t n_l = 0, n_s = 0;
-  double vol_l = 0.0, vol_s = 0.0;    // [m^3]
-  double mbar_l = 0.0, mbar_s = 0.0;  // mean masses [kg]
-  double cut_max = 0.0;               // 2 r_max + skin: the widest pair cut-off [m]
 };
 
 class System {
@@ -184,6 +138,8 @@ class System {
   // with its springs; without, the host list stays marked stale). The System keeps counting its
   // own steps.
   const StepState& step_state() const { sync(); return st_; }
+  // What this step reads and does not advance (parameters, shear on or off, the spring's hold).
+  StepInputs step_inputs() const;
   const BedTotals& bed_totals() const { return bed_; }
   void take_state(Particles p, NeighborList* list, const StepState& st);
 
@@ -199,11 +155,6 @@ class System {
     if (accel_.stale || accel_.list_stale) const_cast<System*>(this)->pull(true);
   }
   void pull(bool with_list);
-  void compute_forces(bool update_history);
-  void body_and_walls(bool update_history);
-  void pair_contacts(bool update_history);
-  void kick_drift();
-  void final_kick();
 
   Particles p_;
   Box box_;

@@ -2,16 +2,17 @@
 // exec_host.hpp: serial loops on the CPU, so the CPU test suite checks this logic without a GPU).
 //
 // Data: device-resident structure of arrays, the same 33 double arrays as Particles (one buffer,
-// in Particles::double_arrays() order) plus species and id. One step mirrors System::step():
-//   1. kick-drift kernel (integrator.hpp), then one reduction for the species heights Z_l, Z_s
-//      and the largest non-affine displacement; the lid and the Verlet criterion on the host
-//      (step_rules.hpp, the functions the CPU calls; a few doubles copied back);
-//   2. if due, the neighbour build on the device: cell keys, stable sort by key (Thrust's radix
-//      sort, which is CUB's), particles permuted into cell order, cell starts by binary search,
-//      a FULL list (both directions of every pair, counted, scanned, filled), so that
-//   3. the force kernel gives each particle its own thread and needs no atomics: body effects,
-//      walls and every pair of its row (contact.hpp, effects.hpp); the lid force is a reduction
-//      of per-particle contributions; then the final-kick kernel.
+// in Particles::double_arrays() order) plus species and id. The step is step_driver.hpp's, the
+// same as the CPU's; this engine is its backend:
+//   kick_drift: one kernel (integrator.hpp), then one reduction for the species heights and the
+//      largest non-affine displacement (a few doubles copied back for the driver's rules);
+//   build_list: on the device: cell keys (cell_grid.hpp), stable sort by key (CUB's radix sort),
+//      particles permuted into cell order, cell starts by binary search, a FULL list (both
+//      directions of every pair, counted, scanned, filled), so that
+//   forces: one kernel gives each particle its own thread and needs no atomics: body effects,
+//      walls and every pair of its row (contact.hpp, effects.hpp); the lid force is a reduction of
+//      per-particle contributions; final_kick is its own kernel.
+// Phases are timed by the policy's clock (CUDA events on the device).
 // Contact history: each direction of a pair holds its own spring (xi_ba = -xi_ab; the kernels are
 // exactly antisymmetric under a <-> b in IEEE arithmetic, so the two copies stay exact negatives).
 // A rebuild carries it by particle-pair key: the old list is kept with partner ids, and each new
@@ -27,9 +28,11 @@
 #include <vector>
 
 #include "dem/accelerator.hpp"
+#include "dem/cell_grid.hpp"
 #include "dem/contact.hpp"
 #include "dem/effects.hpp"
 #include "dem/integrator.hpp"
+#include "dem/step_driver.hpp"
 #include "dem/step_rules.hpp"
 #include "dem/system.hpp"
 
@@ -58,19 +61,6 @@ inline const char* const* device_array_names() {
   return names;
 }
 constexpr int kDeviceArrays = 33;
-
-// The cell grid of a neighbour build (the same construction as neighbor.cpp).
-struct CellGrid {
-  int nx = 1, ny = 1, nz = 1;
-  double cx = 1.0, cy = 1.0, cz = 1.0, z0 = 0.0;
-  SEGFLOW_HD int cell(double x, double y, double z) const {
-    int ix = static_cast<int>(x / cx), iy = static_cast<int>(y / cy), iz = static_cast<int>((z - z0) / cz);
-    ix = ix < 0 ? 0 : (ix > nx - 1 ? nx - 1 : ix);
-    iy = iy < 0 ? 0 : (iy > ny - 1 ? ny - 1 : iy);
-    iz = iz < 0 ? 0 : (iz > nz - 1 ? nz - 1 : iz);
-    return (iz * ny + iy) * nx + ix;
-  }
-};
 
 struct Sum3 {
   double a, b, c;
@@ -232,53 +222,43 @@ class DeviceEngine final : public Accelerator {
         std::int64_t{0}, [] SEGFLOW_LAMBDA(std::int64_t a, std::int64_t b) { return a + b; });
   }
 
-  // ---- one step (System::step() for the device) ----
-  void step(const System& s) override {
-    const double gd = s.current_shear_rate();
-    const Physics& ph = s.physics();
-    kick_drift(gd, s.lid_load());
-    if (st_.rebuild_due) {
-      build(true);
-      ++st_.counters.neighbor_builds;
-      st_.build_time = st_.time + law_.dt;
-      st_.build_shear = gd;
-    }
-    forces(gd, ph, s.restoring_spring_acts(), s.lid_load(), /*update_history=*/true, /*final_kick=*/true);
-    st_.time += law_.dt;
-  }
+  // ---- the step (step_driver.hpp) with this engine as its backend ----
+  void step(const StepInputs& in, Timers& timers) override { advance_step(*this, st_, timers, in); }
+  void refresh(const StepInputs& in, Timers& timers) override { refresh_state(*this, st_, timers, in); }
 
-  // System::refresh() for the device: predicted velocities = current ones, species heights, a
-  // fresh list, forces without a history update.
-  void refresh(const System& s) override {
+  // The backend's operations (step_driver.hpp); public because CUDA's extended lambdas may not
+  // live in private member functions.
+  using Mark = typename Exec::Mark;
+  Mark mark() { return ex_.mark(); }
+  double seconds_since(Mark m) { return ex_.seconds_since(m); }
+  void build_list() { build(true); }
+  void clear_forces() {}  // the force kernel writes each particle's force and torque whole
+
+  void predict_current() {
     const DeviceView v = view_;
     ex_.for_each(n_, [=] SEGFLOW_LAMBDA(std::size_t k) {
       v.pvx[k] = v.vx[k]; v.pvy[k] = v.vy[k]; v.pvz[k] = v.vz[k];
       v.pwx[k] = v.wx[k]; v.pwy[k] = v.wy[k]; v.pwz[k] = v.wz[k];
     });
-    st_.lid.pvz = st_.lid.vz;
+  }
+
+  DriftTotals species_sums() {
+    const DeviceView v = view_;
     const Sum3 zs = ex_.transform_reduce(
         n_, [=] SEGFLOW_LAMBDA(std::size_t k) {
           const double zv = v.z[k] * v.volume[k];
           return v.species[k] == kLarge ? Sum3{zv, 0.0, 0.0} : Sum3{0.0, zv, 0.0};
         },
         Sum3{0.0, 0.0, 0.0}, [] SEGFLOW_LAMBDA(Sum3 a, Sum3 b) { return Sum3{a.a + b.a, a.b + b.b, 0.0}; });
-    st_.Z_l = bed_.vol_l > 0.0 ? zs.a / bed_.vol_l : 0.0;
-    st_.Z_s = bed_.vol_s > 0.0 ? zs.b / bed_.vol_s : 0.0;
-    if (effects_.contacts) {
-      build(true);
-      ++st_.counters.neighbor_builds;
-      st_.build_time = st_.time;
-      st_.build_shear = s.current_shear_rate();
-    }
-    forces(s.current_shear_rate(), s.physics(), s.restoring_spring_acts(), s.lid_load(), false, false);
+    DriftTotals d;
+    d.zv_large = zs.a;
+    d.zv_small = zs.b;
+    return d;
   }
 
-  // The kernels; public because CUDA's extended lambdas may not live in private member functions.
-  void kick_drift(double gd, const LidLoad& load) {
+  DriftTotals kick_drift(const KickDriftStep& S) {
     const DeviceView v = view_;
-    const double h = law_.half_dt, dt = law_.dt, L = box_.length, W = box_.width, hL = 0.5 * L, hW = 0.5 * W;
-    const double t_since = st_.time + dt - st_.build_time;
-    const double shift = st_.build_shear * t_since;
+    const double h = S.half_dt, dt = S.dt, L = S.L, W = S.W, hL = 0.5 * L, hW = 0.5 * W, shift = S.shift;
     double* r0 = red0_.p;
     double* r1 = red1_.p;
     double* r2 = red2_.p;
@@ -317,34 +297,30 @@ class DeviceEngine final : public Accelerator {
     const Sum3 red = ex_.transform_reduce(
         n_, [=] SEGFLOW_LAMBDA(std::size_t k) { return Sum3{r0[k], r1[k], r2[k]}; }, Sum3{0.0, 0.0, 0.0},
         [] SEGFLOW_LAMBDA(Sum3 a, Sum3 b) { return Sum3{a.a + b.a, a.b + b.b, a.c > b.c ? a.c : b.c}; });
-    // From here the scalar rules every backend shares (step_rules.hpp).
-    st_.Z_l = bed_.vol_l > 0.0 ? red.a / bed_.vol_l : 0.0;
-    st_.Z_s = bed_.vol_s > 0.0 ? red.b / bed_.vol_s : 0.0;
-    if (effects_.walls) lid_kick_drift(st_.lid, load, h, dt, gd, L);
-    const double a_max = verlet_displacement_limit(skin_, bed_.cut_max, st_.build_shear, t_since);
-    st_.rebuild_due = effects_.contacts && verlet_list_expired(a_max, red.c > a_max * a_max, gd, st_.build_shear);
+    DriftTotals d;
+    d.zv_large = red.a;
+    d.zv_small = red.b;
+    d.moved_beyond_limit = red.c > S.limit2;
+    return d;
   }
 
-  void forces(double gd, const Physics& ph, bool spring, const LidLoad& load, bool update_history, bool final_kick) {
-    const bool grav = effects_.gravity, stab = effects_.shear_stabilizer, walls = effects_.walls,
-               pairs = effects_.contacts;
-    if (spring) {
-      st_.spring = restoring_spring(ph.K_r, st_.Z_l, st_.Z_s, static_cast<double>(bed_.n_l), static_cast<double>(bed_.n_s));
-    } else {
-      st_.spring = SpringForces{0.0, 0.0, st_.Z_l - st_.Z_s};
-    }
-    // One fused kernel visits every particle for every listed effect (Counters, system.hpp).
+  // Body effects, walls and pairs in one kernel (booked under contacts). The fused kernel visits
+  // every particle once for all listed effects, so each listed body effect and the walls count n
+  // visits per evaluation and the contacts the list's entries; touching pairs are counted when
+  // the state is downloaded (a reduction per step would cost more than it tells).
+  ForceTotals forces(const BodyForces& B, const Lid&, bool update_history, double kick_half_dt, Timers& tm) {
+    const Mark m = mark();
+    const bool walls = B.walls, pairs = effects_.contacts;
+    ForceTotals out;
     const auto visits = static_cast<std::int64_t>(n_);
-    if (grav) st_.counters.gravity += visits;
-    if (stab) st_.counters.shear_stabilizer += visits;
-    if (spring) st_.counters.restoring_spring += visits;
-    if (walls) st_.counters.walls += visits;
-    if (pairs) st_.counters.contacts += static_cast<std::int64_t>(entries_);
+    out.gravity = B.gravity ? visits : 0;
+    out.shear_stabilizer = B.shear_stabilizer ? visits : 0;
+    out.restoring_spring = B.restoring_spring ? visits : 0;
+    out.walls = walls ? visits : 0;
+    out.entries = pairs ? static_cast<std::int64_t>(entries_) : 0;
     const DeviceView v = view_;
     const ContactLaw law = law_;
-    const BodyForces B =
-        make_body_forces(grav, stab, spring, walls, ph.gravity, ph.K_s, ph.K_s_per_mass, gd, st_.spring, st_.lid.z, st_.lid.vz, st_.lid.pvz);
-    const double L = box_.length, W = box_.width, hL = 0.5 * L, hW = 0.5 * W, h = law_.half_dt;
+    const double L = box_.length, W = box_.width, hL = 0.5 * L, hW = 0.5 * W;
     double* lidf = red0_.p;
     ex_.for_each(n_, [=] SEGFLOW_LAMBDA(std::size_t k) {
       const double r = v.radius[k], zk = v.z[k];
@@ -381,25 +357,31 @@ class DeviceEngine final : public Accelerator {
       v.tx[k] = tx; v.ty[k] = ty; v.tz[k] = tz;
       lidf[k] = bw.lid_fz;
     });
-    // The final kick is its own pass: the force pass reads the partners' velocities.
-    if (final_kick)
-      ex_.for_each(n_, [=] SEGFLOW_LAMBDA(std::size_t k) {
-        const double im = v.inv_mass[k], ii = v.inv_inertia[k];
-        kick(v.vx[k], v.fx[k], im, h);
-        kick(v.vy[k], v.fy[k], im, h);
-        kick(v.vz[k], v.fz[k], im, h);
-        kick(v.wx[k], v.tx[k], ii, h);
-        kick(v.wy[k], v.ty[k], ii, h);
-        kick(v.wz[k], v.tz[k], ii, h);
-      });
-    if (walls) {
-      st_.lid.fz = ex_.transform_reduce(
+    if (walls)
+      out.lid_fz = ex_.transform_reduce(
           n_, [=] SEGFLOW_LAMBDA(std::size_t k) { return lidf[k]; }, 0.0,
           [] SEGFLOW_LAMBDA(double a, double b) { return a + b; });
-      if (final_kick) lid_final_kick(st_.lid, load, h);
-    } else {
-      st_.lid.fz = 0.0;
+    tm.contacts += seconds_since(m);
+    if (kick_half_dt != 0.0) {
+      const Mark mk = mark();
+      final_kick(kick_half_dt);
+      tm.integrate += seconds_since(mk);
     }
+    return out;
+  }
+
+  // A kernel of its own: the force kernel reads the partners' velocities.
+  void final_kick(double h) {
+    const DeviceView v = view_;
+    ex_.for_each(n_, [=] SEGFLOW_LAMBDA(std::size_t k) {
+      const double im = v.inv_mass[k], ii = v.inv_inertia[k];
+      kick(v.vx[k], v.fx[k], im, h);
+      kick(v.vy[k], v.fy[k], im, h);
+      kick(v.vz[k], v.fz[k], im, h);
+      kick(v.wx[k], v.tx[k], ii, h);
+      kick(v.wy[k], v.ty[k], ii, h);
+      kick(v.wz[k], v.tz[k], ii, h);
+    });
   }
 
   // The neighbour build. history_from_list: carry the springs of the current device list
@@ -426,19 +408,8 @@ class DeviceEngine final : public Accelerator {
     const Sum3 zr = ex_.transform_reduce(
         n, [=] SEGFLOW_LAMBDA(std::size_t k) { return Sum3{v.z[k], v.z[k], 0.0}; }, Sum3{1e300, -1e300, 0.0},
         [] SEGFLOW_LAMBDA(Sum3 a, Sum3 b) { return Sum3{a.a < b.a ? a.a : b.a, a.b > b.b ? a.b : b.b, 0.0}; });
-    const double cut = bed_.cut_max;
-    if (box_.length < 2.0 * cut || box_.width < 2.0 * cut)
-      throw std::invalid_argument("periodic box narrower than twice the neighbour cutoff");
-    CellGrid g;
-    g.nx = std::max(1, static_cast<int>(box_.length / cut));
-    g.ny = std::max(1, static_cast<int>(box_.width / cut));
-    g.cx = box_.length / g.nx;
-    g.cy = box_.width / g.ny;
-    g.z0 = zr.a;
-    const double span = zr.b - zr.a;
-    g.nz = std::max(1, std::min(1 << 16, static_cast<int>(span / cut)));
-    g.cz = std::max(cut, span / g.nz);
-    const std::size_t ncell = static_cast<std::size_t>(g.nx) * static_cast<std::size_t>(g.ny) * static_cast<std::size_t>(g.nz);
+    const CellGrid g = make_cell_grid(box_.length, box_.width, zr.a, zr.b, bed_.cut_max);
+    const std::size_t ncell = g.cells();
     // 3. Cell keys, stable sort, permutation of every array into cell order.
     std::int32_t* keys = keys_.p;
     std::int32_t* order = order_.p;
@@ -493,53 +464,39 @@ class DeviceEngine final : public Accelerator {
     auto visit = [=] SEGFLOW_LAMBDA(std::size_t a, std::int32_t* out_j, double* out_m, double* out_xi,
                                     const std::int32_t* ostart, const std::int32_t* opartner, const double* oxi,
                                     const std::int32_t* rows, bool have_old) -> std::int32_t {
-      const int c = g.cell(v.x[a], v.y[a], v.z[a]);
-      const int ix = c % g.nx, iy = (c / g.nx) % g.ny, iz = c / (g.nx * g.ny);
-      int seen[27];
-      int nseen = 0;
       std::int32_t count = 0;
       const std::int32_t ida = v.id[a];
       const std::int32_t row = have_old ? rows[ida] : 0;
-      for (int dz = -1; dz <= 1; ++dz) {
-        const int jz = iz + dz;
-        if (jz < 0 || jz >= g.nz) continue;
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int jc = (jz * g.ny + (iy + dy + g.ny) % g.ny) * g.nx + (ix + dx + g.nx) % g.nx;
-            bool dup = false;
-            for (int q = 0; q < nseen; ++q) dup |= seen[q] == jc;
-            if (dup) continue;
-            seen[nseen++] = jc;
-            for (std::int32_t b = cs[jc]; b < cs[jc + 1]; ++b) {
-              const auto bb = static_cast<std::size_t>(b);
-              if (bb == a) continue;
-              const double ddx = min_image(v.x[a] - v.x[bb], L, hL);
-              const double ddy = min_image(v.y[a] - v.y[bb], W, hW);
-              const double ddz = v.z[a] - v.z[bb];
-              const double rc = v.radius[a] + v.radius[bb] + skin;
-              if (ddx * ddx + ddy * ddy + ddz * ddz >= rc * rc) continue;
-              if (out_j) {
-                out_j[count] = b;
-                out_m[count] = v.mass[a] * v.mass[bb] / (v.mass[a] + v.mass[bb]);
-                double s0 = 0.0, s1 = 0.0, s2 = 0.0;
-                if (have_old) {
-                  const std::int32_t idb = v.id[bb];
-                  for (std::int32_t e = ostart[row]; e < ostart[row + 1]; ++e)
-                    if (opartner[e] == idb) {
-                      s0 = oxi[3 * e];
-                      s1 = oxi[3 * e + 1];
-                      s2 = oxi[3 * e + 2];
-                      break;
-                    }
+      for_each_stencil_cell(g, g.cell(v.x[a], v.y[a], v.z[a]), [&](int jc) {
+        for (std::int32_t b = cs[jc]; b < cs[jc + 1]; ++b) {
+          const auto bb = static_cast<std::size_t>(b);
+          if (bb == a) continue;
+          const double ddx = min_image(v.x[a] - v.x[bb], L, hL);
+          const double ddy = min_image(v.y[a] - v.y[bb], W, hW);
+          const double ddz = v.z[a] - v.z[bb];
+          const double rc = v.radius[a] + v.radius[bb] + skin;
+          if (ddx * ddx + ddy * ddy + ddz * ddz >= rc * rc) continue;
+          if (out_j) {
+            out_j[count] = b;
+            out_m[count] = v.mass[a] * v.mass[bb] / (v.mass[a] + v.mass[bb]);
+            double s0 = 0.0, s1 = 0.0, s2 = 0.0;
+            if (have_old) {
+              const std::int32_t idb = v.id[bb];
+              for (std::int32_t e = ostart[row]; e < ostart[row + 1]; ++e)
+                if (opartner[e] == idb) {
+                  s0 = oxi[3 * e];
+                  s1 = oxi[3 * e + 1];
+                  s2 = oxi[3 * e + 2];
+                  break;
                 }
-                out_xi[3 * count] = s0;
-                out_xi[3 * count + 1] = s1;
-                out_xi[3 * count + 2] = s2;
-              }
-              ++count;
             }
+            out_xi[3 * count] = s0;
+            out_xi[3 * count + 1] = s1;
+            out_xi[3 * count + 2] = s2;
           }
-      }
+          ++count;
+        }
+      });
       return count;
     };
     ex_.for_each(n, [=] SEGFLOW_LAMBDA(std::size_t a) {

@@ -33,11 +33,32 @@ struct CudaExec {
   CudaExec(const CudaExec&) = delete;
   CudaExec& operator=(const CudaExec&) = delete;
   ~CudaExec() {
+    for (cudaEvent_t e : events_)
+      if (e) cudaEventDestroy(e);
     if (temp_) cudaFree(temp_);
     if (result_) cudaFree(result_);
     if (sort_k_) cudaFree(sort_k_);
     if (sort_v_) cudaFree(sort_v_);
   }
+  // The phase clock (step_driver.hpp): CUDA events on the default stream, so a phase is timed
+  // where it runs, not by when the host queued it. seconds_since() waits for its closing event;
+  // a step waits for its drift reduction anyway. Events come from a ring: a phase is closed long
+  // before its slot comes round again.
+  using Mark = int;
+  Mark mark() {
+    const int k = next_event();
+    cuda_check(cudaEventRecord(events_[k]), "event record");
+    return k;
+  }
+  double seconds_since(Mark m) {
+    const int k = next_event();
+    cuda_check(cudaEventRecord(events_[k]), "event record");
+    cuda_check(cudaEventSynchronize(events_[k]), "event synchronize");
+    float ms = 0.0f;
+    cuda_check(cudaEventElapsedTime(&ms, events_[m], events_[k]), "event elapsed time");
+    return 1e-3 * static_cast<double>(ms);
+  }
+
   template <class T>
   T* alloc(std::size_t n) {
     void* p = nullptr;
@@ -105,6 +126,12 @@ struct CudaExec {
   }
 
  private:
+  int next_event() {
+    const int k = event_ring_;
+    event_ring_ = (event_ring_ + 1) % kEvents;
+    if (!events_[k]) cuda_check(cudaEventCreate(&events_[k]), "event create");
+    return k;
+  }
   void grow(std::size_t bytes) {
     if (bytes <= temp_bytes_) return;
     if (temp_) cudaFree(temp_);
@@ -123,6 +150,9 @@ struct CudaExec {
   std::size_t result_bytes_ = 0;
   std::int32_t *sort_k_ = nullptr, *sort_v_ = nullptr;
   std::size_t sort_n_ = 0;
+  static constexpr int kEvents = 16;
+  cudaEvent_t events_[kEvents] = {};
+  int event_ring_ = 0;
 };
 
 }  // namespace segflow::dem

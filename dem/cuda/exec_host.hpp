@@ -6,6 +6,7 @@
 #pragma once
 
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
 #include <cstring>
 #include <numeric>
@@ -16,6 +17,12 @@ namespace segflow::dem {
 
 struct HostExec {
   static const char* name() { return "host emulation of the CUDA backend"; }
+  // The phase clock (step_driver.hpp): wall time, the loops being synchronous.
+  using Mark = std::chrono::steady_clock::time_point;
+  Mark mark() const { return std::chrono::steady_clock::now(); }
+  double seconds_since(Mark m) const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - m).count();
+  }
   template <class T>
   T* alloc(std::size_t n) {
     return n ? new T[n] : nullptr;

@@ -99,6 +99,7 @@ void forces_agree(const Factory& make) {
   CHECK(dev.lid_force() == Approx(cpu.lid_force()).epsilon(1e-12).margin(1e-15));
   CHECK(dev.counters().touching == cpu.counters().touching);
   // One full step (history updated, rotated, capped): the same again.
+  const Counters c0 = cpu.counters(), d0c = dev.counters();
   cpu.step();
   dev.step();
   const Diff d1 = compare_forces(cpu, dev);
@@ -108,6 +109,25 @@ void forces_agree(const Factory& make) {
   // Delta is a small difference of two ~2 cm means: the device's tree-ordered sums change it by
   // ~1e-17 m, hence an absolute margin next to the relative one.
   CHECK(dev.spring().delta == Approx(cpu.spring().delta).epsilon(1e-12).margin(1e-15));
+  // The step's scalar state, advanced by the one step driver on both: the lid (height, velocity,
+  // x travel), the spring's forces, the clock, the counters. Each body effect and the walls
+  // visited every particle once per evaluation on both; the device's full list holds each pair
+  // twice, so its contact loop examined exactly twice the CPU's half-list entries.
+  CHECK(dev.lid_z() == Approx(cpu.lid_z()).epsilon(1e-14));
+  CHECK(dev.lid_vz() == Approx(cpu.lid_vz()).epsilon(1e-9).margin(1e-12));
+  CHECK(dev.lid_travel() == Approx(cpu.lid_travel()).epsilon(1e-14));
+  CHECK(dev.spring().large == Approx(cpu.spring().large).epsilon(1e-9).margin(1e-15));
+  CHECK(dev.time() == cpu.time());
+  const Counters &a = cpu.counters(), &b = dev.counters();
+  const auto n = static_cast<std::int64_t>(cpu.particles().size());
+  CHECK(a.steps == b.steps);
+  CHECK(a.gravity - c0.gravity == n);  // the step's one evaluation
+  CHECK(b.gravity - d0c.gravity == n);
+  CHECK(b.walls - d0c.walls == a.walls - c0.walls);
+  CHECK(b.shear_stabilizer - d0c.shear_stabilizer == a.shear_stabilizer - c0.shear_stabilizer);
+  CHECK(b.restoring_spring - d0c.restoring_spring == a.restoring_spring - c0.restoring_spring);
+  CHECK(b.contacts - d0c.contacts == 2 * (a.contacts - c0.contacts));
+  CHECK(b.neighbor_builds - d0c.neighbor_builds == a.neighbor_builds - c0.neighbor_builds);
 }
 
 void trajectories_agree(const Factory& make) {

@@ -134,8 +134,8 @@ TEST_CASE("absent effects apply no force: gravity alone is -m g on every particl
 }
 
 TEST_CASE("each effect counts what its own loop visited: an absent effect's loop never runs", "[dem][effects]") {
-  // The counters are incremented inside each effect's loop (system.cpp), not by the driver from
-  // the scene's flags: a loop that ran for an absent effect, or skipped a listed one, shows here.
+  // The counters are incremented inside each effect's loop (system.cpp), not by the step driver
+  // from the scene's flags: a loop that ran for an absent effect, or skipped a listed one, shows here.
   // Expected counts are built from what this test sees: particles per force evaluation (the
   // constructor's, then one per step) and the neighbour-list entries each evaluation walked.
   BedSpec b;
@@ -148,7 +148,8 @@ TEST_CASE("each effect counts what its own loop visited: an absent effect's loop
     return std::vector<std::int64_t>{c.gravity, c.contacts, c.walls, c.shear_stabilizer, c.restoring_spring};
   };
   for (const std::vector<std::string>& listed :
-       {std::vector<std::string>{"gravity"}, std::vector<std::string>{"contacts", "shear_stabilizer"},
+       {std::vector<std::string>{"gravity"}, std::vector<std::string>{"contacts"},
+        std::vector<std::string>{"contacts", "shear_stabilizer"},
         std::vector<std::string>{"gravity", "contacts", "walls", "restoring_spring"}, effect_names()}) {
     Particles p;
     generate_bed(b, p);
