@@ -102,7 +102,7 @@ BenchRun time_steps(dem::System& s, int steps, int threads) {
   BenchRun r;
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   r.device = gpu ? "gpu" : "cpu";
-  r.particles = s.particles().size();  // (synchronizes the host copy, after the clock stopped)
+  r.particles = s.size();
   r.steps = steps;
   r.threads = threads;
   const double ps = static_cast<double>(r.particles) * steps;

@@ -10,6 +10,16 @@
 namespace segflow::dem {
 
 SEGFLOW_HD void kick(double& v, double f, double inv_m, double half_dt) { v += half_dt * f * inv_m; }
+// One sphere's half kick: v += dt/2 F/m and omega += dt/2 T/I.
+SEGFLOW_HD void kick_sphere(double& vx, double& vy, double& vz, double& wx, double& wy, double& wz, double fx, double fy,
+                            double fz, double tx, double ty, double tz, double inv_m, double inv_I, double half_dt) {
+  kick(vx, fx, inv_m, half_dt);
+  kick(vy, fy, inv_m, half_dt);
+  kick(vz, fz, inv_m, half_dt);
+  kick(wx, tx, inv_I, half_dt);
+  kick(wy, ty, inv_I, half_dt);
+  kick(wz, tz, inv_I, half_dt);
+}
 SEGFLOW_HD void drift(double& x, double v, double dt) { x += dt * v; }
 // Wraps a periodic coordinate into [0, L); positions move far less than L per step.
 SEGFLOW_HD double wrap(double x, double L) {

@@ -63,6 +63,7 @@ void ShearCell::prepare(const Progress& progress, const StepHook& after_step) {
     if (progress && (phase_step_ - 1) % 1000 == 0) progress("prepare", phase_time(), spec_.settle_time);
     if (after_step) after_step();
   }
+  sys_.synchronize_state();  // the prepared state, read by the caller and the shear phase
   phase_ = Phase::shear;
   phase_step_ = 0;
   if (progress) progress("prepare", spec_.settle_time, spec_.settle_time);
@@ -124,6 +125,7 @@ void ShearCell::shear(const Progress& progress, const StepHook& after_step) {
     sys_.step();
     const std::int64_t k = ++phase_step_;
     if (k == start_step) {
+      sys_.synchronize_state();
       delta_at_start_ = sys_.spring().delta;
       window_started_ = true;
     }
@@ -132,6 +134,7 @@ void ShearCell::shear(const Progress& progress, const StepHook& after_step) {
       if (k >= start_step) accumulate_profiles();
     }
     if (snap_every && k % snap_every == 0) {
+      sys_.synchronize_state();
       const Particles& p = sys_.particles();
       Snapshot s;
       s.time = static_cast<double>(k) * dt;
@@ -146,6 +149,7 @@ void ShearCell::shear(const Progress& progress, const StepHook& after_step) {
     if (progress && k % 1000 == 0) progress("shear", static_cast<double>(k) * dt, spec_.shear_time);
     if (after_step) after_step();
   }
+  sys_.synchronize_state();  // analyze() and the caller read the final state
   phase_ = Phase::done;
   if (progress) progress("shear", spec_.shear_time, spec_.shear_time);
 }

@@ -111,12 +111,13 @@ int parallel_blocks(std::size_t n, Body&& body) {
 }
 
 // The vectorized loops (per particle here, per contact in the pair batch below): on x86-64 GCC
-// also builds an AVX2+FMA version and picks it at load time on a CPU that has it, so the
-// default (portable) build uses 4-wide vectors where it can. (Not under ASan: its
-// instrumentation and ifunc resolvers do not mix.)
+// also builds an AVX2+FMA and an AVX-512 version and picks one at load time on a CPU that has
+// it, so the default (portable) build uses 4- or 8-wide vectors where it can (the AVX-512 clone
+// measured against the AVX2 one in docs/performance.md). (Not under ASan: its instrumentation
+// and ifunc resolvers do not mix.)
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__AVX2__) && \
     !defined(__SANITIZE_ADDRESS__)
-#define SEGFLOW_VECTOR_CLONES __attribute__((target_clones("default", "arch=x86-64-v3")))
+#define SEGFLOW_VECTOR_CLONES __attribute__((target_clones("default", "arch=x86-64-v3", "arch=x86-64-v4")))
 #else
 #define SEGFLOW_VECTOR_CLONES
 #endif
@@ -141,13 +142,12 @@ SEGFLOW_VECTOR_CLONES DriftTotals kick_drift_block(const KickDriftArrays& A, con
 #pragma GCC ivdep
   for (std::size_t k = k0; k < k1; ++k) {
     const double im = P.inv_mass[k], ii = P.inv_inertia[k];
+    const double fx = P.fx[k], fy = P.fy[k], fz = P.fz[k], tx = P.tx[k], ty = P.ty[k], tz = P.tz[k];
     double vx = P.vx[k], vy = P.vy[k], vz = P.vz[k], wx = P.wx[k], wy = P.wy[k], wz = P.wz[k];
-    kick(vx, P.fx[k], im, h); kick(vy, P.fy[k], im, h); kick(vz, P.fz[k], im, h);
-    kick(wx, P.tx[k], ii, h); kick(wy, P.ty[k], ii, h); kick(wz, P.tz[k], ii, h);
+    kick_sphere(vx, vy, vz, wx, wy, wz, fx, fy, fz, tx, ty, tz, im, ii, h);
     P.vx[k] = vx; P.vy[k] = vy; P.vz[k] = vz; P.wx[k] = wx; P.wy[k] = wy; P.wz[k] = wz;
     double pvx = vx, pvy = vy, pvz = vz, pwx = wx, pwy = wy, pwz = wz;
-    kick(pvx, P.fx[k], im, h); kick(pvy, P.fy[k], im, h); kick(pvz, P.fz[k], im, h);
-    kick(pwx, P.tx[k], ii, h); kick(pwy, P.ty[k], ii, h); kick(pwz, P.tz[k], ii, h);
+    kick_sphere(pvx, pvy, pvz, pwx, pwy, pwz, fx, fy, fz, tx, ty, tz, im, ii, h);
     P.pvx[k] = pvx; P.pvy[k] = pvy; P.pvz[k] = pvz; P.pwx[k] = pwx; P.pwy[k] = pwy; P.pwz[k] = pwz;
     P.fx[k] = 0.0; P.fy[k] = 0.0; P.fz[k] = 0.0; P.tx[k] = 0.0; P.ty[k] = 0.0; P.tz[k] = 0.0;
     double xk = P.x[k], yk = P.y[k], zk = P.z[k];
@@ -185,9 +185,8 @@ SEGFLOW_VECTOR_CLONES void final_kick_block(const KickArrays& A, double h, std::
   const KickArrays P = A;
 #pragma GCC ivdep
   for (std::size_t k = k0; k < k1; ++k) {
-    const double im = P.inv_mass[k], ii = P.inv_inertia[k];
-    kick(P.vx[k], P.fx[k], im, h); kick(P.vy[k], P.fy[k], im, h); kick(P.vz[k], P.fz[k], im, h);
-    kick(P.wx[k], P.tx[k], ii, h); kick(P.wy[k], P.ty[k], ii, h); kick(P.wz[k], P.tz[k], ii, h);
+    kick_sphere(P.vx[k], P.vy[k], P.vz[k], P.wx[k], P.wy[k], P.wz[k], P.fx[k], P.fy[k], P.fz[k], P.tx[k], P.ty[k],
+                P.tz[k], P.inv_mass[k], P.inv_inertia[k], h);
   }
 }
 
@@ -644,13 +643,13 @@ void System::set_glued_walls(GluedWalls g) {
 void System::attach(std::unique_ptr<Accelerator> a) {
   if (!glued_.empty())
     throw std::invalid_argument("the GPU backend has no bumpy walls yet: use dem.walls.type = \"flat\" or the CPU");
-  sync_all();
+  synchronize();
   accel_.p = std::move(a);
   accel_.stale = accel_.list_stale = false;
 }
 
 void System::detach() {
-  sync_all();
+  synchronize();
   accel_.p.reset();
 }
 
@@ -660,6 +659,16 @@ void System::take_state(Particles p, NeighborList* list, const StepState& st) {
   const std::int64_t steps = st_.counters.steps;
   st_ = st;
   st_.counters.steps = steps;
+}
+
+void System::require_state() const {
+  if (accel_.stale)
+    throw std::logic_error("the host copy of the DEM state lags the accelerator: call synchronize_state() first");
+}
+
+void System::require_list() const {
+  if (accel_.stale || accel_.list_stale)
+    throw std::logic_error("the host copy of the neighbour list lags the accelerator: call synchronize() first");
 }
 
 void System::pull(bool with_list) {
@@ -691,14 +700,14 @@ double System::kinetic_energy() const {
 }
 
 Vec3 System::momentum() const {
-  sync();
+  require_state();
   Vec3 m{0.0, 0.0, 0.0};
   for (std::size_t k = 0; k < p_.size(); ++k) m = m + p_.mass[k] * Vec3{p_.vx[k], p_.vy[k], p_.vz[k]};
   return m;
 }
 
 bool System::finite() const {
-  sync();
+  require_state();
   for (std::size_t k = 0; k < p_.size(); ++k)
     if (!std::isfinite(p_.x[k] + p_.y[k] + p_.z[k] + p_.vx[k] + p_.vy[k] + p_.vz[k])) return false;
   return true;

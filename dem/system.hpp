@@ -71,18 +71,22 @@ class System {
   void set_time(double t) { st_.time = t; }
   double dt() const { return law_.dt; }
   const ContactLaw& law() const { return law_; }
-  const Particles& particles() const { sync(); return p_; }
-  Particles& particles_mutable() { sync_all(); return p_; }  // tests and bed preparation; call refresh() after
+  // An accelerated state's host copy is read as it is: synchronize() or synchronize_state() bring
+  // it up to date (below), and a const accessor that finds it stale throws std::logic_error
+  // naming the call to make, so no read downloads behind the caller's back.
+  const Particles& particles() const { require_state(); return p_; }
+  Particles& particles_mutable() { synchronize(); return p_; }  // tests and bed preparation; call refresh() after
+  std::size_t size() const { return bed_.n_l + bed_.n_s; }  // particles (no synchronization needed)
   void refresh();  // rebuild the list and re-evaluate forces after outside changes (no history update)
-  const NeighborList& neighbors() const { sync_all(); return nl_; }
-  NeighborList& neighbors_mutable() { sync_all(); return nl_; }
+  const NeighborList& neighbors() const { require_list(); return nl_; }
+  NeighborList& neighbors_mutable() { synchronize(); return nl_; }
   const Box& box() const { return box_; }
   const Effects& effects() const { return effects_; }
   const Physics& physics() const { return phys_; }
   Physics& physics_mutable() { return phys_; }
   const Numerics& numerics() const { return num_; }
   // steps is always current; touching and neighbor_builds are as of the last synchronize() when an
-  // accelerator runs the system (every state accessor below synchronizes).
+  // accelerator runs the system.
   const Counters& counters() const { return st_.counters; }
   const Timers& timers() const { return timers_; }
   int threads() const { return threads_; }
@@ -94,11 +98,11 @@ class System {
   }
 
   // Lid state.
-  double lid_z() const { sync(); return st_.lid.z; }
-  double lid_vz() const { sync(); return st_.lid.vz; }
-  void set_lid(double z, double vz) { sync(); st_.lid.z = z; st_.lid.vz = vz; }
-  double lid_force() const { sync(); return st_.lid.fz; }  // z force of the particles on the lid [N]
-  double lid_travel() const { sync(); return st_.lid.x; }  // the lid's x travel, wrapped into [0, L) [m]
+  double lid_z() const { require_state(); return st_.lid.z; }
+  double lid_vz() const { require_state(); return st_.lid.vz; }
+  void set_lid(double z, double vz) { synchronize_state(); st_.lid.z = z; st_.lid.vz = vz; }
+  double lid_force() const { require_state(); return st_.lid.fz; }  // z force of the particles on the lid [N]
+  double lid_travel() const { require_state(); return st_.lid.x; }  // the lid's x travel, wrapped into [0, L) [m]
 
   // Bumpy walls (glued_wall.hpp): spheres glued to the floor and the lid; needs the walls
   // effect. Call refresh() after. Not available on an accelerator (attach() refuses).
@@ -112,8 +116,8 @@ class System {
   std::size_t n_small() const { return bed_.n_s; }
   double mean_mass(Species s) const { return s == kLarge ? bed_.mbar_l : bed_.mbar_s; }
   double total_mass() const { return bed_.mbar_l * static_cast<double>(bed_.n_l) + bed_.mbar_s * static_cast<double>(bed_.n_s); }  // M [kg]
-  const SpringForces& spring() const { sync(); return st_.spring; }
-  double species_height(Species s) const { sync(); return s == kLarge ? st_.Z_l : st_.Z_s; }
+  const SpringForces& spring() const { require_state(); return st_.spring; }
+  double species_height(Species s) const { require_state(); return s == kLarge ? st_.Z_l : st_.Z_s; }
 
   double kinetic_energy() const;  // translational + rotational [J]
   Vec3 momentum() const;          // [kg m/s]
@@ -129,15 +133,19 @@ class System {
   const char* device_name() const { return accel_.p ? accel_.p->name() : "cpu"; }
   std::size_t accelerator_bytes() const { return accel_.p ? accel_.p->bytes() : 0; }
   // The whole host copy, neighbour list included (checkpoints); synchronize_state() leaves the list
-  // out (sampling: particles and scalars, a fraction of the bytes).
-  void synchronize() const { sync_all(); }
-  void synchronize_state() const { sync(); }
+  // out (sampling: particles and scalars, a fraction of the bytes). No-ops when current.
+  void synchronize() {
+    if (accel_.stale || accel_.list_stale) pull(true);
+  }
+  void synchronize_state() {
+    if (accel_.stale) pull(false);
+  }
 
   // The step state and the bed's totals, which an accelerator takes over when attached; it hands
   // its state back through take_state() (the particles in its order; with a list, the half list
   // with its springs; without, the host list stays marked stale). The System keeps counting its
   // own steps.
-  const StepState& step_state() const { sync(); return st_; }
+  const StepState& step_state() const { require_state(); return st_; }
   // What this step reads and does not advance (parameters, shear on or off, the spring's hold).
   StepInputs step_inputs() const;
   const BedTotals& bed_totals() const { return bed_; }
@@ -147,13 +155,8 @@ class System {
   // dem/checkpoint.cpp saves and restores every member (particles, list with history, lid,
   // clock, species sums, rebuild state), so a resumed run continues bit for bit.
   friend struct CheckpointAccess;
-  // Logically const: they refresh the host mirror of the accelerator's state.
-  void sync() const {
-    if (accel_.stale) const_cast<System*>(this)->pull(false);
-  }
-  void sync_all() const {
-    if (accel_.stale || accel_.list_stale) const_cast<System*>(this)->pull(true);
-  }
+  void require_state() const;  // throws while the host copy lags the accelerator
+  void require_list() const;   // likewise for the neighbour list
   void pull(bool with_list);
 
   Particles p_;

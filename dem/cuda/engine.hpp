@@ -263,20 +263,11 @@ class DeviceEngine final : public Accelerator {
     double* r1 = red1_.p;
     double* r2 = red2_.p;
     ex_.for_each(n_, [=] SEGFLOW_LAMBDA(std::size_t k) {
+      const double fx = v.fx[k], fy = v.fy[k], fz = v.fz[k], tx = v.tx[k], ty = v.ty[k], tz = v.tz[k];
       const double im = v.inv_mass[k], ii = v.inv_inertia[k];
-      kick(v.vx[k], v.fx[k], im, h);
-      kick(v.vy[k], v.fy[k], im, h);
-      kick(v.vz[k], v.fz[k], im, h);
-      kick(v.wx[k], v.tx[k], ii, h);
-      kick(v.wy[k], v.ty[k], ii, h);
-      kick(v.wz[k], v.tz[k], ii, h);
+      kick_sphere(v.vx[k], v.vy[k], v.vz[k], v.wx[k], v.wy[k], v.wz[k], fx, fy, fz, tx, ty, tz, im, ii, h);
       double pvx = v.vx[k], pvy = v.vy[k], pvz = v.vz[k], pwx = v.wx[k], pwy = v.wy[k], pwz = v.wz[k];
-      kick(pvx, v.fx[k], im, h);
-      kick(pvy, v.fy[k], im, h);
-      kick(pvz, v.fz[k], im, h);
-      kick(pwx, v.tx[k], ii, h);
-      kick(pwy, v.ty[k], ii, h);
-      kick(pwz, v.tz[k], ii, h);
+      kick_sphere(pvx, pvy, pvz, pwx, pwy, pwz, fx, fy, fz, tx, ty, tz, im, ii, h);
       v.pvx[k] = pvx; v.pvy[k] = pvy; v.pvz[k] = pvz;
       v.pwx[k] = pwx; v.pwy[k] = pwy; v.pwz[k] = pwz;
       double xk = v.x[k], yk = v.y[k], zk = v.z[k];
@@ -374,13 +365,8 @@ class DeviceEngine final : public Accelerator {
   void final_kick(double h) {
     const DeviceView v = view_;
     ex_.for_each(n_, [=] SEGFLOW_LAMBDA(std::size_t k) {
-      const double im = v.inv_mass[k], ii = v.inv_inertia[k];
-      kick(v.vx[k], v.fx[k], im, h);
-      kick(v.vy[k], v.fy[k], im, h);
-      kick(v.vz[k], v.fz[k], im, h);
-      kick(v.wx[k], v.tx[k], ii, h);
-      kick(v.wy[k], v.ty[k], ii, h);
-      kick(v.wz[k], v.tz[k], ii, h);
+      kick_sphere(v.vx[k], v.vy[k], v.vz[k], v.wx[k], v.wy[k], v.wz[k], v.fx[k], v.fy[k], v.fz[k], v.tx[k], v.ty[k],
+                  v.tz[k], v.inv_mass[k], v.inv_inertia[k], h);
     });
   }
 

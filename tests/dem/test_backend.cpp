@@ -92,6 +92,9 @@ void forces_agree(const Factory& make) {
   // Forces of the current state, springs read (not updated), fresh lists on both sides.
   cpu.refresh();
   dev.refresh();
+  // A stale host copy is refused, not read: the state is brought over only when asked.
+  CHECK_THROWS_AS(dev.particles(), std::logic_error);
+  dev.synchronize();
   const Diff d0 = compare_forces(cpu, dev);
   INFO("refresh: force " << d0.force << ", torque " << d0.torque);
   CHECK(d0.force <= 1e-12);
@@ -102,6 +105,7 @@ void forces_agree(const Factory& make) {
   const Counters c0 = cpu.counters(), d0c = dev.counters();
   cpu.step();
   dev.step();
+  dev.synchronize();
   const Diff d1 = compare_forces(cpu, dev);
   INFO("one step: force " << d1.force << ", torque " << d1.torque);
   CHECK(d1.force <= 1e-12);
@@ -143,6 +147,7 @@ void trajectories_agree(const Factory& make) {
     perturbed.step();
     dev.step();
   }
+  dev.synchronize();
   const double d_l = 0.004;
   const double chaos = max_position_diff(cpu, perturbed), d = max_position_diff(cpu, dev);
   INFO("after " << steps << " steps: device vs CPU " << d / d_l << " d_l; one-ulp perturbation " << chaos / d_l
@@ -264,7 +269,7 @@ TEST_CASE("gpu: the quick shear cell's F_hat on the device agrees with the CPU's
 
 TEST_CASE("backend engine (host emulation) runs the whole shear-cell protocol like the CPU", "[dem][backend]") {
   // The System/accelerator plumbing: sampling, profiles, snapshots, counters and the lid read the
-  // engine's state through synchronize(). Over this short run the two stay close (chaos has not
+  // engine's state after the shear cell's synchronize_state() calls (a read it missed would throw). Over this short run the two stay close (chaos has not
   // yet amplified the summation-order differences): the series agree to 1e-6 relative.
   omp_set_num_threads(1);
   auto run = [](bool emulate) {

@@ -7,6 +7,7 @@
 
 #include <random>
 
+#include "dem/shear_cell.hpp"
 #include "dem/system.hpp"
 #include "tests/dem/helpers.hpp"
 
@@ -114,4 +115,54 @@ TEST_CASE("one thread is bit-for-bit reproducible (bed generation and 2000 steps
   CHECK(a.particles().wy == b.particles().wy);
   CHECK(a.neighbors().xi == b.neighbors().xi);
   CHECK(a.lid_z() == b.lid_z());
+}
+
+TEST_CASE("two threads give one thread's forces and step to rounding on the same state", "[dem][integrator]") {
+  // The threaded force region (blocks balanced on list entries, spills across blocks, the final
+  // kick after one barrier) against one thread, from the same settled, sheared state: any pair
+  // force lost, doubled or added to the wrong particle at a block edge shows as an O(1) relative
+  // difference.
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(1);
+  ShearCellSpec spec;
+  spec.bed.length = 8.0 * spec.bed.d_l;
+  spec.bed.width = 5.0 * spec.bed.d_l;
+  spec.bed.depth = 8.0 * spec.bed.d_l;  // ~1 600 particles: above the OpenMP threshold of 1 024
+  spec.effects = Effects::from_names(effect_names());
+  spec.settle_time = 0.15;
+  ShearCell cell(spec);
+  cell.prepare();
+  System& one = cell.system();
+  one.set_shearing(true);
+  one.run(300);
+  const auto n = static_cast<std::int64_t>(one.particles().size());
+  REQUIRE(n > 1024);
+  REQUIRE(one.counters().touching > n);  // a dense bed: pairs touch across every block edge
+  System two = one;
+  two.set_threads(2);
+  auto worst = [](const System& a, const System& c) {
+    const Particles &P = a.particles(), &Q = c.particles();
+    double df = 0.0, dv = 0.0;
+    for (std::size_t k = 0; k < P.size(); ++k) {
+      const double scale = std::hypot(std::hypot(P.fx[k], P.fy[k]), P.fz[k]) + P.mass[k] * 9.81;
+      df = std::max(df, std::hypot(std::hypot(P.fx[k] - Q.fx[k], P.fy[k] - Q.fy[k]), P.fz[k] - Q.fz[k]) / scale);
+      df = std::max(df, std::hypot(std::hypot(P.tx[k] - Q.tx[k], P.ty[k] - Q.ty[k]), P.tz[k] - Q.tz[k]) /
+                            (scale * P.radius[k]));
+      dv = std::max(dv, std::fabs(P.vz[k] - Q.vz[k]) + std::fabs(P.vx[k] - Q.vx[k]) + std::fabs(P.wy[k] - Q.wy[k]));
+    }
+    return std::make_pair(df, dv);
+  };
+  for (int step = 0; step < 3; ++step) {
+    omp_set_num_threads(1);
+    one.step();
+    omp_set_num_threads(2);
+    two.step();
+    const auto [df, dv] = worst(one, two);
+    INFO("step " << step << ": force " << df << " relative, velocity " << dv << " m/s");
+    CHECK(df < 1e-11);
+    CHECK(dv < 1e-12);
+    CHECK(two.lid_force() == Approx(one.lid_force()).epsilon(1e-12));
+    CHECK(two.counters().touching == one.counters().touching);
+  }
+  omp_set_num_threads(saved);
 }

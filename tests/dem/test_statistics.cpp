@@ -91,9 +91,13 @@ TEST_CASE("wall symmetry: a mixed bed between flat walls, spring off, no shear, 
 
 TEST_CASE("two threads agree statistically with one on a sheared bed", "[physics]") {
   // The two runs start from the same bed but round their pair-force sums differently (per-thread
-  // buffers), so they separate chaotically and become independent samples of the same flow:
-  // their time averages must agree within the combined standard errors (tau_int, measure.hpp).
-  auto run = [](int threads) {
+  // blocks), so they separate chaotically and become independent samples of the same flow: their
+  // time averages must agree within the combined errors. One run's own error (tau_int, or the
+  // scatter of its block means) understates what a rerun shows for the restoring force, which
+  // relaxes on a time scale longer than this short window; so the error of each mean is also
+  // never below the scatter of three one-thread replicas, made independent by moving every
+  // particle by one or two ulps before preparation.
+  auto run = [](int threads, int nudge) {
     omp_set_num_threads(threads);
     ShearCellSpec s;
     s.bed.length = 8.0 * s.bed.d_l;
@@ -108,40 +112,58 @@ TEST_CASE("two threads agree statistically with one on a sheared bed", "[physics
     s.block_time = 0.05;
     s.snapshot_interval = 0.0;
     ShearCell c(s);
+    if (nudge > 0) {
+      for (double& x : c.system().particles_mutable().x)
+        for (int k = 0; k < nudge; ++k) x = std::nextafter(x, 1.0);
+      c.system().refresh();
+    }
     c.prepare();
     c.shear();
     return std::make_pair(c.system().threads(), c.analyze());
   };
   const int saved = omp_get_max_threads();
-  const auto [t1, a] = run(1);
-  const auto [t2, b] = run(2);
+  const auto [t1, a] = run(1, 0);
+  const auto [t2, b] = run(2, 0);
+  const ShearCellResult r1 = run(1, 1).second, r2 = run(1, 2).second;
   omp_set_num_threads(saved);
   REQUIRE(t1 == 1);
   REQUIRE(t2 == 2);
   // Different rounding: the runs must really differ (else this compares a run with itself).
   CHECK(a.kinetic_energy != b.kinetic_energy);
+  CHECK(a.kinetic_energy != r1.kinetic_energy);
   auto window = [](const ShearCellResult& r, const std::vector<double>& x) {
     std::vector<double> w;
     for (std::size_t k = 0; k < r.t.size(); ++k)
       if (r.t[k] >= 0.2 - 1e-12) w.push_back(x[k]);
     return analyze_series(w, 0.005, 0.05);
   };
-  // The error of a mean: from tau_int, or from the scatter of the block means when that is larger
-  // (the restoring force wanders on time scales the short window's tau_int underestimates).
+  // The error of a mean: from tau_int, or from the scatter of the block means when that is larger.
   auto error = [](const SeriesStats& x) {
     const double block = x.blocks > 1 ? x.block_std / std::sqrt(static_cast<double>(x.blocks)) : 0.0;
     return std::max(x.se, block);
   };
+  // Sample standard deviation of the three one-thread replicas' means.
+  auto replica_std = [](double u, double v, double w) {
+    const double m = (u + v + w) / 3.0;
+    return std::sqrt(((u - m) * (u - m) + (v - m) * (v - m) + (w - m) * (w - m)) / 2.0);
+  };
   struct Q {
     const char* name;
     SeriesStats x, y;
+    double replicas;
   };
-  const Q qs[] = {{"kinetic energy", window(a, a.kinetic_energy), window(b, b.kinetic_energy)},
-                  {"lid height", window(a, a.lid_height), window(b, b.lid_height)},
-                  {"F_res_l", a.stats_l, b.stats_l}};
+  const Q qs[] = {
+      {"kinetic energy", window(a, a.kinetic_energy), window(b, b.kinetic_energy),
+       replica_std(window(a, a.kinetic_energy).mean, window(r1, r1.kinetic_energy).mean,
+                   window(r2, r2.kinetic_energy).mean)},
+      {"lid height", window(a, a.lid_height), window(b, b.lid_height),
+       replica_std(window(a, a.lid_height).mean, window(r1, r1.lid_height).mean, window(r2, r2.lid_height).mean)},
+      {"F_res_l", a.stats_l, b.stats_l, replica_std(a.stats_l.mean, r1.stats_l.mean, r2.stats_l.mean)}};
   for (const Q& q : qs) {
-    const double ex = error(q.x), ey = error(q.y), se = std::hypot(ex, ey);
-    INFO(q.name << ": 1 thread " << q.x.mean << " +- " << ex << ", 2 threads " << q.y.mean << " +- " << ey);
+    const double ex = std::max(error(q.x), q.replicas), ey = std::max(error(q.y), q.replicas);
+    const double se = std::hypot(ex, ey);
+    INFO(q.name << ": 1 thread " << q.x.mean << " +- " << error(q.x) << ", 2 threads " << q.y.mean << " +- "
+                << error(q.y) << ", scatter of the 1-thread replicas " << q.replicas);
     CHECK(std::fabs(q.x.mean - q.y.mean) < 4.0 * se);
     CHECK(se < 0.2 * std::fabs(q.x.mean));  // the error bars are not so wide that anything agrees
   }
