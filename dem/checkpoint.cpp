@@ -95,10 +95,9 @@ struct CheckpointAccess {
     f("bin_sigma", c.bin_sigma_);
   }
 
-  static void write(const std::filesystem::path& file, const ShearCell& cell_c, const CheckpointInfo& info) {
-    // The walks below take non-const references so that one list serves writing and reading;
-    // writing only reads through them.
-    auto& cell = const_cast<ShearCell&>(cell_c);
+  // Non-const: an accelerated run's host copy is brought up to date first, and the walks below
+  // take non-const references so that one list serves writing and reading (writing only reads).
+  static void write(const std::filesystem::path& file, ShearCell& cell, const CheckpointInfo& info) {
     System& s = cell.sys_;
     s.synchronize();  // an accelerated run: bring the host copy up to date first
     io::H5Writer w(file);
@@ -225,7 +224,7 @@ struct CheckpointAccess {
   }
 };
 
-void write_checkpoint(const std::filesystem::path& file, const ShearCell& cell, const CheckpointInfo& info) {
+void write_checkpoint(const std::filesystem::path& file, ShearCell& cell, const CheckpointInfo& info) {
   CheckpointAccess::write(file, cell, info);
 }
 

@@ -36,8 +36,8 @@ struct CheckpointInfo {
   std::string device = "cpu";
 };
 
-// Writes the state of `cell` to `file` atomically.
-void write_checkpoint(const std::filesystem::path& file, const ShearCell& cell, const CheckpointInfo& info);
+// Writes the state of `cell` to `file` atomically (an accelerated run is synchronized first).
+void write_checkpoint(const std::filesystem::path& file, ShearCell& cell, const CheckpointInfo& info);
 
 // Restores `cell`, which must have been constructed from the same spec, from `file`. Throws
 // CheckpointMismatch when `identity` differs from the checkpoint's, std::runtime_error (io::H5Error)
