@@ -101,8 +101,36 @@ TEST_CASE("in a sheared bed the list (affine-corrected rebuild criterion) never 
   sys.set_shearing(true);
   const std::int64_t builds0 = sys.counters().neighbor_builds;
   std::size_t checks = 0, mismatches = 0;
+  // Beside the production criterion, the plain rule on the same trajectory: a list expires when
+  // some particle has moved skin/2 from where the build saw it (x0, y0, z0), shear included.
+  // For each interval between two production builds: its length, and the step at which the plain
+  // rule would already have expired.
+  const Box box = sys.box();
+  auto raw_displacement = [&box](const Particles& p) {
+    double d2 = 0.0;
+    for (std::size_t k = 0; k < p.size(); ++k) {
+      double dx = p.x[k] - p.x0[k], dy = p.y[k] - p.y0[k];
+      dx -= box.length * std::round(dx / box.length);
+      dy -= box.width * std::round(dy / box.width);
+      const double dz = p.z[k] - p.z0[k];
+      d2 = std::max(d2, dx * dx + dy * dy + dz * dz);
+    }
+    return std::sqrt(d2);
+  };
+  std::int64_t builds = sys.counters().neighbor_builds, since = 0, plain_at = -1;
+  std::vector<std::int64_t> intervals, plain_expiry;
   for (int k = 0; k < 6000; ++k) {
     sys.step();
+    ++since;
+    if (sys.counters().neighbor_builds != builds) {  // a production rebuild in this step
+      intervals.push_back(since);
+      plain_expiry.push_back(plain_at);
+      builds = sys.counters().neighbor_builds;
+      since = 0;
+      plain_at = -1;
+    } else if (plain_at < 0 && raw_displacement(sys.particles()) > 0.5 * sys.neighbors().skin) {
+      plain_at = since;
+    }
     if (k % 50 == 0) {
       ++checks;
       mismatches += listed_pairs(sys.particles(), sys.box(), sys.neighbors(), 0.0) !=
@@ -112,4 +140,21 @@ TEST_CASE("in a sheared bed the list (affine-corrected rebuild criterion) never 
   INFO(sys.counters().neighbor_builds - builds0 << " rebuilds in 6000 steps");
   CHECK(mismatches == 0);
   CHECK(checks == 120);
+  // The plain rule expires inside almost every interval the production criterion lets run, and
+  // earlier: the production list lives longer than the plain skin/2 one would on this
+  // trajectory (measured: 58 against 30 steps at five times the default shear rate, where the
+  // shear's own term s cut shortens the production limit fastest).
+  REQUIRE(intervals.size() > 3);
+  std::size_t expired = 0;
+  double life = 0.0, plain_life = 0.0;
+  for (std::size_t i = 1; i < intervals.size(); ++i) {
+    if (plain_expiry[i] < 0) continue;
+    ++expired;
+    life += static_cast<double>(intervals[i]);
+    plain_life += static_cast<double>(plain_expiry[i]);
+  }
+  INFO(intervals.size() << " intervals; the plain rule expired in " << expired << ", after " << plain_life / expired
+                        << " steps on average against the production list's " << life / expired);
+  CHECK(static_cast<double>(expired) >= 0.9 * static_cast<double>(intervals.size() - 1));
+  CHECK(life > 1.5 * plain_life);
 }
