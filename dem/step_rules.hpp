@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "dem/hd.hpp"
+#include "dem/integrator.hpp"
 
 namespace segflow::dem {
 
@@ -44,6 +45,15 @@ inline void lid_final_kick(Lid& lid, const LidLoad& load, double half_dt) {
 SEGFLOW_HD double verlet_displacement_limit(double skin, double cut, double shear_rate_at_build, double t_since_build) {
   const double s = std::fabs(shear_rate_at_build) * t_since_build;
   return (skin - s * cut) / (2.0 + 2.0 * s);
+}
+// A particle's squared non-affine displacement since the build, from its position then (x0, y0,
+// z0): the imposed shear's own displacement shift z0 along x, shift = gammadot_build (t - t_build),
+// taken out; minimum image in x and y.
+SEGFLOW_HD double nonaffine_displacement2(double x, double y, double z, double x0, double y0, double z0, double shift,
+                                          double L, double W) {
+  const double dx = min_image(x - x0 - shift * z0, L, 0.5 * L), dy = min_image(y - y0, W, 0.5 * W);
+  const double dz = z - z0;
+  return dx * dx + dy * dy + dz * dz;
 }
 // The list must be rebuilt: the shear rate changed since the build, or a_max <= 0, or some
 // particle moved (non-affinely) beyond a_max in the drift pass.

@@ -136,7 +136,7 @@ struct KickDriftArrays {
 SEGFLOW_VECTOR_CLONES DriftTotals kick_drift_block(const KickDriftArrays& A, const KickDriftStep S, std::size_t k0,
                                                  std::size_t k1) {
   const KickDriftArrays P = A;
-  const double h = S.half_dt, dt = S.dt, L = S.L, W = S.W, hL = 0.5 * S.L, hW = 0.5 * S.W, shift = S.shift;
+  const double h = S.half_dt, dt = S.dt, L = S.L, W = S.W, shift = S.shift;
   double zl = 0.0, zs = 0.0;
   int far = 0;  // an integer flag: a floating max would not vectorize without -ffinite-math-only
 #pragma GCC ivdep
@@ -157,11 +157,8 @@ SEGFLOW_VECTOR_CLONES DriftTotals kick_drift_block(const KickDriftArrays& A, con
     xk = wrap(xk, L);
     yk = wrap(yk, W);
     P.x[k] = xk; P.y[k] = yk; P.z[k] = zk;
-    // Non-affine displacement since the build: the imposed shear's own displacement
-    // gammadot z0 (t - t_build) along x is taken out (the rebuild criterion, step_driver.hpp).
-    const double dx = min_image(xk - P.x0[k] - shift * P.z0[k], L, hL), dy = min_image(yk - P.y0[k], W, hW);
-    const double dz = zk - P.z0[k];
-    far |= dx * dx + dy * dy + dz * dz > S.limit2 ? 1 : 0;
+    // The rebuild criterion's displacement (step_rules.hpp).
+    far |= nonaffine_displacement2(xk, yk, zk, P.x0[k], P.y0[k], P.z0[k], shift, L, W) > S.limit2 ? 1 : 0;
   }
   // The species' volume-weighted heights in a loop of their own: a floating-point sum may not
   // be reordered into vector lanes, which would keep the loop above scalar.

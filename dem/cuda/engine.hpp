@@ -258,7 +258,7 @@ class DeviceEngine final : public Accelerator {
 
   DriftTotals kick_drift(const KickDriftStep& S) {
     const DeviceView v = view_;
-    const double h = S.half_dt, dt = S.dt, L = S.L, W = S.W, hL = 0.5 * L, hW = 0.5 * W, shift = S.shift;
+    const double h = S.half_dt, dt = S.dt, L = S.L, W = S.W, shift = S.shift;
     double* r0 = red0_.p;
     double* r1 = red1_.p;
     double* r2 = red2_.p;
@@ -281,9 +281,7 @@ class DeviceEngine final : public Accelerator {
       const bool large = v.species[k] == kLarge;
       r0[k] = large ? zv : 0.0;
       r1[k] = large ? 0.0 : zv;
-      const double dx = min_image(xk - v.x0[k] - shift * v.z0[k], L, hL), dy = min_image(yk - v.y0[k], W, hW);
-      const double dz = zk - v.z0[k];
-      r2[k] = dx * dx + dy * dy + dz * dz;
+      r2[k] = nonaffine_displacement2(xk, yk, zk, v.x0[k], v.y0[k], v.z0[k], shift, L, W);
     });
     const Sum3 red = ex_.transform_reduce(
         n_, [=] SEGFLOW_LAMBDA(std::size_t k) { return Sum3{r0[k], r1[k], r2[k]}; }, Sum3{0.0, 0.0, 0.0},

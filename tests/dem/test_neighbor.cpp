@@ -153,8 +153,9 @@ TEST_CASE("in a sheared bed the list (affine-corrected rebuild criterion) never 
     life += static_cast<double>(intervals[i]);
     plain_life += static_cast<double>(plain_expiry[i]);
   }
-  INFO(intervals.size() << " intervals; the plain rule expired in " << expired << ", after " << plain_life / expired
-                        << " steps on average against the production list's " << life / expired);
-  CHECK(static_cast<double>(expired) >= 0.9 * static_cast<double>(intervals.size() - 1));
+  const double n_expired = static_cast<double>(expired);
+  INFO(intervals.size() << " intervals; the plain rule expired in " << expired << ", after " << plain_life / n_expired
+                        << " steps on average against the production list's " << life / n_expired);
+  CHECK(n_expired >= 0.9 * static_cast<double>(intervals.size() - 1));
   CHECK(life > 1.5 * plain_life);
 }
