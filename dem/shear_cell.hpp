@@ -109,8 +109,12 @@ class ShearCell {
   std::int64_t phase_steps() const { return phase_step_; }  // steps done in the current phase
   double phase_time() const { return static_cast<double>(phase_step_) * sys_.dt(); }
 
+  // The System's state and every member of the run's protocol and measurements, each by name,
+  // for a checkpoint archive (System::persist says what an archive is; dem/checkpoint.cpp).
+  template <class Archive>
+  void persist(Archive& ar);
+
  private:
-  friend struct CheckpointAccess;  // checkpoint.cpp saves and restores every member
   void sample();
   void accumulate_profiles();
   ShearCellSpec spec_;
@@ -128,5 +132,55 @@ class ShearCell {
   std::vector<double> bin_u_, bin_n_, bin_vol_, bin_vol_l_, bin_sigma_;
   std::size_t profile_samples_ = 0;
 };
+
+template <class Archive>
+void ShearCell::persist(Archive& ar) {
+  sys_.persist(ar);
+  ar.values("/cell/t", t_, "SI");
+  ar.values("/cell/F_res_l", Fl_, "SI");
+  ar.values("/cell/F_res_s", Fs_, "SI");
+  ar.values("/cell/delta", delta_, "SI");
+  ar.values("/cell/lid", lid_, "SI");
+  ar.values("/cell/kinetic_energy", ke_, "SI");
+  ar.values("/cell/bin_u", bin_u_, "SI");
+  ar.values("/cell/bin_n", bin_n_, "SI");
+  ar.values("/cell/bin_vol", bin_vol_, "SI");
+  ar.values("/cell/bin_vol_l", bin_vol_l_, "SI");
+  ar.values("/cell/bin_sigma", bin_sigma_, "SI");
+  const char* g = "/cell";
+  ar.scalar(g, "phase", phase_);
+  ar.require(phase_ == Phase::prepare || phase_ == Phase::shear || phase_ == Phase::done, "unknown phase");
+  ar.scalar(g, "phase_step", phase_step_);
+  ar.scalar(g, "touching_sum", touching_sum_);
+  ar.scalar(g, "touching_samples", touching_samples_);
+  ar.scalar(g, "delta_at_start", delta_at_start_);
+  ar.scalar(g, "window_started", window_started_);
+  ar.scalar(g, "profile_samples", profile_samples_);
+  // The snapshots, flattened: one time each, then 3 n_l and 3 n_s coordinates each.
+  const std::size_t nl3 = 3 * sys_.n_large(), ns3 = 3 * sys_.n_small();
+  std::vector<double> times, large, small;
+  for (const Snapshot& sn : snaps_) {
+    times.push_back(sn.time);
+    large.insert(large.end(), sn.large.begin(), sn.large.end());
+    small.insert(small.end(), sn.small.begin(), sn.small.end());
+  }
+  ar.values("/cell/snapshots/time", times, "s");
+  ar.values("/cell/snapshots/large", large, "m");
+  ar.values("/cell/snapshots/small", small, "m");
+  if constexpr (Archive::reading) {
+    ar.require(large.size() == times.size() * nl3 && small.size() == times.size() * ns3,
+               "inconsistent snapshot arrays");
+    snaps_.clear();
+    for (std::size_t k = 0; k < times.size(); ++k) {
+      Snapshot sn;
+      sn.time = times[k];
+      sn.large.assign(large.begin() + static_cast<std::ptrdiff_t>(k * nl3),
+                      large.begin() + static_cast<std::ptrdiff_t>((k + 1) * nl3));
+      sn.small.assign(small.begin() + static_cast<std::ptrdiff_t>(k * ns3),
+                      small.begin() + static_cast<std::ptrdiff_t>((k + 1) * ns3));
+      snaps_.push_back(std::move(sn));
+    }
+  }
+}
 
 }  // namespace segflow::dem

@@ -151,10 +151,15 @@ class System {
   const BedTotals& bed_totals() const { return bed_; }
   void take_state(Particles p, NeighborList* list, const StepState& st);
 
+  // Every member the future of a run depends on (particles, list with history, lid, clock,
+  // species sums, rebuild state, counters, timers), each by name, walked by a checkpoint archive
+  // that either records or assigns it (dem/checkpoint.cpp), so a resumed run continues bit for
+  // bit. A member added to System and left out here breaks that, and the checkpoint tests fail.
+  // The host copy must be current (synchronize()) and, when restoring, no accelerator attached.
+  template <class Archive>
+  void persist(Archive& ar);
+
  private:
-  // dem/checkpoint.cpp saves and restores every member (particles, list with history, lid,
-  // clock, species sums, rebuild state), so a resumed run continues bit for bit.
-  friend struct CheckpointAccess;
   void require_state() const;  // throws while the host copy lags the accelerator
   void require_list() const;   // likewise for the neighbour list
   void pull(bool with_list);
@@ -176,5 +181,70 @@ class System {
   GluedWalls glued_;
   AcceleratorSlot accel_;
 };
+
+// Archive: static constexpr bool reading; values(path, vector&, unit = "1"); scalar(group, name,
+// member&) for arithmetic, bool and enum members; require(ok, what) refuses an inconsistent file.
+template <class Archive>
+void System::persist(Archive& ar) {
+  const std::size_t n = p_.size();
+  for (const Particles::NamedArray& a : p_.double_arrays()) {
+    ar.values(std::string("/particles/") + a.name, *a.values, "SI");
+    ar.require(a.values->size() == n, std::string("/particles/") + a.name + " has the wrong length");
+  }
+  ar.values("/particles/species", p_.species);
+  ar.values("/particles/id", p_.id);
+  ar.values("/neighbors/start", nl_.start);
+  ar.values("/neighbors/j", nl_.j);
+  ar.values("/neighbors/m_eff", nl_.m_eff, "kg");
+  ar.values("/neighbors/xi", nl_.xi, "m");
+  ar.require(p_.species.size() == n && p_.id.size() == n && nl_.start.size() == n + 1 &&
+                 nl_.m_eff.size() == nl_.j.size() && nl_.xi.size() == 3 * nl_.j.size() &&
+                 static_cast<std::size_t>(nl_.start.back()) == nl_.j.size(),
+             "inconsistent particle or neighbour arrays");
+  if (!glued_.empty()) {  // the glued spheres themselves follow from the scene; their springs do not
+    const std::size_t slots = glued_.slot_j.size();
+    ar.values("/glued/slot_j", glued_.slot_j);
+    ar.values("/glued/slot_xi", glued_.slot_xi, "m");
+    ar.require(glued_.slot_j.size() == slots && glued_.slot_xi.size() == 3 * slots, "inconsistent bumpy-wall springs");
+  }
+  const char* g = "/system";
+  ar.scalar(g, "time", st_.time);
+  ar.scalar(g, "lid_z", st_.lid.z);
+  ar.scalar(g, "lid_vz", st_.lid.vz);
+  ar.scalar(g, "lid_pvz", st_.lid.pvz);
+  ar.scalar(g, "lid_fz", st_.lid.fz);
+  ar.scalar(g, "lid_x", st_.lid.x);
+  ar.scalar(g, "vol_l", bed_.vol_l);
+  ar.scalar(g, "vol_s", bed_.vol_s);
+  ar.scalar(g, "mbar_l", bed_.mbar_l);
+  ar.scalar(g, "mbar_s", bed_.mbar_s);
+  ar.scalar(g, "Z_l", st_.Z_l);
+  ar.scalar(g, "Z_s", st_.Z_s);
+  ar.scalar(g, "spring_large", st_.spring.large);
+  ar.scalar(g, "spring_small", st_.spring.small);
+  ar.scalar(g, "spring_delta", st_.spring.delta);
+  ar.scalar(g, "build_time", st_.build_time);
+  ar.scalar(g, "build_shear", st_.build_shear);
+  ar.scalar(g, "cut_max", bed_.cut_max);
+  ar.scalar(g, "skin", nl_.skin);
+  ar.scalar(g, "timer_integrate", timers_.integrate);
+  ar.scalar(g, "timer_neighbor", timers_.neighbor);
+  ar.scalar(g, "timer_contacts", timers_.contacts);
+  ar.scalar(g, "timer_effects", timers_.effects);
+  ar.scalar(g, "gravity_visits", st_.counters.gravity);
+  ar.scalar(g, "contacts_visits", st_.counters.contacts);
+  ar.scalar(g, "walls_visits", st_.counters.walls);
+  ar.scalar(g, "shear_stabilizer_visits", st_.counters.shear_stabilizer);
+  ar.scalar(g, "restoring_spring_visits", st_.counters.restoring_spring);
+  ar.scalar(g, "steps", st_.counters.steps);
+  ar.scalar(g, "neighbor_builds", st_.counters.neighbor_builds);
+  ar.scalar(g, "touching", st_.counters.touching);
+  ar.scalar(g, "list_builds", nl_.builds);
+  ar.scalar(g, "shearing", shearing_);
+  ar.scalar(g, "rebuild_due", st_.rebuild_due);
+  ar.scalar(g, "n_l", bed_.n_l);
+  ar.scalar(g, "n_s", bed_.n_s);
+  ar.require(bed_.n_l + bed_.n_s == n, "n_l + n_s differs from the particles held");
+}
 
 }  // namespace segflow::dem

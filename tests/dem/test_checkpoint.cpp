@@ -1,9 +1,11 @@
 // Checkpoint and resume: with one thread, a run checkpointed half-way and continued in
 // a fresh ShearCell equals the uninterrupted run bit for bit (particles, neighbour list with
-// contact history, lid, clock, every measurement); a checkpoint of another scene is refused; and
+// contact history, lid, clock, every measurement); a checkpoint of another scene or a damaged one is refused; and
 // the command line's kill-and-resume gives the uninterrupted run's results.
 #include <omp.h>
 #include <sys/wait.h>
+
+#include <hdf5.h>
 
 #include <catch2/catch.hpp>
 #include <cstdlib>
@@ -50,6 +52,21 @@ int run_cli(const std::string& args) {
   const int st = std::system(cmd.c_str());
   if (WIFSIGNALED(st)) return 128 + WTERMSIG(st);
   return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+// Replaces one dataset of an HDF5 file in place by `values` (a damaged checkpoint).
+void replace_dataset(const fs::path& file, const char* dataset, const std::vector<double>& values) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  REQUIRE(f >= 0);
+  REQUIRE(H5Ldelete(f, dataset, H5P_DEFAULT) >= 0);
+  const hsize_t n = values.size();
+  const hid_t space = H5Screate_simple(1, &n, nullptr);
+  const hid_t d = H5Dcreate2(f, dataset, H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  REQUIRE(d >= 0);
+  REQUIRE(H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) >= 0);
+  H5Dclose(d);
+  H5Sclose(space);
+  H5Fclose(f);
 }
 
 }  // namespace
@@ -129,6 +146,25 @@ TEST_CASE("checkpoint half-way, restore into a fresh cell: bit-identical to the 
   bigger.bed.depth *= 2;
   ShearCell other_bed(bigger);
   CHECK_THROWS_AS(read_checkpoint(file, other_bed, identity), CheckpointMismatch);
+
+  // A damaged checkpoint of this scene: refused, naming the file and what is inconsistent.
+  auto refusal = [&](const char* dataset, std::vector<double> values) -> std::string {
+    const fs::path damaged = dir / "damaged.h5";
+    fs::copy_file(file, damaged, fs::copy_options::overwrite_existing);
+    replace_dataset(damaged, dataset, values);
+    ShearCell fresh(tiny_spec());
+    try {
+      read_checkpoint(damaged, fresh, identity);
+    } catch (const std::runtime_error& e) {
+      return e.what();
+    }
+    return "accepted";
+  };
+  const std::string short_list = refusal("/neighbors/m_eff", {1e-3});
+  CHECK(short_list.find("damaged.h5") != std::string::npos);
+  CHECK(short_list.find("inconsistent particle or neighbour arrays") != std::string::npos);
+  const std::string short_array = refusal("/particles/vx", {0.0, 0.0});
+  CHECK(short_array.find("/particles/vx has the wrong length") != std::string::npos);
   fs::remove_all(dir);
 }
 
