@@ -46,11 +46,13 @@ struct Effects {
 };
 
 // What each effect's own loop visited, counted inside that loop: particles for the body effects
-// and the walls, neighbour-list entries for the contacts. An absent effect's loop never runs, so
-// its count stays zero. (The CUDA engine evaluates every listed effect in one fused kernel over
+// and the walls, neighbour-list entries for the contacts, and for bumpy walls (the walls of a
+// scene with glued spheres) the particles whose glued spheres were looked up. An absent effect's
+// loop never runs, so its count stays zero. (The CUDA engine evaluates every listed effect in one fused kernel over
 // all particles and books n per listed effect and its full list's entries: cuda/engine.hpp.)
 struct Counters {
   std::int64_t gravity = 0, contacts = 0, walls = 0, shear_stabilizer = 0, restoring_spring = 0;
+  std::int64_t bumpy_walls = 0;
   std::int64_t steps = 0;
   std::int64_t neighbor_builds = 0;
   std::int64_t touching = 0;  // pair contacts at the last force evaluation
@@ -109,7 +111,7 @@ struct DriftTotals {
 // What one force evaluation visited and produced.
 struct ForceTotals {
   double lid_fz = 0.0;  // z force of the particles on the lid [N]
-  std::int64_t gravity = 0, shear_stabilizer = 0, restoring_spring = 0, walls = 0;  // particles visited
+  std::int64_t gravity = 0, shear_stabilizer = 0, restoring_spring = 0, walls = 0, bumpy_walls = 0;  // particles visited
   std::int64_t entries = 0, touching = 0;  // list entries examined, pairs touching
 };
 
@@ -146,6 +148,7 @@ void evaluate_forces(Backend& b, StepState& st, Timers& tm, const StepInputs& in
   c.shear_stabilizer += f.shear_stabilizer;
   c.restoring_spring += f.restoring_spring;
   c.walls += f.walls;
+  c.bumpy_walls += f.bumpy_walls;
   c.contacts += f.entries;
   if (e.contacts) c.touching = f.touching;
 }

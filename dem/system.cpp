@@ -412,6 +412,7 @@ class CpuBackend {
       out.shear_stabilizer += part[t].shear_stabilizer;
       out.restoring_spring += part[t].restoring_spring;
       out.walls += part[t].walls;
+      out.bumpy_walls += part[t].bumpy_walls;
       out.entries += part[t].entries;
       out.touching += part[t].touching;
     }
@@ -423,7 +424,7 @@ class CpuBackend {
   // threads' entries share a cache line).
   struct Part {
     double lid_f = 0.0;
-    std::int64_t gravity = 0, shear_stabilizer = 0, restoring_spring = 0, walls = 0;
+    std::int64_t gravity = 0, shear_stabilizer = 0, restoring_spring = 0, walls = 0, bumpy_walls = 0;
     std::int64_t entries = 0, touching = 0;
     std::size_t spill_begin = 0, spill_size = 0;  // the partners [begin, begin + size) in the spill
     std::exception_ptr error;                     // an exception must not leave an OpenMP region
@@ -471,7 +472,7 @@ class CpuBackend {
     if (spring) my.restoring_spring = restoring_spring_block(F.fz, P.species.data(), sp, k0, k1);
     if (!walls) return;
     // Locals in the loop, stored once: neighbouring threads' Part entries share a cache line.
-    std::int64_t visits = 0;
+    std::int64_t visits = 0, glued_visits = 0;
     double lid_f = 0.0;
     try {
       for (std::size_t k = k0; k < k1; ++k) {
@@ -487,9 +488,11 @@ class CpuBackend {
                              Vec3{P.pvx[k], P.pvy[k], P.pvz[k]}, Vec3{P.pwx[k], P.pwy[k], P.pwz[k]}};
         lid_f += wall_forces(law, B, P.mass[k], P.radius[k], P.z[k], m.v, m.w, m.pv, m.pw, P.xib_x[k], P.xib_y[k],
                              P.xit_x[k], P.xit_y[k], update_history, f, tq);
-        if (glued_reach)
+        if (glued_reach) {
+          ++glued_visits;
           lid_f += glued_forces(glued, law, P.id[k], Vec3{P.x[k], P.y[k], P.z[k]}, P.radius[k], P.mass[k], m, lid,
                                 update_history, f, tq);
+        }
         P.fx[k] = f.x; P.fy[k] = f.y; P.fz[k] = f.z;
         P.tx[k] = tq.x; P.ty[k] = tq.y; P.tz[k] = tq.z;
       }
@@ -497,8 +500,9 @@ class CpuBackend {
       my.error = std::current_exception();
     }
     my.walls = visits;
+    my.bumpy_walls = glued_visits;
     my.lid_f = lid_f;
-    }
+  }
 
   // Pair contacts of the particles a in [k0, k1) over the half list (the batch passes above).
   // Forces on partners b >= k1 go to this thread's spill buffer: a partner b > a lies in the

@@ -236,6 +236,7 @@ void System::persist(Archive& ar) {
   ar.scalar(g, "walls_visits", st_.counters.walls);
   ar.scalar(g, "shear_stabilizer_visits", st_.counters.shear_stabilizer);
   ar.scalar(g, "restoring_spring_visits", st_.counters.restoring_spring);
+  ar.scalar(g, "bumpy_walls_visits", st_.counters.bumpy_walls);
   ar.scalar(g, "steps", st_.counters.steps);
   ar.scalar(g, "neighbor_builds", st_.counters.neighbor_builds);
   ar.scalar(g, "touching", st_.counters.touching);

@@ -198,6 +198,37 @@ TEST_CASE("a sheared bed between bumpy walls: stable, confined, the lid drags th
   CHECK(spring);
 }
 
+TEST_CASE("bumpy walls count the particles whose glued spheres they looked up, flat walls none", "[dem][bumpy][effects]") {
+  // Expected from the positions this test sees: after a step, the particles and the lid stand
+  // where that step's forces were evaluated (the closing half kick moves only velocities). A
+  // particle reaches a glued sphere of radius R_g when z < r + R_g or z + r > H - R_g.
+  ShearCellSpec spec = bumpy_spec();
+  spec.settle_time = 0.03;  // settled onto the floor's glued spheres, the lid on top
+  ShearCell c(spec);
+  c.prepare();
+  System& s = c.system();
+  s.set_shearing(true);
+  const double Rg = s.glued_walls().radius;
+  REQUIRE(Rg > 0.0);
+  const std::int64_t before = s.counters().bumpy_walls;
+  std::int64_t expected = 0;
+  for (int step = 0; step < 40; ++step) {
+    s.step();
+    const Particles& p = s.particles();
+    for (std::size_t k = 0; k < p.size(); ++k)
+      expected += p.z[k] < p.radius[k] + Rg || p.z[k] + p.radius[k] > s.lid_z() - Rg ? 1 : 0;
+  }
+  CHECK(expected > 40);  // some particles are that close every step
+  CHECK(s.counters().bumpy_walls - before == expected);
+  CHECK(s.counters().walls > s.counters().bumpy_walls);  // the flat walls still check every particle
+
+  spec.bumpy_walls = false;
+  ShearCell flat(spec);
+  flat.system().run(40);
+  CHECK(flat.system().counters().bumpy_walls == 0);
+  CHECK(flat.system().counters().walls > 0);
+}
+
 TEST_CASE("bumpy walls: checkpoint and restore give the uninterrupted run bit for bit", "[dem][bumpy][checkpoint]") {
   const int saved = omp_get_max_threads();
   omp_set_num_threads(1);

@@ -145,7 +145,8 @@ TEST_CASE("each effect counts what its own loop visited: an absent effect's loop
   ph.P_wall = 100.0;
   ph.lid_mass = 0.01;
   const auto visits = [](const Counters& c) {
-    return std::vector<std::int64_t>{c.gravity, c.contacts, c.walls, c.shear_stabilizer, c.restoring_spring};
+    return std::vector<std::int64_t>{c.gravity, c.contacts, c.walls, c.shear_stabilizer, c.restoring_spring,
+                                     c.bumpy_walls};
   };
   for (const std::vector<std::string>& listed :
        {std::vector<std::string>{"gravity"}, std::vector<std::string>{"contacts"},
@@ -165,7 +166,7 @@ TEST_CASE("each effect counts what its own loop visited: an absent effect's loop
     const Effects& e = s.effects();
     const std::vector<std::int64_t> expected = {e.gravity ? evaluations * n : 0, e.contacts ? entries : 0,
                                                 e.walls ? evaluations * n : 0, e.shear_stabilizer ? evaluations * n : 0,
-                                                e.restoring_spring ? evaluations * n : 0};
+                                                e.restoring_spring ? evaluations * n : 0, 0};  // flat walls
     INFO("effects: " << Catch::Detail::stringify(listed));
     CHECK(visits(s.counters()) == expected);
     if (e.contacts) CHECK(entries > 0);
