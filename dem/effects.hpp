@@ -53,18 +53,22 @@ SEGFLOW_HD SpringForces restoring_spring(double K_r, double Z_l, double Z_s, dou
 // v_k - v_wall at the half step and predicted at the full step, with omega_k likewise.
 // xi: the particle's tangential spring with that wall. Returns false when not touching (and
 // clears xi: the contact opened).
+// gap = z - z_wall, the signed distance of the centre from the wall plane, |gap| < r assumed
+// (the CPU's batched wall pass calls this on contacts it has found touching).
+SEGFLOW_HD ContactResult touching_wall_contact(const ContactLaw& law, double gap, double r, Vec3 v_half, Vec3 w_half,
+                                               Vec3 v_full, Vec3 w_full, double mass, Vec3& xi, bool update_history) {
+  return contact_force(law, Vec3{0.0, 0.0, gap}, std::fabs(gap), r, 0.0, ContactVelocity{v_half, r * w_half},
+                       ContactVelocity{v_full, r * w_full}, Vec3{0.0, 0.0, v_half.z}, mass, xi, update_history);
+}
+SEGFLOW_HD bool touches_wall(double z, double z_wall, double r) { return std::fabs(z - z_wall) < r; }
 SEGFLOW_HD bool wall_contact(const ContactLaw& law, double z, double z_wall, double r, Vec3 v_half, Vec3 w_half,
                              Vec3 v_full, Vec3 w_full, double mass, Vec3& xi, bool update_history,
                              ContactResult& out) {
-  const double gap = z - z_wall;  // signed distance of the centre from the wall plane
-  const double d = std::fabs(gap);
-  if (d >= r) {
+  if (!touches_wall(z, z_wall, r)) {
     xi = Vec3{0.0, 0.0, 0.0};
     return false;
   }
-  const Vec3 rv{0.0, 0.0, gap};
-  out = contact_force(law, rv, d, r, 0.0, ContactVelocity{v_half, r * w_half}, ContactVelocity{v_full, r * w_full},
-                      Vec3{0.0, 0.0, v_half.z}, mass, xi, update_history);
+  out = touching_wall_contact(law, z - z_wall, r, v_half, w_half, v_full, w_full, mass, xi, update_history);
   return true;
 }
 
@@ -113,9 +117,6 @@ SEGFLOW_HD Vec3 body_forces(const BodyForces& B, bool large, double mass, double
   if (B.restoring_spring) fz += large ? B.F_l : B.F_s;
   return Vec3{fx, 0.0, fz};
 }
-
-// A particle can touch the floor or the lid (the wall pass skips the rest of the bed).
-SEGFLOW_HD bool near_walls(const BodyForces& B, double r, double z) { return z < r || z + r > B.lid_z; }
 
 // Both walls' contacts on one particle, added to f and t; the wall springs are the particle's
 // own (updated when asked, cleared when a contact is open). Returns the z force on the lid.

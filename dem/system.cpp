@@ -298,6 +298,52 @@ SEGFLOW_VECTOR_CLONES void evaluate_batch_frozen_history(PairBatch& B, const Mot
   evaluate_batch<false>(B, M, law);
 }
 
+// The flat walls' contacts run in the pair loop's three passes too: find (the particles of a
+// block touching the floor, |z| < r, or the lid, |z - H| < r; the bed is sorted by cell with z
+// slowest, so they are the block's first and last few percent and the branch is predictable),
+// evaluate (touching_wall_contact across a batch of contacts at once, SIMD), add (particle
+// order, the floor's contact before the lid's, as wall_forces adds them).
+struct WallBatch {
+  static constexpr int kCapacity = 128;
+  std::int32_t k[kCapacity];
+  double lid[kCapacity];  // 1: the lid's contact, 0: the floor's
+  double gap[kCapacity];  // z - z_wall
+  double xi_x[kCapacity], xi_y[kCapacity];
+  double Fx[kCapacity], Fy[kCapacity], Fz[kCapacity], Tx[kCapacity], Ty[kCapacity], Tz[kCapacity];
+};
+thread_local WallBatch tls_walls;
+
+struct WallMotion {
+  const double *vx, *vy, *vz, *wx, *wy, *wz, *pvx, *pvy, *pvz, *pwx, *pwy, *pwz, *radius, *mass;
+  Vec3 lid_v, lid_pv;
+};
+
+template <bool update_history>
+SEGFLOW_HD void evaluate_walls(WallBatch& B, int n, const WallMotion& M_in, const ContactLaw& law_in) {
+  const WallMotion M = M_in;
+  const ContactLaw law = law_in;
+#pragma GCC ivdep
+  for (int c = 0; c < n; ++c) {
+    const std::int32_t k = B.k[c];
+    const double top = B.lid[c];  // the wall's velocity: the lid's, or the floor's zero
+    const Vec3 v{M.vx[k] - top * M.lid_v.x, M.vy[k] - top * M.lid_v.y, M.vz[k] - top * M.lid_v.z};
+    const Vec3 pv{M.pvx[k] - top * M.lid_pv.x, M.pvy[k] - top * M.lid_pv.y, M.pvz[k] - top * M.lid_pv.z};
+    Vec3 xi{B.xi_x[c], B.xi_y[c], 0.0};
+    const ContactResult r = touching_wall_contact(law, B.gap[c], M.radius[k], v, Vec3{M.wx[k], M.wy[k], M.wz[k]}, pv,
+                                                  Vec3{M.pwx[k], M.pwy[k], M.pwz[k]}, M.mass[k], xi, update_history);
+    B.xi_x[c] = xi.x; B.xi_y[c] = xi.y;
+    B.Fx[c] = r.force.x; B.Fy[c] = r.force.y; B.Fz[c] = r.force.z;
+    B.Tx[c] = r.torque_a.x; B.Ty[c] = r.torque_a.y; B.Tz[c] = r.torque_a.z;
+  }
+}
+SEGFLOW_VECTOR_CLONES void evaluate_walls_with_history(WallBatch& B, int n, const WallMotion& M, const ContactLaw& law) {
+  evaluate_walls<true>(B, n, M, law);
+}
+SEGFLOW_VECTOR_CLONES void evaluate_walls_frozen_history(WallBatch& B, int n, const WallMotion& M,
+                                                         const ContactLaw& law) {
+  evaluate_walls<false>(B, n, M, law);
+}
+
 // The CPU backend of the step (step_driver.hpp): OpenMP loops over the System's own arrays.
 class CpuBackend {
  public:
@@ -317,11 +363,15 @@ class CpuBackend {
                             p.tx.data(),  p.ty.data(),  p.tz.data(),  p.inv_mass.data(), p.inv_inertia.data(),
                             p.volume.data(), p.x0.data(), p.y0.data(), p.z0.data(), p.species.data()};
     DriftTotals part[kMaxThreads];
-    const int team = parallel_blocks(p.size(), [&](std::size_t t, std::size_t k0, std::size_t k1) {
-      part[t] = kick_drift_block(A, S, k0, k1);
-    });
+    const int T = team();
+#pragma omp parallel num_threads(T)
+    {
+      const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+      const auto t = static_cast<std::size_t>(omp_get_thread_num());
+      part[t] = kick_drift_block(A, S, block_start(t, nt), block_start(t + 1, nt));
+    }
     DriftTotals d;
-    for (int t = 0; t < team; ++t) {
+    for (int t = 0; t < T; ++t) {
       d.zv_large += part[t].zv_large;
       d.zv_small += part[t].zv_small;
       d.moved_beyond_limit = d.moved_beyond_limit || part[t].moved_beyond_limit;
@@ -360,30 +410,18 @@ class CpuBackend {
   // itself. The phases are timed on thread 0 (its barrier wait counts as contacts).
   ForceTotals forces(const BodyForces& B, const Lid& lid_state, bool update_history, double kick_half_dt,
                      Timers& tm) {
-    const std::size_t n = p_.size();
-    const int T = n >= kParallelMin ? std::min(threads_, kMaxThreads) : 1;
+    const int T = team();
     if (spills_.size() < static_cast<std::size_t>(T)) spills_.resize(static_cast<std::size_t>(T));
     const bool body = effects_.any_body_effect() || effects_.walls, pairs = effects_.contacts;
     const bool kick = kick_half_dt != 0.0;
     Part part[kMaxThreads];
     double seconds[3] = {0.0, 0.0, 0.0};  // effects, contacts, final kick (thread 0)
     const Mark m0 = mark();
-    // Thread t of nt takes [split(t), split(t + 1)): with contacts the blocks share the list's
-    // entries equally (the pair loop is most of the work, and the top of the bed, under the
-    // lid, has fewer partners per particle than the core).
-    const std::int32_t* start = nl_.start.data();
-    auto split = [&](std::size_t t, std::size_t nt) -> std::size_t {
-      if (t >= nt) return n;
-      if (!pairs) return thread_block(n, t, nt).first;
-      const auto target = static_cast<std::int32_t>(static_cast<std::int64_t>(start[n]) * static_cast<std::int64_t>(t) /
-                                                    static_cast<std::int64_t>(nt));
-      return static_cast<std::size_t>(std::lower_bound(start, start + n, target) - start);
-    };
 #pragma omp parallel num_threads(T)
     {
       const auto nt = static_cast<std::size_t>(omp_get_num_threads());
       const auto t = static_cast<std::size_t>(omp_get_thread_num());
-      const std::size_t k0 = split(t, nt), k1 = split(t + 1, nt);
+      const std::size_t k0 = block_start(t, nt), k1 = block_start(t + 1, nt);
       Part& my = part[t];
       my = Part{};
       if (body) body_and_walls(B, lid_state, update_history, k0, k1, my);
@@ -420,6 +458,23 @@ class CpuBackend {
   }
 
  private:
+  int team() const { return p_.size() >= kParallelMin ? std::min(threads_, kMaxThreads) : 1; }
+
+  // Thread t of nt takes the particles [block_start(t), block_start(t + 1)) in every pass of a
+  // step (kick-drift, effects, pairs, final kick), so its particles stay in its own core's cache
+  // from pass to pass. With contacts the blocks share the list's entries equally (the pair loop
+  // is most of the work, and the top of the bed, under the lid, has fewer partners per particle
+  // than the core).
+  std::size_t block_start(std::size_t t, std::size_t nt) const {
+    const std::size_t n = p_.size();
+    if (t >= nt) return n;
+    if (!effects_.contacts || nl_.start.size() != n + 1) return thread_block(n, t, nt).first;
+    const std::int32_t* start = nl_.start.data();
+    const auto target = static_cast<std::int32_t>(static_cast<std::int64_t>(start[n]) * static_cast<std::int64_t>(t) /
+                                                  static_cast<std::int64_t>(nt));
+    return static_cast<std::size_t>(std::lower_bound(start, start + n, target) - start);
+  }
+
   // One thread's share of a force evaluation. Written once at the end of each phase (neighbouring
   // threads' entries share a cache line).
   struct Part {
@@ -459,49 +514,102 @@ class CpuBackend {
                       Part& my) {
     const bool grav = B.gravity, stab = B.shear_stabilizer, spring = B.restoring_spring, walls = B.walls;
     const SpringForces sp{B.F_l, B.F_s, 0.0};
-    const ContactLaw law = law_;
     Particles& P = p_;
-    GluedWalls& glued = glued_;
     const ForceArrays F{P.fx.data(), P.fy.data(), P.fz.data(), P.tx.data(), P.ty.data(), P.tz.data()};
-    const bool bumpy = walls && !glued.empty();
-    const LidFrame lid{lid_state.z, lid_state.x, B.lid_v, B.lid_pv};
     if (grav) my.gravity = gravity_block(F.fz, P.mass.data(), B.g, k0, k1);
     if (stab)
       my.shear_stabilizer = shear_stabilizer_block(F.fx, P.mass.data(), P.z.data(), P.pvx.data(), B.K_s,
                                                    B.K_s_per_mass, B.shear_rate, k0, k1);
     if (spring) my.restoring_spring = restoring_spring_block(F.fz, P.species.data(), sp, k0, k1);
     if (!walls) return;
-    // Locals in the loop, stored once: neighbouring threads' Part entries share a cache line.
-    std::int64_t visits = 0, glued_visits = 0;
+    my.walls = flat_walls(B, update_history, k0, k1, my.lid_f);
+    if (!glued_.empty())
+      my.bumpy_walls = bumpy_walls(LidFrame{lid_state.z, lid_state.x, B.lid_v, B.lid_pv}, update_history, k0, k1, my);
+  }
+
+  // The flat walls on particles [k0, k1) in batches (WallBatch above); returns the particles
+  // visited and adds the particles' z force on the lid to lid_f.
+  std::int64_t flat_walls(const BodyForces& B, bool update_history, std::size_t k0, std::size_t k1, double& lid_f) {
+    Particles& P = p_;
+    const WallMotion M{P.vx.data(),  P.vy.data(),  P.vz.data(),  P.wx.data(),     P.wy.data(),
+                       P.wz.data(),  P.pvx.data(), P.pvy.data(), P.pvz.data(),    P.pwx.data(),
+                       P.pwy.data(), P.pwz.data(), P.radius.data(), P.mass.data(), B.lid_v, B.lid_pv};
+    const ContactLaw law = law_;
+    const double H = B.lid_z;
+    double* xib_x = P.xib_x.data(); double* xib_y = P.xib_y.data();
+    double* xit_x = P.xit_x.data(); double* xit_y = P.xit_y.data();
+    double* Fx = P.fx.data(); double* Fy = P.fy.data(); double* Fz = P.fz.data();
+    double* Tx = P.tx.data(); double* Ty = P.ty.data(); double* Tz = P.tz.data();
+    WallBatch& W = tls_walls;
+    int kept = 0;
+    double lid_sum = 0.0;
+    auto flush = [&] {
+      if (update_history) evaluate_walls_with_history(W, kept, M, law);
+      else evaluate_walls_frozen_history(W, kept, M, law);
+      for (int c = 0; c < kept; ++c) {
+        const auto k = static_cast<std::size_t>(W.k[c]);
+        Fx[k] += W.Fx[c]; Fy[k] += W.Fy[c]; Fz[k] += W.Fz[c];
+        Tx[k] += W.Tx[c]; Ty[k] += W.Ty[c]; Tz[k] += W.Tz[c];
+        if (W.lid[c] != 0.0) {
+          lid_sum -= W.Fz[c];
+          xit_x[k] = W.xi_x[c]; xit_y[k] = W.xi_y[c];
+        } else {
+          xib_x[k] = W.xi_x[c]; xib_y[k] = W.xi_y[c];
+        }
+      }
+      kept = 0;
+    };
+    // A contact that is open forgets its spring; a touching one gets its new spring in the flush.
+    auto add = [&](std::size_t k, double top, double gap, double sx, double sy) {
+      W.k[kept] = static_cast<std::int32_t>(k);
+      W.lid[kept] = top;
+      W.gap[kept] = gap;
+      W.xi_x[kept] = sx; W.xi_y[kept] = sy;
+      if (++kept == WallBatch::kCapacity) flush();
+    };
+    std::int64_t visits = 0;
+    for (std::size_t k = k0; k < k1; ++k) {
+      ++visits;
+      const double r = P.radius[k], z = P.z[k];
+      const bool floor = touches_wall(z, 0.0, r), top = touches_wall(z, H, r);
+      if (floor) add(k, 0.0, z, xib_x[k], xib_y[k]);
+      else xib_x[k] = xib_y[k] = 0.0;
+      if (top) add(k, 1.0, z - H, xit_x[k], xit_y[k]);
+      else xit_x[k] = xit_y[k] = 0.0;
+    }
+    flush();
+    lid_f += lid_sum;
+    return visits;
+  }
+
+  // The glued spheres of the bumpy walls, after the flat walls, on the particles of [k0, k1)
+  // within their reach; returns the particles whose glued spheres were looked up.
+  std::int64_t bumpy_walls(const LidFrame& lid, bool update_history, std::size_t k0, std::size_t k1, Part& my) {
+    Particles& P = p_;
+    GluedWalls& glued = glued_;
+    const ContactLaw law = law_;
+    std::int64_t visits = 0;
     double lid_f = 0.0;
     try {
       for (std::size_t k = k0; k < k1; ++k) {
-        ++visits;
-        const bool glued_reach = bumpy && near_glued(glued, P.radius[k], P.z[k], lid.z);
-        if (!glued_reach && !near_walls(B, P.radius[k], P.z[k])) {
-          P.xib_x[k] = P.xib_y[k] = P.xit_x[k] = P.xit_y[k] = 0.0;  // no wall contact: no wall spring
-          if (bumpy && update_history) forget_glued(glued, P.id[k]);
+        if (!near_glued(glued, P.radius[k], P.z[k], lid.z)) {
+          if (update_history) forget_glued(glued, P.id[k]);
           continue;
         }
+        ++visits;
         Vec3 f{P.fx[k], P.fy[k], P.fz[k]}, tq{P.tx[k], P.ty[k], P.tz[k]};
         const SphereMotion m{Vec3{P.vx[k], P.vy[k], P.vz[k]}, Vec3{P.wx[k], P.wy[k], P.wz[k]},
                              Vec3{P.pvx[k], P.pvy[k], P.pvz[k]}, Vec3{P.pwx[k], P.pwy[k], P.pwz[k]}};
-        lid_f += wall_forces(law, B, P.mass[k], P.radius[k], P.z[k], m.v, m.w, m.pv, m.pw, P.xib_x[k], P.xib_y[k],
-                             P.xit_x[k], P.xit_y[k], update_history, f, tq);
-        if (glued_reach) {
-          ++glued_visits;
-          lid_f += glued_forces(glued, law, P.id[k], Vec3{P.x[k], P.y[k], P.z[k]}, P.radius[k], P.mass[k], m, lid,
-                                update_history, f, tq);
-        }
+        lid_f += glued_forces(glued, law, P.id[k], Vec3{P.x[k], P.y[k], P.z[k]}, P.radius[k], P.mass[k], m, lid,
+                              update_history, f, tq);
         P.fx[k] = f.x; P.fy[k] = f.y; P.fz[k] = f.z;
         P.tx[k] = tq.x; P.ty[k] = tq.y; P.tz[k] = tq.z;
       }
     } catch (...) {
       my.error = std::current_exception();
     }
-    my.walls = visits;
-    my.bumpy_walls = glued_visits;
-    my.lid_f = lid_f;
+    my.lid_f += lid_f;
+    return visits;
   }
 
   // Pair contacts of the particles a in [k0, k1) over the half list (the batch passes above).

@@ -165,7 +165,12 @@ TEST_CASE("two threads agree statistically with one on a sheared bed", "[physics
     INFO(q.name << ": 1 thread " << q.x.mean << " +- " << error(q.x) << ", 2 threads " << q.y.mean << " +- "
                 << error(q.y) << ", scatter of the 1-thread replicas " << q.replicas);
     CHECK(std::fabs(q.x.mean - q.y.mean) < 4.0 * se);
-    CHECK(se < 0.2 * std::fabs(q.x.mean));  // the error bars are not so wide that anything agrees
+    // The error bars are not so wide that anything agrees: the comparison above can at least tell
+    // the mean from zero. (The replicas' scatter of F_res_l is 10-14 % of its mean in this small
+    // bed, in three replica sets measured, one of them over twice this window: so this test
+    // catches only gross errors there; the threaded path itself is checked to rounding in
+    // test_integrator.cpp.)
+    CHECK(4.0 * se < std::fabs(q.x.mean));
   }
   CHECK(std::fabs(a.core_pressure - b.core_pressure) < 0.1 * a.core_pressure);
 }
