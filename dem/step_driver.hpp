@@ -31,7 +31,6 @@
 
 #include "dem/contact.hpp"
 #include "dem/effects.hpp"
-#include "dem/neighbor.hpp"
 #include "dem/step_rules.hpp"
 
 namespace segflow::dem {

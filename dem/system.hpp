@@ -90,7 +90,7 @@ class System {
   const Counters& counters() const { return st_.counters; }
   const Timers& timers() const { return timers_; }
   int threads() const { return threads_; }
-  void set_threads(int t) { threads_ = t > 0 ? t : 1; }  // the pair loop's team; other loops use the OpenMP setting
+  void set_threads(int t) { threads_ = t > 0 ? t : 1; }  // the step's team; the neighbour build uses the OpenMP setting
   std::size_t buffer_bytes() const {
     std::size_t b = 0;
     for (const auto& s : spills_) b += s.capacity() * sizeof(double);
