@@ -47,11 +47,15 @@ inline CellGrid make_cell_grid(double L, double W, double z_min, double z_max, d
   return g;
 }
 
-// Calls f(jc) for each distinct cell of the 27-cell stencil around cell c: a box one or two
-// cells wide would otherwise list a periodic neighbour twice.
+// Calls f(jc) for each distinct cell of the 27-cell stencil around cell c, in one fixed order
+// (z, then y, then x, each from -1 to +1). A box one or two cells wide would list a periodic
+// neighbour twice, so there the cells are deduplicated; from three cells wide on (every shipped
+// bed) the 27 are distinct, and the check, which cost more than the pair tests it guards, is
+// skipped.
 template <class F>
 SEGFLOW_HD void for_each_stencil_cell(const CellGrid& g, int c, F&& f) {
   const int ix = c % g.nx, iy = (c / g.nx) % g.ny, iz = c / (g.nx * g.ny);
+  const bool distinct = g.nx >= 3 && g.ny >= 3;
   int seen[27];
   int nseen = 0;
   for (int dz = -1; dz <= 1; ++dz) {
@@ -60,10 +64,12 @@ SEGFLOW_HD void for_each_stencil_cell(const CellGrid& g, int c, F&& f) {
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
         const int jc = (jz * g.ny + (iy + dy + g.ny) % g.ny) * g.nx + (ix + dx + g.nx) % g.nx;
-        bool dup = false;
-        for (int q = 0; q < nseen; ++q) dup |= seen[q] == jc;
-        if (dup) continue;
-        seen[nseen++] = jc;
+        if (!distinct) {
+          bool dup = false;
+          for (int q = 0; q < nseen; ++q) dup |= seen[q] == jc;
+          if (dup) continue;
+          seen[nseen++] = jc;
+        }
         f(jc);
       }
   }

@@ -112,16 +112,29 @@ void build_neighbor_list(Particles& p, const Box& box, NeighborList& nl) {
     const std::int32_t* cs = cell_start.data();
     std::vector<std::int32_t>& J = partners[t];
     std::size_t used = 0;
+    // The stencil's particle ranges, found once per cell: the particles are sorted by cell.
+    int stencil_of = -1, ranges = 0;
+    std::int32_t from[27], to[27];
     for (std::size_t a = k0; a < k1; ++a) {
       if (J.size() < used + most_partners) J.resize(2 * (used + most_partners));
       std::int32_t* out = J.data() + used;
       std::size_t count = 0;
       const double xa = px[a], ya = py[a], za = pz[a], ra = pr[a] + skin;
+      const int ca = g.cell(xa, ya, za);
+      if (ca != stencil_of) {
+        ranges = 0;
+        for_each_stencil_cell(g, ca, [&](int jc) {
+          from[ranges] = cs[jc];
+          to[ranges] = cs[jc + 1];
+          ++ranges;
+        });
+        stencil_of = ca;
+      }
       // The partners b > a within the cut-off, in the stencil's distinct cells. Every candidate
       // is written to the next slot and kept only when listed: no branch on a pair's distance.
-      for_each_stencil_cell(g, g.cell(xa, ya, za), [&](int jc) {
-        const std::int32_t b1 = cs[jc + 1];
-        for (std::int32_t b = std::max(cs[jc], static_cast<std::int32_t>(a + 1)); b < b1; ++b) {
+      for (int q = 0; q < ranges; ++q) {
+        const std::int32_t b1 = to[q];
+        for (std::int32_t b = std::max(from[q], static_cast<std::int32_t>(a + 1)); b < b1; ++b) {
           const double dx = min_image(xa - px[b], L, hL);
           const double dy = min_image(ya - py[b], W, hW);
           const double dz = za - pz[b];
@@ -129,7 +142,7 @@ void build_neighbor_list(Particles& p, const Box& box, NeighborList& nl) {
           out[count] = b;
           count += dx * dx + dy * dy + dz * dz < rc * rc ? 1 : 0;
         }
-      });
+      }
       nl.start[a + 1] = static_cast<std::int32_t>(count);
       used += count;
     }

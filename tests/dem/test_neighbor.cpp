@@ -1,8 +1,10 @@
 // Neighbour search against an O(N^2) brute force over minimum images, across the periodic
 // boundaries and after re-sorting; contact history follows the particle ids.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <random>
 
+#include "dem/cell_grid.hpp"
 #include "dem/neighbor.hpp"
 #include "dem/particles.hpp"
 #include "dem/shear_cell.hpp"
@@ -79,6 +81,30 @@ TEST_CASE("neighbour list equals brute force, across periodic boundaries and aft
     CHECK(bad == 0);
     CHECK(carried > brute.size() / 2);
   }
+}
+
+TEST_CASE("a box two cells wide lists each periodic neighbour once (the stencil's cells deduplicated)",
+          "[dem][neighbor]") {
+  // Two cells across y: the stencil's y - 1 and y + 1 are one cell, which a walk over all 27
+  // cells would visit twice, listing its pairs twice. Wider boxes skip that check.
+  BedSpec b;
+  b.length = 0.03;
+  b.depth = 0.012;
+  b.seed = 3;
+  const double skin = 0.15 * b.d_l;
+  b.width = 2.5 * (b.d_l * (1.0 + b.spread) + skin);  // 2.5 cut-offs at the largest diameter
+  Particles p;
+  generate_bed(b, p);
+  const Box box{b.length, b.width};
+  double r_max = 0.0;
+  for (double r : p.radius) r_max = std::max(r_max, r);
+  REQUIRE(make_cell_grid(b.length, b.width, 0.0, b.depth, 2.0 * r_max + skin).ny == 2);
+  NeighborList nl;
+  nl.skin = skin;
+  build_neighbor_list(p, box, nl);
+  const auto brute = brute_force_pairs(p, box, nl.skin);
+  REQUIRE(brute.size() > 100);
+  CHECK(listed_pairs(p, box, nl, nl.skin) == brute);  // a pair listed twice would show here
 }
 
 TEST_CASE("a periodic box narrower than two cutoffs is refused", "[dem][neighbor]") {
