@@ -51,16 +51,17 @@ SEGFLOW_HD SpringForces restoring_spring(double K_r, double Z_l, double Z_s, dou
 // Contact of a sphere (centre height z, radius r) with a flat wall at height z_wall whose
 // outward normal points into the bed (+z for the floor, -z for the lid). v_half, v_full:
 // v_k - v_wall at the half step and predicted at the full step, with omega_k likewise.
-// xi: the particle's tangential spring with that wall. Returns false when not touching (and
-// clears xi: the contact opened).
-// gap = z - z_wall, the signed distance of the centre from the wall plane, |gap| < r assumed
-// (the CPU's batched wall pass calls this on contacts it has found touching).
+// xi: the particle's tangential spring with that wall.
+//
+// touching_wall_contact: gap = z - z_wall, the signed distance of the centre from the wall plane,
+// |gap| < r assumed (the CPU's batched wall pass calls it on contacts it has found touching).
 SEGFLOW_HD ContactResult touching_wall_contact(const ContactLaw& law, double gap, double r, Vec3 v_half, Vec3 w_half,
                                                Vec3 v_full, Vec3 w_full, double mass, Vec3& xi, bool update_history) {
   return contact_force(law, Vec3{0.0, 0.0, gap}, std::fabs(gap), r, 0.0, ContactVelocity{v_half, r * w_half},
                        ContactVelocity{v_full, r * w_full}, Vec3{0.0, 0.0, v_half.z}, mass, xi, update_history);
 }
 SEGFLOW_HD bool touches_wall(double z, double z_wall, double r) { return std::fabs(z - z_wall) < r; }
+// wall_contact: returns false when not touching (and clears xi: the contact opened).
 SEGFLOW_HD bool wall_contact(const ContactLaw& law, double z, double z_wall, double r, Vec3 v_half, Vec3 w_half,
                              Vec3 v_full, Vec3 w_full, double mass, Vec3& xi, bool update_history,
                              ContactResult& out) {

@@ -47,8 +47,9 @@ struct Effects {
 // What each effect's own loop visited, counted inside that loop: particles for the body effects
 // and the walls, neighbour-list entries for the contacts, and for bumpy walls (the walls of a
 // scene with glued spheres) the particles whose glued spheres were looked up. An absent effect's
-// loop never runs, so its count stays zero. (The CUDA engine evaluates every listed effect in one fused kernel over
-// all particles and books n per listed effect and its full list's entries: cuda/engine.hpp.)
+// loop never runs, so its count stays zero. (The CUDA engine evaluates every listed effect in one
+// fused kernel over all particles and books n per listed effect and its full list's entries:
+// cuda/engine.hpp.)
 struct Counters {
   std::int64_t gravity = 0, contacts = 0, walls = 0, shear_stabilizer = 0, restoring_spring = 0;
   std::int64_t bumpy_walls = 0;

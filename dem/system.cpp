@@ -92,24 +92,6 @@ System::System(Particles p, Box box, Effects effects, Physics phys, Numerics num
 
 namespace {
 
-// Runs body(t, k0, k1) on thread t's contiguous block of [0, n), as schedule(static) would,
-// and returns the team size. Per-thread partial sums indexed by t, combined in thread order
-// afterwards, make a fixed thread count reproduce itself (OpenMP's reduction order is not
-// specified).
-template <class Body>
-int parallel_blocks(std::size_t n, Body&& body) {
-  int team = 1;
-#pragma omp parallel if (n >= kParallelMin) num_threads(std::min(omp_get_max_threads(), kMaxThreads))
-  {
-    const auto T = static_cast<std::size_t>(omp_get_num_threads());
-    const auto t = static_cast<std::size_t>(omp_get_thread_num());
-    const auto [k0, k1] = thread_block(n, t, T);
-    if (t == 0) team = static_cast<int>(T);
-    body(t, k0, k1);
-  }
-  return team;
-}
-
 // The vectorized loops (per particle here, per contact in the pair batch below): on x86-64 GCC
 // also builds an AVX2+FMA and an AVX-512 version and picks one at load time on a CPU that has
 // it, so the default (portable) build uses 4- or 8-wide vectors where it can (the AVX-512 clone
@@ -313,24 +295,28 @@ struct WallBatch {
 };
 thread_local WallBatch tls_walls;
 
+// The pair batch's motion arrays, the masses, and the lid's velocity now and predicted.
 struct WallMotion {
-  const double *vx, *vy, *vz, *wx, *wy, *wz, *pvx, *pvy, *pvz, *pwx, *pwy, *pwz, *radius, *mass;
+  MotionArrays m;
+  const double* mass;
   Vec3 lid_v, lid_pv;
 };
 
 template <bool update_history>
-SEGFLOW_HD void evaluate_walls(WallBatch& B, int n, const WallMotion& M_in, const ContactLaw& law_in) {
-  const WallMotion M = M_in;
+SEGFLOW_HD void evaluate_walls(WallBatch& B, int n, const WallMotion& W_in, const ContactLaw& law_in) {
+  const MotionArrays M = W_in.m;
+  const double* mass = W_in.mass;
+  const Vec3 lid_v = W_in.lid_v, lid_pv = W_in.lid_pv;
   const ContactLaw law = law_in;
 #pragma GCC ivdep
   for (int c = 0; c < n; ++c) {
     const std::int32_t k = B.k[c];
     const double top = B.lid[c];  // the wall's velocity: the lid's, or the floor's zero
-    const Vec3 v{M.vx[k] - top * M.lid_v.x, M.vy[k] - top * M.lid_v.y, M.vz[k] - top * M.lid_v.z};
-    const Vec3 pv{M.pvx[k] - top * M.lid_pv.x, M.pvy[k] - top * M.lid_pv.y, M.pvz[k] - top * M.lid_pv.z};
+    const Vec3 v{M.vx[k] - top * lid_v.x, M.vy[k] - top * lid_v.y, M.vz[k] - top * lid_v.z};
+    const Vec3 pv{M.pvx[k] - top * lid_pv.x, M.pvy[k] - top * lid_pv.y, M.pvz[k] - top * lid_pv.z};
     Vec3 xi{B.xi_x[c], B.xi_y[c], 0.0};
     const ContactResult r = touching_wall_contact(law, B.gap[c], M.radius[k], v, Vec3{M.wx[k], M.wy[k], M.wz[k]}, pv,
-                                                  Vec3{M.pwx[k], M.pwy[k], M.pwz[k]}, M.mass[k], xi, update_history);
+                                                  Vec3{M.pwx[k], M.pwy[k], M.pwz[k]}, mass[k], xi, update_history);
     B.xi_x[c] = xi.x; B.xi_y[c] = xi.y;
     B.Fx[c] = r.force.x; B.Fy[c] = r.force.y; B.Fz[c] = r.force.z;
     B.Tx[c] = r.torque_a.x; B.Ty[c] = r.torque_a.y; B.Tz[c] = r.torque_a.z;
@@ -370,6 +356,8 @@ class CpuBackend {
       const auto t = static_cast<std::size_t>(omp_get_thread_num());
       part[t] = kick_drift_block(A, S, block_start(t, nt), block_start(t + 1, nt));
     }
+    // Per-thread sums combined in thread order (OpenMP's reduction order is unspecified): a fixed
+    // thread count reproduces itself.
     DriftTotals d;
     for (int t = 0; t < T; ++t) {
       d.zv_large += part[t].zv_large;
@@ -394,7 +382,12 @@ class CpuBackend {
 
   void clear_forces() {
     const ForceArrays F{p_.fx.data(), p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data()};
-    parallel_blocks(p_.size(), [&](std::size_t, std::size_t k0, std::size_t k1) { clear_forces_block(F, k0, k1); });
+#pragma omp parallel num_threads(team())
+    {
+      const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+      const auto t = static_cast<std::size_t>(omp_get_thread_num());
+      clear_forces_block(F, block_start(t, nt), block_start(t + 1, nt));
+    }
   }
 
   // The listed effects at the current state, added to cleared accumulators, and with final_kick
@@ -458,6 +451,12 @@ class CpuBackend {
   }
 
  private:
+  MotionArrays motion() const {
+    const Particles& p = p_;
+    return MotionArrays{p.vx.data(),  p.vy.data(),  p.vz.data(),  p.wx.data(),  p.wy.data(),  p.wz.data(), p.pvx.data(),
+                        p.pvy.data(), p.pvz.data(), p.pwx.data(), p.pwy.data(), p.pwz.data(), p.radius.data()};
+  }
+
   int team() const { return p_.size() >= kParallelMin ? std::min(threads_, kMaxThreads) : 1; }
 
   // Thread t of nt takes the particles [block_start(t), block_start(t + 1)) in every pass of a
@@ -531,9 +530,7 @@ class CpuBackend {
   // visited and adds the particles' z force on the lid to lid_f.
   std::int64_t flat_walls(const BodyForces& B, bool update_history, std::size_t k0, std::size_t k1, double& lid_f) {
     Particles& P = p_;
-    const WallMotion M{P.vx.data(),  P.vy.data(),  P.vz.data(),  P.wx.data(),     P.wy.data(),
-                       P.wz.data(),  P.pvx.data(), P.pvy.data(), P.pvz.data(),    P.pwx.data(),
-                       P.pwy.data(), P.pwz.data(), P.radius.data(), P.mass.data(), B.lid_v, B.lid_pv};
+    const WallMotion M{motion(), P.mass.data(), B.lid_v, B.lid_pv};
     const ContactLaw law = law_;
     const double H = B.lid_z;
     double* xib_x = P.xib_x.data(); double* xib_y = P.xib_y.data();
@@ -622,10 +619,6 @@ class CpuBackend {
     const double L = box_.length, W = box_.width, hL = 0.5 * L, hW = 0.5 * W;
     const ContactLaw law = law_;
     const double* x = p_.x.data(); const double* y = p_.y.data(); const double* z = p_.z.data();
-    const double* vx = p_.vx.data(); const double* vy = p_.vy.data(); const double* vz = p_.vz.data();
-    const double* wx = p_.wx.data(); const double* wy = p_.wy.data(); const double* wz = p_.wz.data();
-    const double* pvx = p_.pvx.data(); const double* pvy = p_.pvy.data(); const double* pvz = p_.pvz.data();
-    const double* pwx = p_.pwx.data(); const double* pwy = p_.pwy.data(); const double* pwz = p_.pwz.data();
     const double* rad = p_.radius.data();
     const std::int32_t* start = nl_.start.data();
     const std::int32_t* nj = nl_.j.data();
@@ -633,7 +626,7 @@ class CpuBackend {
     double* xi = nl_.xi.data();
     double* Fx = p_.fx.data(); double* Fy = p_.fy.data(); double* Fz = p_.fz.data();
     double* Tx = p_.tx.data(); double* Ty = p_.ty.data(); double* Tz = p_.tz.data();
-    const MotionArrays M{vx, vy, vz, wx, wy, wz, pvx, pvy, pvz, pwx, pwy, pwz, rad};
+    const MotionArrays M = motion();
     std::int64_t touching = 0, examined = 0;
     // The spill covers [k1, highest partner of the block] (nothing for the last block).
     std::int32_t top = -1;
