@@ -1,5 +1,6 @@
 #include "continuum/flows.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -64,6 +65,7 @@ Drag drag_from_name(const std::string& s) {
   if (s == "shear_rate") return Drag::shear_rate;
   if (s == "lueptow") return Drag::lueptow;
   if (s == "mu_I") return Drag::mu_I;
+  if (s == "measured") return Drag::measured;
   throw std::invalid_argument("unknown drag '" + s + "'");
 }
 
@@ -112,7 +114,8 @@ struct Transport {
   double pressure(double z) const { return s.top_pressure + s.density * s.solid_fraction * s.gravity * (top - z); }
   double K(double gammadot, double z) const {
     switch (s.drag) {
-      case Drag::mu_I: return mu_I_drag(s, gammadot, pressure(z));
+      case Drag::mu_I:
+      case Drag::measured: return mu_I_drag(s, gammadot, pressure(z));
       case Drag::constant: return s.K;
       case Drag::shear_rate: return s.kappa * gammadot;
       case Drag::lueptow: {
@@ -126,7 +129,16 @@ struct Transport {
   }
   // D = b gammadot d_bar^2, b = 0.042: the shear-induced diffusivity fitted to DEM of bidisperse
   // heap flows by Fan et al., JFM 749, 252 (2014), used by the same group's continuum models.
-  double D(double gammadot) const {
+  // Or the measured D(z), piecewise linear between its points and constant beyond them.
+  double D(double gammadot, double z) const {
+    if (!s.D_z.empty()) {
+      const auto& zs = s.D_z_at;
+      if (z <= zs.front()) return s.D_z.front();
+      if (z >= zs.back()) return s.D_z.back();
+      const auto k = static_cast<std::size_t>(std::upper_bound(zs.begin(), zs.end(), z) - zs.begin());
+      const double w = (z - zs[k - 1]) / (zs[k] - zs[k - 1]);
+      return (1.0 - w) * s.D_z[k - 1] + w * s.D_z[k];
+    }
     return s.diffusion_from_shear ? s.diffusion_coefficient * gammadot * d_bar * d_bar : s.D;
   }
 };
@@ -136,15 +148,14 @@ struct Transport {
 double mean_diameter(const FlowSpec& s) { return s.c_mean * s.d_l + (1.0 - s.c_mean) * s.d_l / s.size_ratio; }
 
 double mu_I_drag(const FlowSpec& s, double gammadot, double p) {
-  constexpr double mu_s = 0.364, mu_2 = 0.772, I_c = 0.434;
   const double d_bar = mean_diameter(s);
   const double p_floor = s.density * s.solid_fraction * s.gravity * s.d_l;
   const double pp = std::max(p, p_floor);
   if (gammadot <= 0.0) return 0.0;
   const double I = gammadot * d_bar / std::sqrt(pp / s.density);
-  const double mu = mu_s + (mu_2 - mu_s) / (I_c / I + 1.0);
-  const double c_d = 2.0 - 7.0 * std::exp(-2.6 * s.size_ratio) + 0.57 * I * s.size_ratio;
-  return s.density * s.gravity * s.d_l * s.d_l * gammadot / (6.0 * c_d * mu * pp);
+  const double c_d = s.drag == Drag::measured ? s.measured_drag.c_d(s.c_mean, I)
+                                              : 2.0 - 7.0 * std::exp(-2.6 * s.size_ratio) + 0.57 * I * s.size_ratio;
+  return closures::stokes_drag_K(c_d, s.density, s.gravity, s.d_l, gammadot, pp, I);
 }
 
 namespace {
@@ -175,7 +186,7 @@ Physics build_physics(const FlowSpec& s, const closures::Closure& closure) {
       const Velocity v = velocity(s, g.xc(i), g.zf(j));
       const std::size_t k = static_cast<std::size_t>(i) * static_cast<std::size_t>(g.nz + 1) + static_cast<std::size_t>(j);
       p.K_z[k] = tr.K(v.gammadot, g.zf(j));
-      p.D_z[k] = tr.D(v.gammadot);
+      p.D_z[k] = tr.D(v.gammadot, g.zf(j));
     }
   p.shear_rate.resize(static_cast<std::size_t>(g.cells()));
   p.u_cell.resize(static_cast<std::size_t>(g.cells()));
@@ -194,7 +205,7 @@ Physics build_physics(const FlowSpec& s, const closures::Closure& closure) {
         // The x faces sample u at the face height (cell centre in z); D_x from the local shear rate.
         const Velocity v = velocity(s, g.xf(i), g.zc(j));
         p.u_x[static_cast<std::size_t>(g.index(i, j))] = v.u;
-        p.D_x[static_cast<std::size_t>(g.index(i, j))] = tr.D(v.gammadot);
+        p.D_x[static_cast<std::size_t>(g.index(i, j))] = tr.D(v.gammadot, g.zc(j));
       }
     // Discrete continuity, integrated down from w = 0 at the top face: every cell is divergence
     // free, so a uniform field stays uniform under advection alone.
@@ -280,7 +291,7 @@ Physics tumbler_physics(const FlowSpec& s, const closures::Closure& closure) {
       // segregation and diffusion across the interior faces of the sheared layer
       if (active(i, j - 1) && active(i, j) && in_layer(X(g.xc(i)), g.zf(j))) {
         p.K_z[k] = tr.K(gd, g.zf(j));
-        p.D_z[k] = tr.D(gd);
+        p.D_z[k] = tr.D(gd, g.zf(j));
       }
     }
   p.shear_rate.assign(static_cast<std::size_t>(g.cells()), 0.0);

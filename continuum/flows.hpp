@@ -39,6 +39,8 @@
 //                        lithostatic pressure below an overburden P_top. At a free surface p -> 0 and
 //                        the formula diverges; p is floored at the weight of one large-grain layer,
 //                        rho phi g d_l, where a continuum pressure stops meaning anything.
+//         measured       the same Stokes-like form with c_d(c_l, I) measured in the DEM by the species
+//                        drive (closures/drag.hpp), evaluated at the mean concentration and the local I
 //   diffusion            D = b gammadot d_bar^2, b = 0.042, d_bar = c_l d_l + c_s d_s at the mean
 //                        concentration; or a constant D [m^2/s]
 #pragma once
@@ -46,6 +48,7 @@
 #include <string>
 #include <vector>
 
+#include "closures/drag.hpp"
 #include "continuum/problem.hpp"
 
 namespace segflow::continuum {
@@ -55,7 +58,7 @@ const char* kinematics_name(Kinematics k);
 Kinematics kinematics_from_name(const std::string& s);
 bool is_two_dimensional(Kinematics k);
 
-enum class Drag { constant, shear_rate, lueptow, mu_I };
+enum class Drag { constant, shear_rate, lueptow, mu_I, measured };
 Drag drag_from_name(const std::string& s);
 
 struct FlowSpec {
@@ -83,6 +86,10 @@ struct FlowSpec {
   double gravity = 9.81;           // [m/s^2]
   bool diffusion_from_shear = true;  // false: constant D below
   double D = 1e-6;           // [m^2/s]
+  // A measured D(z) instead (both empty: none): piecewise linear through (D_z_at[k], D_z[k]),
+  // constant beyond the ends. Acts where a depth-constant D would.
+  std::vector<double> D_z_at, D_z;   // [m], [m^2/s]
+  closures::DragClosure measured_drag;  // Drag::measured
   double lueptow_coefficient = 0.26;     // a of S = a d_s ln R
   double diffusion_coefficient = 0.042;  // b of D = b gammadot d_bar^2
 };

@@ -13,7 +13,7 @@ namespace segflow::dem {
 
 namespace {
 
-constexpr const char* kFormat = "segflow dem checkpoint 4";  // 4: bumpy walls count their visits
+constexpr const char* kFormat = "segflow dem checkpoint 5";  // 5: the species drive counts its visits
 
 // The first line where two scene texts differ, with its table, for the refusal message.
 std::string first_difference(const std::string& a, const std::string& b) {

@@ -8,7 +8,8 @@
 
 namespace segflow::dem {
 
-inline constexpr std::array<std::string_view, 5> kEffectNames = {"gravity", "contacts", "walls", "shear_stabilizer",
-                                                                 "restoring_spring"};
+inline constexpr std::array<std::string_view, 6> kEffectNames = {"gravity",          "contacts",
+                                                                 "walls",            "shear_stabilizer",
+                                                                 "restoring_spring", "species_drive"};
 
 }  // namespace segflow::dem

@@ -13,6 +13,13 @@
 //                      volume-weighted species means (physics.md 1.3, not the paper's
 //                      sum over all V, which only rescales K_r by 2 c_l c_s about the
 //                      bed's centre of mass).
+//   species_drive      F_y,l = +alpha mbar_l g,  F_y,s = -alpha mbar_l g N_l / N_s          [N]
+//                      opposing body forces on the two species along y (the vorticity
+//                      direction: periodic, unconfined and free of the stabilizer), their sum
+//                      zero so the bed's momentum is unchanged. alpha plays the part of the
+//                      net segregation force F_hat_l - 1 (the same per-particle distribution:
+//                      c_l (F_hat_l - 1) + c_s (F_hat_s - 1) = 0), and the steady relative
+//                      velocity it drives measures the drag (Bancroft & Johnson, JFM 924, A3, 2021).
 //   walls              flat frictional bottom at z = 0 (fixed) and a massive flat top wall
 //                      at z = H, free in z under the overburden P_wall = rho phi g H_w and
 //                      moving in x at U = gammadot H. Particle-wall contacts use the contact
@@ -48,6 +55,16 @@ SEGFLOW_HD SpringForces restoring_spring(double K_r, double Z_l, double Z_s, dou
   return f;
 }
 
+struct DriveForces {
+  double large, small;  // F_y on a large / small particle [N]
+};
+// alpha: the force on a large particle in units of its mean weight mbar_l g.
+SEGFLOW_HD DriveForces species_drive(double alpha, double g, double mbar_l, double N_l, double N_s) {
+  if (N_l == 0.0 || N_s == 0.0) return DriveForces{0.0, 0.0};  // one species: nothing to drive apart
+  const double f_l = alpha * mbar_l * g;
+  return DriveForces{f_l, -f_l * N_l / N_s};
+}
+
 // Contact of a sphere (centre height z, radius r) with a flat wall at height z_wall whose
 // outward normal points into the bed (+z for the floor, -z for the lid). v_half, v_full:
 // v_k - v_wall at the half step and predicted at the full step, with omega_k likewise.
@@ -77,21 +94,25 @@ SEGFLOW_HD bool wall_contact(const ContactLaw& law, double z, double z_wall, dou
 // evaluation, shared by the CPU loop (system.cpp) and the CUDA engine (cuda/engine.hpp). Only the
 // listed effects contribute; the wall springs are the particle's own (updated when asked).
 struct BodyForces {
-  bool gravity = false, shear_stabilizer = false, restoring_spring = false, walls = false;
+  bool gravity = false, shear_stabilizer = false, restoring_spring = false, species_drive = false, walls = false;
   double g = 0.0, K_s = 0.0, shear_rate = 0.0;  // [m/s^2], [N s/m], [1/s]
   double K_s_per_mass = 0.0;                    // 1/tau_s: gain m_k / tau_s on top of K_s [1/s]
   double F_l = 0.0, F_s = 0.0;                  // the spring's z force on a large / small particle [N]
+  double Dy_l = 0.0, Dy_s = 0.0;                // the drive's y force on a large / small particle [N]
   double lid_z = 0.0;                           // H [m]
   Vec3 lid_v{0.0, 0.0, 0.0}, lid_pv{0.0, 0.0, 0.0};  // lid velocity now and predicted [m/s]
 };
 // The step's BodyForces, the same on every backend: the lid moves at U = gammadot H along x.
-SEGFLOW_HD BodyForces make_body_forces(bool gravity, bool stabilizer, bool spring, bool walls, double g, double K_s,
-                                       double K_s_per_mass, double shear_rate, const SpringForces& sp, double lid_z, double lid_vz,
-                                       double lid_pvz) {
+SEGFLOW_HD BodyForces make_body_forces(bool gravity, bool stabilizer, bool spring, bool drive, bool walls, double g,
+                                       double K_s, double K_s_per_mass, double shear_rate, const SpringForces& sp,
+                                       const DriveForces& dr, double lid_z, double lid_vz, double lid_pvz) {
   BodyForces B;
   B.gravity = gravity;
   B.shear_stabilizer = stabilizer;
   B.restoring_spring = spring;
+  B.species_drive = drive;
+  B.Dy_l = dr.large;
+  B.Dy_s = dr.small;
   B.walls = walls;
   B.g = g;
   B.K_s = K_s;
@@ -110,13 +131,14 @@ struct ParticleForce {
   double lid_fz;  // z force of this particle on the lid [N]
 };
 
-// The listed body effects on one particle (no torque): z force and x force.
+// The listed body effects on one particle (no torque).
 SEGFLOW_HD Vec3 body_forces(const BodyForces& B, bool large, double mass, double z, double pv_x) {
-  double fx = 0.0, fz = 0.0;
+  double fx = 0.0, fy = 0.0, fz = 0.0;
   if (B.gravity) fz += gravity_force_z(mass, B.g);
   if (B.shear_stabilizer) fx += shear_stabilizer_force_x(B.K_s + B.K_s_per_mass * mass, B.shear_rate, pv_x, z);
   if (B.restoring_spring) fz += large ? B.F_l : B.F_s;
-  return Vec3{fx, 0.0, fz};
+  if (B.species_drive) fy += large ? B.Dy_l : B.Dy_s;
+  return Vec3{fx, fy, fz};
 }
 
 // Both walls' contacts on one particle, added to f and t; the wall springs are the particle's

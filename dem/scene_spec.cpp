@@ -46,6 +46,7 @@ ShearCellSpec shear_cell_spec(const io::Scene& sc) {
   if (sc.has("dem.restoring_spring.stiffness")) s.physics.K_r = sc.real("dem.restoring_spring.stiffness");
   else s.spring_kappa = sc.real("dem.restoring_spring.kappa");
   s.release_spring_at_shear = sc.string("dem.restoring_spring.acts") == "prepare";
+  s.physics.drive_alpha = sc.real("dem.species_drive.strength");
   s.numerics.steps_per_collision = static_cast<int>(sc.integer("dem.numerics.steps_per_collision"));
   s.numerics.skin = sc.real("dem.numerics.skin") * d_s;
   s.overburden_depth = sc.real("dem.walls.overburden_depth") * d_l;

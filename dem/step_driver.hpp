@@ -39,9 +39,10 @@ namespace segflow::dem {
 // are dem/effect_list.hpp's.
 struct Effects {
   bool gravity = false, contacts = false, walls = false, shear_stabilizer = false, restoring_spring = false;
+  bool species_drive = false;
   static Effects from_names(const std::vector<std::string>& names);  // throws on an unknown name
   std::vector<std::string> names() const;
-  bool any_body_effect() const { return gravity || shear_stabilizer || restoring_spring; }
+  bool any_body_effect() const { return gravity || shear_stabilizer || restoring_spring || species_drive; }
 };
 
 // What each effect's own loop visited, counted inside that loop: particles for the body effects
@@ -52,7 +53,7 @@ struct Effects {
 // cuda/engine.hpp.)
 struct Counters {
   std::int64_t gravity = 0, contacts = 0, walls = 0, shear_stabilizer = 0, restoring_spring = 0;
-  std::int64_t bumpy_walls = 0;
+  std::int64_t species_drive = 0, bumpy_walls = 0;
   std::int64_t steps = 0;
   std::int64_t neighbor_builds = 0;
   std::int64_t touching = 0;  // pair contacts at the last force evaluation
@@ -94,6 +95,7 @@ struct StepInputs {
   double K_r = 0.0;             // [N/m]
   double g = 0.0;               // [m/s^2]
   double K_s = 0.0, K_s_per_mass = 0.0;  // stabilizer gain [N s/m] and 1/tau_s [1/s]
+  double drive_alpha = 0.0;     // the species drive's force on a large particle / (mbar_l g) [-]
   LidLoad lid_load{0.0, 1.0};
 };
 
@@ -111,7 +113,8 @@ struct DriftTotals {
 // What one force evaluation visited and produced.
 struct ForceTotals {
   double lid_fz = 0.0;  // z force of the particles on the lid [N]
-  std::int64_t gravity = 0, shear_stabilizer = 0, restoring_spring = 0, walls = 0, bumpy_walls = 0;  // particles visited
+  std::int64_t gravity = 0, shear_stabilizer = 0, restoring_spring = 0, species_drive = 0, walls = 0,
+               bumpy_walls = 0;  // particles visited
   std::int64_t entries = 0, touching = 0;  // list entries examined, pairs touching
 };
 
@@ -139,14 +142,19 @@ void evaluate_forces(Backend& b, StepState& st, Timers& tm, const StepInputs& in
                                                 static_cast<double>(in.bed.n_s))
                              : SpringForces{0.0, 0.0, st.Z_l - st.Z_s};
   const Effects& e = in.effects;
-  const BodyForces B = make_body_forces(e.gravity, e.shear_stabilizer, in.spring_acts, e.walls, in.g, in.K_s,
-                                        in.K_s_per_mass, in.shear_rate, st.spring, st.lid.z, st.lid.vz, st.lid.pvz);
+  const DriveForces drive = e.species_drive ? species_drive(in.drive_alpha, in.g, in.bed.mbar_l,
+                                                            static_cast<double>(in.bed.n_l), static_cast<double>(in.bed.n_s))
+                                            : DriveForces{0.0, 0.0};
+  const BodyForces B = make_body_forces(e.gravity, e.shear_stabilizer, in.spring_acts, e.species_drive, e.walls, in.g,
+                                        in.K_s, in.K_s_per_mass, in.shear_rate, st.spring, drive, st.lid.z, st.lid.vz,
+                                        st.lid.pvz);
   const ForceTotals f = b.forces(B, st.lid, update_history, kick_half_dt, tm);
   st.lid.fz = e.walls ? f.lid_fz : 0.0;
   Counters& c = st.counters;
   c.gravity += f.gravity;
   c.shear_stabilizer += f.shear_stabilizer;
   c.restoring_spring += f.restoring_spring;
+  c.species_drive += f.species_drive;
   c.walls += f.walls;
   c.bumpy_walls += f.bumpy_walls;
   c.contacts += f.entries;

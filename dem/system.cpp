@@ -25,8 +25,9 @@ constexpr int kMaxThreads = 256;  // per-thread partial sums live on the stack: 
 
 namespace {
 // The Effects member of each entry of kEffectNames, in its order.
-constexpr bool Effects::*kEffectFlags[] = {&Effects::gravity, &Effects::contacts, &Effects::walls,
-                                           &Effects::shear_stabilizer, &Effects::restoring_spring};
+constexpr bool Effects::*kEffectFlags[] = {&Effects::gravity,          &Effects::contacts,
+                                           &Effects::walls,            &Effects::shear_stabilizer,
+                                           &Effects::restoring_spring, &Effects::species_drive};
 static_assert(std::size(kEffectFlags) == kEffectNames.size(), "one flag per effect name");
 }  // namespace
 
@@ -210,6 +211,15 @@ SEGFLOW_VECTOR_CLONES std::int64_t restoring_spring_block(double* __restrict fz,
   std::int64_t visits = 0;
   for (std::size_t k = k0; k < k1; ++k) {
     fz[k] += species[k] == kLarge ? sp.large : sp.small;
+    ++visits;
+  }
+  return visits;
+}
+SEGFLOW_VECTOR_CLONES std::int64_t species_drive_block(double* __restrict fy, const std::uint8_t* __restrict species,
+                                                       const DriveForces dr, std::size_t k0, std::size_t k1) {
+  std::int64_t visits = 0;
+  for (std::size_t k = k0; k < k1; ++k) {
+    fy[k] += species[k] == kLarge ? dr.large : dr.small;
     ++visits;
   }
   return visits;
@@ -442,6 +452,7 @@ class CpuBackend {
       out.gravity += part[t].gravity;
       out.shear_stabilizer += part[t].shear_stabilizer;
       out.restoring_spring += part[t].restoring_spring;
+      out.species_drive += part[t].species_drive;
       out.walls += part[t].walls;
       out.bumpy_walls += part[t].bumpy_walls;
       out.entries += part[t].entries;
@@ -478,7 +489,7 @@ class CpuBackend {
   // threads' entries share a cache line).
   struct Part {
     double lid_f = 0.0;
-    std::int64_t gravity = 0, shear_stabilizer = 0, restoring_spring = 0, walls = 0, bumpy_walls = 0;
+    std::int64_t gravity = 0, shear_stabilizer = 0, restoring_spring = 0, species_drive = 0, walls = 0, bumpy_walls = 0;
     std::int64_t entries = 0, touching = 0;
     std::size_t spill_begin = 0, spill_size = 0;  // the partners [begin, begin + size) in the spill
     std::exception_ptr error;                     // an exception must not leave an OpenMP region
@@ -520,6 +531,8 @@ class CpuBackend {
       my.shear_stabilizer = shear_stabilizer_block(F.fx, P.mass.data(), P.z.data(), P.pvx.data(), B.K_s,
                                                    B.K_s_per_mass, B.shear_rate, k0, k1);
     if (spring) my.restoring_spring = restoring_spring_block(F.fz, P.species.data(), sp, k0, k1);
+    if (B.species_drive)
+      my.species_drive = species_drive_block(F.fy, P.species.data(), DriveForces{B.Dy_l, B.Dy_s}, k0, k1);
     if (!walls) return;
     my.walls = flat_walls(B, update_history, k0, k1, my.lid_f);
     if (!glued_.empty())
@@ -720,6 +733,7 @@ StepInputs System::step_inputs() const {
   in.g = phys_.gravity;
   in.K_s = phys_.K_s;
   in.K_s_per_mass = phys_.K_s_per_mass;
+  in.drive_alpha = shearing_ ? phys_.drive_alpha : 0.0;  // the drag is measured in the sheared flow
   in.lid_load = effects_.walls ? lid_load() : LidLoad{0.0, 1.0};
   return in;
 }

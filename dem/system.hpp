@@ -40,6 +40,7 @@ struct Physics {
   double K_s = 2e-2;               // shear stabilizer gain                    [N s/m]
   double K_s_per_mass = 0.0;       // mass-scaled stabilizer 1/tau_s (gain m_k/tau_s on top of K_s) [1/s]
   double K_r = 200.0;              // restoring spring stiffness               [N/m]
+  double drive_alpha = 0.0;        // species drive: y force on a large particle / (mbar_l g) [-]
   double P_wall = 0.0;             // overburden on the lid, rho phi g H_w     [Pa]
   double lid_mass = 0.0;           // lid mass                                 [kg]
 };
@@ -236,6 +237,7 @@ void System::persist(Archive& ar) {
   ar.scalar(g, "walls_visits", st_.counters.walls);
   ar.scalar(g, "shear_stabilizer_visits", st_.counters.shear_stabilizer);
   ar.scalar(g, "restoring_spring_visits", st_.counters.restoring_spring);
+  ar.scalar(g, "species_drive_visits", st_.counters.species_drive);
   ar.scalar(g, "bumpy_walls_visits", st_.counters.bumpy_walls);
   ar.scalar(g, "steps", st_.counters.steps);
   ar.scalar(g, "neighbor_builds", st_.counters.neighbor_builds);

@@ -257,6 +257,9 @@ const Schema& scene_schema() {
       choice("dem.restoring_spring.acts", "when the spring acts: the whole run (the force meter), or only while the bed "
              "settles, released at shear onset (free segregation from a mixed bed)",
              "always", {"always", "prepare"}),
+      real("dem.species_drive.strength", "", "alpha of the species_drive effect: while shearing, each large particle "
+           "is pushed along y by alpha mbar_l g and the small ones by the opposite total (their sum zero); the "
+           "species' relative velocity measures the drag", 1.0, -10.0, 10.0),
       real("dem.run.settle_time", "s", "bed preparation: settling and compression, spring on, no shear", 0.5, 0.0,
            std::nullopt),
       real("dem.run.shear_time", "s", "shear duration", 5.0, 0.0, std::nullopt, true),

@@ -305,6 +305,7 @@ class DeviceEngine final : public Accelerator {
     out.gravity = B.gravity ? visits : 0;
     out.shear_stabilizer = B.shear_stabilizer ? visits : 0;
     out.restoring_spring = B.restoring_spring ? visits : 0;
+    out.species_drive = B.species_drive ? visits : 0;
     out.walls = walls ? visits : 0;  // (no bumpy walls here: System::attach refuses them)
     out.entries = pairs ? static_cast<std::int64_t>(entries_) : 0;
     const DeviceView v = view_;
