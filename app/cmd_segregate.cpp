@@ -23,11 +23,13 @@
 #include "closures/closure.hpp"
 #include "continuum/flows.hpp"
 #include "continuum/integrate.hpp"
+#include "calibrate/transport.hpp"
 #include "continuum/sensitivity.hpp"
 #include "dem/free_segregation.hpp"
 #include "dem/scene_spec.hpp"
 #include "io/atomic_file.hpp"
 #include "io/closure_io.hpp"
+#include "io/drag_io.hpp"
 #include "io/h5.hpp"
 #include "io/scene_schema.hpp"
 
@@ -43,6 +45,9 @@ namespace {
 constexpr double kTauMin = 0.3, kTauMax = 1.0;
 // Profiles are averaged over windows of this length before replicas are compared.
 constexpr double kWindow = 1.0;
+// The core the prediction is judged in: bins whose centres lie this many large diameters from
+// floor and lid (the walls layer the grains within about one, which no 1D model has).
+constexpr double kCoreMargin = 2.0;
 
 // One bed, reduced.
 struct Bed {
@@ -310,6 +315,10 @@ struct Prediction {
   std::vector<std::string> parameters;
   double wall_seconds = 0.0;
   double profile_error = 0.0, profile_error_sigma = 0.0, index_error = 0.0, index_error_sigma = 0.0;
+  // the core (bins more than kCoreMargin large diameters from floor and lid), every DEM window:
+  // z = (prediction - DEM) / sqrt(band^2 + DEM standard error^2)
+  double core_within_2sigma = 0.0, core_max_z = 0.0, core_rms_z = 0.0;
+  double core_z_late = 0.0;  // rms z over the core in the steady window
 };
 
 // Cell averages of a 1D field over the DEM's bins (`edges`, dem::profile_bin_edges; cells are much
@@ -327,8 +336,34 @@ std::vector<double> to_bins(const Grid& g, const std::vector<double>& f, const s
   return out;
 }
 
+// What a prediction takes from the DEM besides the closure: the diffusivity (one number, or a
+// measured profile D(z) with an error per point), the drag when it is measured (closures/drag.hpp),
+// and the profile to start from (the DEM's at its first snapshot; empty: a uniform column at t = 0).
+struct TransportInputs {
+  double b_diff = 0.042, b_sigma = 0.0;                 // D = b gammadot d_bar^2 when D_z is empty
+  std::vector<double> D_z_at, D_z, D_z_sigma;          // [m], [m^2/s]
+  std::string D_source = "free-segregation beds";
+  const io::DragFile* drag = nullptr;                   // Drag::measured
+  std::vector<double> initial_bins;                     // c_l per DEM bin at t_initial
+  double t_initial = 0.0;
+};
+
+// Appends a block of parameters with their covariance (empty: errors-free, a zero band).
+void append_block(ParameterSet& P, const std::vector<std::string>& names, const std::vector<double>& values,
+                  const std::vector<double>& cov) {
+  const std::size_t m = P.values.size(), k = values.size(), n = m + k;
+  std::vector<double> C(n * n, 0.0);
+  for (std::size_t i = 0; i < m; ++i)
+    for (std::size_t j = 0; j < m; ++j) C[i * n + j] = P.covariance.empty() ? 0.0 : P.covariance[i * m + j];
+  for (std::size_t i = 0; i < k; ++i)
+    for (std::size_t j = 0; j < k; ++j) C[(m + i) * n + m + j] = cov.empty() ? 0.0 : cov[i * k + j];
+  P.names.insert(P.names.end(), names.begin(), names.end());
+  P.values.insert(P.values.end(), values.begin(), values.end());
+  P.covariance = std::move(C);
+}
+
 Prediction predict(const Setting& st, double c_mean, const closures::Closure& closure, const std::vector<double>& cov,
-                   Drag drag, double b_diff, double b_diff_sigma, double t_end) {
+                   Drag drag, const TransportInputs& tp, double t_end) {
   FlowSpec f;
   f.kinematics = Kinematics::shear_layer;
   f.terms = {Term::segregation, Term::diffusion};
@@ -342,43 +377,80 @@ Prediction predict(const Setting& st, double c_mean, const closures::Closure& cl
   f.density = st.density;
   f.top_pressure = st.P_wall;
   f.diffusion_from_shear = true;
-  f.diffusion_coefficient = b_diff;
+  f.diffusion_coefficient = tp.b_diff;
+  f.D_z_at = tp.D_z_at;
+  f.D_z = tp.D_z;
+  if (drag == Drag::measured) {
+    if (!tp.drag) throw std::logic_error("segregate: the measured drag needs its drag file");
+    f.measured_drag = tp.drag->closure;
+  }
+  // the parameters whose errors make the band: the closure's, the drag's (measured), D's
   ParameterSet P;
   const auto fitted = closure.parameters();
   const std::size_t nc = cov.empty() ? 0 : fitted.size();
-  for (std::size_t i = 0; i < nc; ++i) {
-    P.names.push_back(fitted[i].first);
-    P.values.push_back(fitted[i].second);
+  {
+    std::vector<std::string> names;
+    std::vector<double> values;
+    for (std::size_t i = 0; i < nc; ++i) {
+      names.push_back(fitted[i].first);
+      values.push_back(fitted[i].second);
+    }
+    append_block(P, names, values, cov);
   }
-  P.covariance = cov.empty() ? std::vector<double>{} : cov;
-  P.add_independent("diffusion_coefficient", b_diff, b_diff_sigma);
-  const OperatorFactory factory = [f, closure, nc](const std::vector<double>& v) {
+  const std::size_t nd = drag == Drag::measured ? f.measured_drag.coefficients.size() : 0;
+  if (nd) {
+    std::vector<std::string> names;
+    for (closures::DragTerm t : f.measured_drag.terms) names.push_back(std::string("c_d[") + closures::drag_term_name(t) + "]");
+    append_block(P, names, f.measured_drag.coefficients, f.measured_drag.covariance);
+  }
+  const std::size_t nD = tp.D_z.empty() ? 1 : tp.D_z.size();
+  if (tp.D_z.empty()) {
+    P.add_independent("diffusion_coefficient", tp.b_diff, tp.b_sigma);
+  } else {
+    for (std::size_t k = 0; k < nD; ++k) P.add_independent("D(z=" + std::to_string(tp.D_z_at[k]) + ")", tp.D_z[k], tp.D_z_sigma[k]);
+  }
+  const OperatorFactory factory = [f, closure, nc, nd, nD](const std::vector<double>& v) {
     FlowSpec g = f;
     const closures::Closure cl = nc ? closure.with_parameters(std::vector<double>(v.begin(), v.begin() + static_cast<long>(nc))) : closure;
-    g.diffusion_coefficient = v[nc];
+    for (std::size_t k = 0; k < nd; ++k) g.measured_drag.coefficients[k] = v[nc + k];
+    if (g.D_z.empty()) g.diffusion_coefficient = v[nc + nd];
+    else for (std::size_t k = 0; k < nD; ++k) g.D_z[k] = v[nc + nd + k];
     return Operator(build_physics(g, cl), cl, Reconstruction::vanleer);
   };
   const Operator m = factory(P.values);
   const ParameterPerturbations pert(factory, P);
   Numerics num;
   RunPlan plan;
-  for (double t = kWindow; t <= t_end + 1e-9; t += kWindow) plan.output_times.push_back(t);
+  // model time tau = t - t_initial; outputs at the DEM windows' ends t = kWindow, 2 kWindow, ...
+  for (double t = kWindow; t <= t_end + 1e-9; t += kWindow) plan.output_times.push_back(t - tp.t_initial);
   plan.sensitivities = &pert;
-  const Trajectory tr = integrate(m, num, initial_field(m.physics(), InitialState::uniform, c_mean), plan);
+  const Grid& grid = m.physics().grid;
+  const std::vector<double> edges = dem::profile_bin_edges(st.bin, st.height);
+  std::vector<double> c0 = initial_field(m.physics(), InitialState::uniform, c_mean);
+  if (!tp.initial_bins.empty()) {
+    // the DEM's bins onto the cells, scaled to the column's mean (the bins' mean differs from the
+    // bed's volume share by the wall layers' lower solid fraction)
+    double mean = 0.0;
+    for (int j = 0; j < grid.nz; ++j) {
+      const auto up = std::upper_bound(edges.begin() + 1, edges.end() - 1, grid.zc(j));
+      c0[static_cast<std::size_t>(j)] = tp.initial_bins[static_cast<std::size_t>(up - (edges.begin() + 1))];
+      mean += c0[static_cast<std::size_t>(j)] / grid.nz;
+    }
+    for (double& c : c0) c = std::clamp(c * c_mean / mean, 0.0, 1.0);
+  }
+  const Trajectory tr = integrate(m, num, c0, plan);
   Prediction p;
   p.closure = closure.name();
-  p.drag = drag == Drag::lueptow ? "lueptow" : "mu_I";
+  p.drag = drag == Drag::lueptow ? "lueptow" : drag == Drag::measured ? "measured" : "mu_I";
   p.label = p.closure + " + " + p.drag;
   p.parameters = P.names;
   p.wall_seconds = tr.wall_seconds;
-  const Grid& g = m.physics().grid;
-  const std::vector<double> edges = dem::profile_bin_edges(st.bin, st.height);
   for (std::size_t t = 0; t < tr.fields.size(); ++t) {
-    p.time.push_back(tr.times[t]);
-    p.c.push_back(to_bins(g, tr.fields[t], edges));
+    p.time.push_back(tr.times[t] + tp.t_initial);
+    p.c.push_back(to_bins(grid, tr.fields[t], edges));
     // the band of the binned profile: sensitivities binned the same way (binning is linear)
     std::vector<std::vector<double>> sb;
-    for (const auto& s : tr.sensitivities[t]) sb.push_back(to_bins(g, s, edges));
+    for (const auto& sv : tr.sensitivities[t]) sb.push_back(to_bins(grid, sv, edges));
     p.c_sigma.push_back(standard_deviation(sb, P));
     const auto idx = [&](const std::vector<double>& c) { return segregation_index(c.data(), static_cast<int>(c.size())); };
     p.index.push_back(idx(p.c.back()));
@@ -393,7 +465,16 @@ double at_window(const std::vector<double>& series, std::size_t w) {
   return 0.5 * (series[std::min(w, series.size() - 1)] + series[std::min(w + 1, series.size() - 1)]);
 }
 
-int run_segregate(const std::vector<std::string>& inputs, const std::string& closure_file, std::string out_dir) {
+struct SegregateRequest {
+  std::vector<std::string> inputs;
+  std::string closure_file, out_dir, drag_file, transport_file;
+  bool uniform_start = false;
+};
+
+int run_segregate(const SegregateRequest& q) {
+  const std::vector<std::string>& inputs = q.inputs;
+  const std::string& closure_file = q.closure_file;
+  std::string out_dir = q.out_dir;
   if (inputs.empty()) throw io::SceneError("segflow segregate: give the DEM runs (dem_run.h5) or a dem_profiles.h5");
   if (out_dir.empty()) out_dir = "results/free_segregation";
   Setting st;
@@ -472,14 +553,49 @@ int run_segregate(const std::vector<std::string>& inputs, const std::string& clo
   }
   closures_used.emplace_back(closures::Closure::size_weighted(st.R), std::vector<double>{});
   closures_used.emplace_back(closures::Closure::volume_weighted(st.R), std::vector<double>{});
+  // the transport the predictions take: D (the beds' own, or the drive runs' D(z)), the measured
+  // drag when given, and the DEM's profile at its first snapshot to start from
+  TransportInputs tp;
+  tp.b_diff = b_diff;
+  tp.b_sigma = b_sigma;
+  if (!q.transport_file.empty()) {
+    const calibrate::DiffusivityAt d = calibrate::measured_diffusivity(q.transport_file, c_mean, st.shear_rate);
+    tp.D_z_at = d.z;
+    tp.D_z = d.D;
+    tp.D_z_sigma = d.D_se;
+    tp.D_source = d.description;
+    std::printf("  diffusivity for the predictions: %s\n    D(z) =", d.description.c_str());
+    for (std::size_t k = 0; k < d.z.size(); ++k) std::printf(" %.2f(%.2f)", d.D[k] * 1e6, d.D_se[k] * 1e6);
+    std::printf(" x 1e-6 m^2/s at z = %.1f ... %.1f mm\n", d.z.front() * 1e3, d.z.back() * 1e3);
+  }
+  std::optional<io::DragFile> drag_file;
+  if (!q.drag_file.empty()) {
+    drag_file = io::read_drag_file(q.drag_file);
+    if (std::fabs(drag_file->size_ratio - st.R) > 1e-9)
+      throw io::SceneError(q.drag_file + ": size_ratio = " + std::to_string(drag_file->size_ratio) +
+                           ", but the DEM runs have R = " + std::to_string(st.R));
+    tp.drag = &*drag_file;
+  }
+  if (!q.uniform_start) {
+    std::vector<std::vector<double>> first;
+    for (const Bed& b : beds) first.push_back(b.c_l_z.front());
+    std::vector<double> se;
+    replica_mean(first, tp.initial_bins, se);
+    tp.t_initial = beds.front().time.front();
+    std::printf("  predictions start from the beds' mean profile at t = %.2f s (index %.3f)\n", tp.t_initial,
+                segregation_index(tp.initial_bins.data(), static_cast<int>(nb)));
+  }
+  std::vector<Drag> drags = {Drag::lueptow, Drag::mu_I};
+  if (tp.drag) drags.push_back(Drag::measured);
   std::vector<Prediction> preds;
   {
     ProgressLine line("  continuum predictions");
     std::size_t done = 0;
-    for (Drag drag : {Drag::lueptow, Drag::mu_I})
+    for (Drag drag : drags)
       for (const auto& [cl, cov] : closures_used) {
-        preds.push_back(predict(st, c_mean, cl, cov, drag, b_diff, b_sigma, t_last));
-        line.update(static_cast<double>(++done) / (2.0 * static_cast<double>(closures_used.size())), preds.back().label);
+        preds.push_back(predict(st, c_mean, cl, cov, drag, tp, t_last));
+        line.update(static_cast<double>(++done) / static_cast<double>(drags.size() * closures_used.size()),
+                    preds.back().label);
       }
     line.finish(std::to_string(preds.size()) + " predictions");
   }
@@ -527,6 +643,28 @@ int run_segregate(const std::vector<std::string>& inputs, const std::string& clo
       g2 += g * g * var[w];
     }
     p.index_error_sigma = std::sqrt(g2);
+    double within = 0.0, count = 0.0, z2 = 0.0, zmax = 0.0, late2 = 0.0, late_n = 0.0;
+    for (std::size_t w = 0; w < dem.time.size(); ++w)
+      for (std::size_t k = 0; k < nb; ++k) {
+        if (z[k] < kCoreMargin * st.d_l || z[k] > st.height - kCoreMargin * st.d_l) continue;
+        std::vector<double> pc_k, ps_k;
+        for (const auto& row : p.c) pc_k.push_back(row[k]);
+        for (const auto& row : p.c_sigma) ps_k.push_back(row[k]);
+        const double sig = std::hypot(at_window(ps_k, w), dem.c_se[w][k]);
+        const double zz = (at_window(pc_k, w) - dem.c[w][k]) / std::max(sig, 1e-300);
+        within += std::fabs(zz) <= 2.0 ? 1.0 : 0.0;
+        count += 1.0;
+        z2 += zz * zz;
+        zmax = std::max(zmax, std::fabs(zz));
+        if (dem.time[w] > steady_from) {
+          late2 += zz * zz;
+          late_n += 1.0;
+        }
+      }
+    p.core_within_2sigma = count > 0.0 ? within / count : 0.0;
+    p.core_max_z = zmax;
+    p.core_rms_z = count > 0.0 ? std::sqrt(z2 / count) : 0.0;
+    p.core_z_late = late_n > 0.0 ? std::sqrt(late2 / late_n) : 0.0;
   }
   std::vector<std::size_t> order(preds.size());
   std::iota(order.begin(), order.end(), 0);
@@ -534,19 +672,20 @@ int run_segregate(const std::vector<std::string>& inputs, const std::string& clo
 
   double dem_wall = 0.0;
   for (const Bed& b : beds) dem_wall += b.wall_seconds;
-  std::printf("\n  %-22s %-22s %-22s %-10s %s\n", "closure + drag", "steady profile rms", "index rms over time",
-              "S at end", "wall/s");
+  std::printf("\n  %-22s %-22s %-22s %-12s %-26s %s\n", "closure + drag", "steady profile rms", "index rms over time",
+              "S at end", "core: |z|<=2, rms z, late", "wall/s");
   std::ostringstream csv;
   csv.precision(8);
   csv << "rank,closure,drag,profile_rms_error,profile_rms_error_sigma,index_rms_error,index_rms_error_sigma,"
-         "index_final,index_final_sigma,wall_seconds\n";
+         "index_final,index_final_sigma,core_within_2sigma,core_rms_z,core_max_z,core_rms_z_steady,wall_seconds\n";
   for (std::size_t r = 0; r < order.size(); ++r) {
     const Prediction& p = preds[order[r]];
-    std::printf("  %-22s %.4f +- %-13.4f %.4f +- %-13.4f %.3f+-%.3f %.3f\n", p.label.c_str(), p.profile_error,
-                p.profile_error_sigma, p.index_error, p.index_error_sigma, p.index.back(), p.index_sigma.back(),
-                p.wall_seconds);
+    std::printf("  %-22s %.4f +- %-13.4f %.4f +- %-13.4f %.3f+-%.3f  %5.1f %%, %5.2f, %5.2f        %.3f\n", p.label.c_str(),
+                p.profile_error, p.profile_error_sigma, p.index_error, p.index_error_sigma, p.index.back(),
+                p.index_sigma.back(), 100.0 * p.core_within_2sigma, p.core_rms_z, p.core_z_late, p.wall_seconds);
     csv << r + 1 << "," << p.closure << "," << p.drag << "," << p.profile_error << "," << p.profile_error_sigma << ","
         << p.index_error << "," << p.index_error_sigma << "," << p.index.back() << "," << p.index_sigma.back() << ","
+        << p.core_within_2sigma << "," << p.core_rms_z << "," << p.core_max_z << "," << p.core_z_late << ","
         << p.wall_seconds << "\n";
   }
   std::printf("  DEM: S = %.3f +- %.3f at the end; the beds' steady profile has a mean standard error of %.4f per bin\n",
@@ -579,6 +718,9 @@ int run_segregate(const std::vector<std::string>& inputs, const std::string& clo
     w.attribute("/dem", "D_over_gammadot_dbar2_se", b_sigma);
     w.attribute("/dem", "c_l", c_mean);
     w.attribute("/dem", "wall_seconds", dem_wall);
+    w.attribute("/dem", "start", std::string(q.uniform_start ? "uniform column at t = 0" : "the beds' mean profile at their first snapshot"));
+    w.attribute("/dem", "diffusivity_source", tp.D_source);
+    w.attribute("/dem", "core_margin_d_l", kCoreMargin);
     w.attribute("/dem", "error_definition",
                 std::string("standard error of the mean over the independent beds (replicas), per 1 s window"));
     for (std::size_t r = 0; r < order.size(); ++r) {
@@ -597,6 +739,10 @@ int run_segregate(const std::vector<std::string>& inputs, const std::string& clo
       w.attribute(g, "index_rms_error", p.index_error);
       w.attribute(g, "index_rms_error_sigma", p.index_error_sigma);
       w.attribute(g, "wall_seconds", p.wall_seconds);
+      w.attribute(g, "core_within_2sigma", p.core_within_2sigma);
+      w.attribute(g, "core_rms_z", p.core_rms_z);
+      w.attribute(g, "core_max_z", p.core_max_z);
+      w.attribute(g, "core_rms_z_steady", p.core_z_late);
     }
     w.commit();
   }
@@ -610,19 +756,27 @@ int run_segregate(const std::vector<std::string>& inputs, const std::string& clo
 }  // namespace
 
 void register_segregate_commands(CLI::App& app, int& status) {
-  static std::vector<std::string> inputs;
-  static std::string closure_file, out_dir;
+  static SegregateRequest q;
   CLI::App* cmd = app.add_subcommand(
       "segregate",
       "free segregation in the DEM against the continuum: reduces free-segregation runs (or a\n"
       "dem_profiles.h5) to c_l(z, t) and D, predicts them with every closure and drag (with bands),\n"
       "ranks the closures by their error; writes dem_profiles.h5, comparison.h5, comparison.csv");
-  cmd->add_option("runs", inputs, "dem_run.h5 of each bed, or one dem_profiles.h5")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--closure", closure_file, "closure file (closure.toml) with the fitted closures and their errors")
+  cmd->add_option("runs", q.inputs, "dem_run.h5 of each bed, or one dem_profiles.h5")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--closure", q.closure_file, "closure file (closure.toml) with the fitted closures and their errors")
       ->required()
       ->check(CLI::ExistingFile);
-  cmd->add_option("-o,--output", out_dir, "output folder (default: results/free_segregation)");
-  cmd->callback([&status] { status = run_guarded([] { return run_segregate(inputs, closure_file, out_dir); }); });
+  cmd->add_option("--drag", q.drag_file, "measured drag closure (drag.toml of segflow transport): adds the \"measured\" drag")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--transport", q.transport_file,
+                  "transport.h5 of segflow transport: D(z) measured in the drive runs at this c_l and gammadot\n"
+                  "(default: D of the free-segregation beds' own MSD, one number)")
+      ->check(CLI::ExistingFile);
+  cmd->add_flag("--uniform-start", q.uniform_start,
+                "start the predictions from a uniform column at t = 0 (default: from the beds' mean profile at\n"
+                "their first snapshot)");
+  cmd->add_option("-o,--output", q.out_dir, "output folder (default: results/free_segregation)");
+  cmd->callback([&status] { status = run_guarded([] { return run_segregate(q); }); });
 }
 
 }  // namespace segflow::app

@@ -31,6 +31,7 @@ void register_dem_commands(CLI::App& app, int& status);  // segflow dem (and ben
 void register_report_commands(CLI::App& app, int& status);  // segflow report
 void register_pipeline_commands(CLI::App& app, int& status);  // segflow pipeline (the main job)
 void register_segregate_commands(CLI::App& app, int& status);  // segflow segregate (free segregation)
+void register_transport_commands(CLI::App& app, int& status);  // segflow transport (drag and diffusivity)
 
 // The `segflow bench` group, created by whichever benchmark registers first.
 CLI::App* bench_group(CLI::App& app);

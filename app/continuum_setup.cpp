@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+
+#include "io/drag_io.hpp"
 
 namespace segflow::app {
 
@@ -71,6 +74,19 @@ ContinuumSetup continuum_from_scene(const io::Scene& s) {
   // A continuum layer is many grains thick; one thinner than a grain has no concentration field.
   if (f.depth < f.d_l)
     throw s.error("continuum.depth", "is thinner than one large grain (continuum.d_l = " + std::to_string(f.d_l) + " m)");
+  if (f.drag == Drag::measured) {
+    const std::string given = s.string("continuum.drag_file");
+    if (given.empty()) throw s.error("continuum.drag_file", "is needed with continuum.drag = \"measured\"");
+    std::filesystem::path path(given);
+    if (path.is_relative() && !s.file().empty()) path = std::filesystem::path(s.file()).parent_path() / path;
+    if (!std::filesystem::exists(path)) throw s.error("continuum.drag_file", "names " + path.string() + ", which does not exist");
+    const io::DragFile d = io::read_drag_file(path.string());
+    if (std::fabs(d.size_ratio - f.size_ratio) > 1e-9)
+      throw s.error("continuum.drag_file", "was measured at R = " + std::to_string(d.size_ratio) + ", the scene has R = " +
+                                               std::to_string(f.size_ratio));
+    f.measured_drag = d.closure;
+    out.drag_file = path.string();
+  }
   if (f.drag == Drag::lueptow && f.size_ratio == 1.0)
     throw s.error("continuum.drag", "the Lueptow preset S = 0.26 d_s ln R vanishes at R = 1; use \"constant\"");
 
@@ -120,18 +136,35 @@ UncertainModel uncertain_model(const ContinuumSetup& setup, const closures::Clos
     p.covariance = closure_covariance;
   }
   const std::size_t n_closure = p.size();
+  // the measured drag's coefficients with their covariance (none given: exact, no band from them)
+  const std::size_t n_drag = setup.flow.drag == Drag::measured && !setup.flow.measured_drag.covariance.empty()
+                                 ? setup.flow.measured_drag.coefficients.size()
+                                 : 0;
+  if (n_drag) {
+    const std::size_t m0 = p.size(), n = m0 + n_drag;
+    std::vector<double> C(n * n, 0.0);
+    for (std::size_t i = 0; i < m0; ++i)
+      for (std::size_t j = 0; j < m0; ++j) C[i * n + j] = p.covariance[i * m0 + j];
+    for (std::size_t i = 0; i < n_drag; ++i) {
+      p.names.push_back(std::string("c_d[") + closures::drag_term_name(setup.flow.measured_drag.terms[i]) + "]");
+      p.values.push_back(setup.flow.measured_drag.coefficients[i]);
+      for (std::size_t j = 0; j < n_drag; ++j) C[(m0 + i) * n + m0 + j] = setup.flow.measured_drag.covariance[i * n_drag + j];
+    }
+    p.covariance = std::move(C);
+  }
   const bool lueptow = setup.lueptow_coefficient_error > 0.0, diffusion = setup.diffusion_coefficient_error > 0.0;
   if (lueptow) p.add_independent("lueptow_coefficient", setup.flow.lueptow_coefficient, setup.lueptow_coefficient_error);
   if (diffusion)
     p.add_independent("diffusion_coefficient", setup.flow.diffusion_coefficient, setup.diffusion_coefficient_error);
   const FlowSpec flow = setup.flow;
   const Reconstruction recon = setup.numerics.reconstruction;
-  u.factory = [flow, recon, closure, n_closure, lueptow, diffusion](const std::vector<double>& v) {
+  u.factory = [flow, recon, closure, n_closure, n_drag, lueptow, diffusion](const std::vector<double>& v) {
     FlowSpec f = flow;
     const closures::Closure cl =
         n_closure ? closure.with_parameters(std::vector<double>(v.begin(), v.begin() + static_cast<long>(n_closure)))
                   : closure;
     std::size_t k = n_closure;
+    for (std::size_t i = 0; i < n_drag; ++i) f.measured_drag.coefficients[i] = v[k++];
     if (lueptow) f.lueptow_coefficient = v[k++];
     if (diffusion) f.diffusion_coefficient = v[k++];
     return Operator(build_physics(f, cl), cl, recon);

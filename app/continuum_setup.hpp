@@ -15,6 +15,8 @@ struct ContinuumSetup {
   continuum::InitialState initial = continuum::InitialState::uniform;
   // Standard errors of the transport coefficients (0: taken as exact).
   double lueptow_coefficient_error = 0.0, diffusion_coefficient_error = 0.0;
+  // continuum.drag = "measured": the drag closure's coefficients carry their covariance into the band
+  std::string drag_file;
 };
 
 // Throws io::SceneError naming the key for combinations the solver cannot run.

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   app::register_report_commands(cli, status);
   app::register_pipeline_commands(cli, status);
   app::register_segregate_commands(cli, status);
+  app::register_transport_commands(cli, status);
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -7,8 +7,16 @@
 #include <numeric>
 #include <tuple>
 
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
 #include "dem/transport.hpp"
+#include "io/atomic_file.hpp"
+#include "io/drag_io.hpp"
+#include "io/h5.hpp"
 #include "io/scene.hpp"
+#include "io/scene_options.hpp"
 
 namespace segflow::calibrate {
 
@@ -176,6 +184,194 @@ std::vector<closures::DragPoint> drag_points(const std::vector<TransportPoint>& 
   std::vector<closures::DragPoint> out;
   for (const TransportPoint& p : points)
     if (p.c_d_se > 0.0) out.push_back(closures::DragPoint{p.c_l, p.inertial_number, p.c_d, p.c_d_se});
+  return out;
+}
+
+}  // namespace segflow::calibrate
+
+namespace segflow::calibrate {
+
+namespace {
+
+void write_transport_h5(const std::filesystem::path& file, const std::vector<TransportRun>& runs,
+                        const std::vector<TransportPoint>& pts, const std::string& scene) {
+  io::H5Writer w(file);
+  io::write_provenance(w, scene, io::command_line());
+  auto col = [&](const std::string& name, auto get, const char* unit) {
+    std::vector<double> v;
+    for (const TransportRun& r : runs) v.push_back(get(r));
+    w.write("/runs/" + name, v, unit);
+  };
+  col("c_l_nominal", [](const TransportRun& r) { return r.c_l_nominal; }, "1");
+  col("c_l", [](const TransportRun& r) { return r.c_l; }, "1");
+  col("alpha", [](const TransportRun& r) { return r.alpha; }, "1");
+  col("shear_rate", [](const TransportRun& r) { return r.shear_rate; }, "1/s");
+  col("seed", [](const TransportRun& r) { return static_cast<double>(r.seed); }, "1");
+  col("pressure", [](const TransportRun& r) { return r.pressure; }, "Pa");
+  col("inertial_number", [](const TransportRun& r) { return r.inertial_number; }, "1");
+  col("K", [](const TransportRun& r) { return r.K; }, "m/s");
+  col("K_block_se", [](const TransportRun& r) { return r.K_block_se; }, "m/s");
+  col("K_bed", [](const TransportRun& r) { return r.K_bed; }, "m/s");
+  col("V_mixture", [](const TransportRun& r) { return r.V_mixture; }, "m/s");
+  col("c_d", [](const TransportRun& r) { return r.c_d; }, "1");
+  col("D_all", [](const TransportRun& r) { return r.D_all; }, "m^2/s");
+  col("D_large", [](const TransportRun& r) { return r.D_large; }, "m^2/s");
+  col("D_small", [](const TransportRun& r) { return r.D_small; }, "m^2/s");
+  col("F_hat_l", [](const TransportRun& r) { return r.F_hat_l; }, "1");
+  col("wall_seconds", [](const TransportRun& r) { return r.wall_seconds; }, "s");
+  std::vector<std::string> src;
+  for (const TransportRun& r : runs) src.push_back(r.source);
+  w.write("/runs/source", src);
+  auto pcol = [&](const std::string& name, auto get, const char* unit) {
+    std::vector<double> v;
+    for (const TransportPoint& p : pts) v.push_back(get(p));
+    w.write("/points/" + name, v, unit);
+  };
+  pcol("c_l_nominal", [](const TransportPoint& p) { return p.c_l_nominal; }, "1");
+  pcol("alpha", [](const TransportPoint& p) { return p.alpha; }, "1");
+  pcol("shear_rate", [](const TransportPoint& p) { return p.shear_rate; }, "1/s");
+  pcol("beds", [](const TransportPoint& p) { return static_cast<double>(p.beds); }, "1");
+  pcol("c_l", [](const TransportPoint& p) { return p.c_l; }, "1");
+  pcol("pressure", [](const TransportPoint& p) { return p.pressure; }, "Pa");
+  pcol("inertial_number", [](const TransportPoint& p) { return p.inertial_number; }, "1");
+  pcol("K", [](const TransportPoint& p) { return p.K; }, "m/s");
+  pcol("K_se", [](const TransportPoint& p) { return p.K_se; }, "m/s");
+  pcol("K_bed", [](const TransportPoint& p) { return p.K_bed; }, "m/s");
+  pcol("K_bed_se", [](const TransportPoint& p) { return p.K_bed_se; }, "m/s");
+  pcol("c_d", [](const TransportPoint& p) { return p.c_d; }, "1");
+  pcol("c_d_se", [](const TransportPoint& p) { return p.c_d_se; }, "1");
+  pcol("D_all", [](const TransportPoint& p) { return p.D_all; }, "m^2/s");
+  pcol("D_all_se", [](const TransportPoint& p) { return p.D_all_se; }, "m^2/s");
+  pcol("D_large", [](const TransportPoint& p) { return p.D_large; }, "m^2/s");
+  pcol("D_large_se", [](const TransportPoint& p) { return p.D_large_se; }, "m^2/s");
+  pcol("D_small", [](const TransportPoint& p) { return p.D_small; }, "m^2/s");
+  pcol("D_small_se", [](const TransportPoint& p) { return p.D_small_se; }, "m^2/s");
+  pcol("D_scaled", [](const TransportPoint& p) { return p.D_scaled; }, "1");
+  pcol("D_scaled_se", [](const TransportPoint& p) { return p.D_scaled_se; }, "1");
+  pcol("F_hat_l", [](const TransportPoint& p) { return p.F_hat_l; }, "1");
+  pcol("F_hat_l_se", [](const TransportPoint& p) { return p.F_hat_l_se; }, "1");
+  for (std::size_t k = 0; k < pts.size(); ++k) {
+    const std::string g = "/points/profile_" + std::to_string(k);
+    w.write(g + "/z", pts[k].z, "m");
+    w.write(g + "/D", pts[k].D_z, "m^2/s");
+    w.write(g + "/D_se", pts[k].D_z_se, "m^2/s");
+    w.write(g + "/K", pts[k].K_z, "m/s");
+    w.write(g + "/K_se", pts[k].K_z_se, "m/s");
+  }
+  w.attribute("/points", "error_definition",
+              std::string("standard error of the mean over the independent beds (replicas) of each setting"));
+  w.attribute("/points", "K_definition",
+              std::string("K = c_s (V_l - V_s) / alpha over the core (more than dem.run.core_margin from floor and lid)"));
+  w.commit();
+}
+
+}  // namespace
+
+int run_transport(const TransportRequest& q) {
+  if (q.runs.empty()) throw io::SceneError("segflow transport: give the species-drive runs (dem_run.h5)");
+  std::vector<closures::DragTerm> terms;
+  for (const std::string& t : q.terms) {
+    try {
+      terms.push_back(closures::drag_term_from_name(t));
+    } catch (const std::invalid_argument& e) {
+      throw io::SceneError(std::string("segflow transport --terms: ") + e.what());
+    }
+  }
+  std::vector<TransportRun> runs;
+  std::string scene;
+  for (const std::string& path : q.runs) {
+    const DemRunFile f = read_dem_run(path, true);
+    if (scene.empty()) scene = f.scene.resolved_toml();
+    runs.push_back(reduce_transport_run(f));
+    std::printf("  %s: c_l = %.3f, alpha = %g, gammadot = %g: K = %.3e +- %.1e m/s (core; bed %.3e), D = %.3e m^2/s\n",
+                path.c_str(), runs.back().c_l, runs.back().alpha, runs.back().shear_rate, runs.back().K,
+                runs.back().K_block_se, runs.back().K_bed, runs.back().D_all);
+    std::fflush(stdout);
+  }
+  const double R = runs.front().R;
+  for (const TransportRun& r : runs)
+    if (std::fabs(r.R - R) > 1e-12) throw io::SceneError(r.source + ": another size ratio than the first run's");
+  const std::vector<TransportPoint> pts = group_replicas(runs);
+  std::printf("\nsegflow transport: %zu runs, %zu settings, R = %g (errors: standard errors over the beds)\n",
+              runs.size(), pts.size(), R);
+  std::printf("  %-6s %-6s %-8s %-4s %-7s %-20s %-17s %-20s %-16s %s\n", "c_l", "alpha", "gammadot", "beds", "I",
+              "K [m/s] (core)", "c_d", "D [m^2/s]", "D/(gd d_bar^2)", "bed/replica err");
+  for (const TransportPoint& p : pts)
+    std::printf("  %-6.3f %-6g %-8g %-4d %-7.4f %.3e +- %-9.1e %.3f +- %-8.3f %.3e +- %-9.1e %.4f+-%.4f %.2f\n", p.c_l,
+                p.alpha, p.shear_rate, p.beds, p.inertial_number, p.K, p.K_se, p.c_d, p.c_d_se, p.D_all, p.D_all_se,
+                p.D_scaled, p.D_scaled_se, p.block_se_over_replica_se);
+  const std::vector<closures::DragPoint> dp = drag_points(pts);
+  double I_min = 1e300, I_max = 0.0;
+  for (const closures::DragPoint& p : dp) {
+    I_min = std::min(I_min, p.I);
+    I_max = std::max(I_max, p.I);
+  }
+  const closures::DragFit fit = closures::fit_drag(dp, terms);
+  std::printf("\n  drag closure c_d(c_l, I) =");
+  for (std::size_t k = 0; k < terms.size(); ++k)
+    std::printf(" %s(%.4f +- %.4f) %s", k ? "+ " : "", fit.closure.coefficients[k], fit.errors[k],
+                closures::drag_term_name(terms[k]));
+  std::printf("\n  chi^2/dof = %.2f (p = %.3f) on %zu points, I in [%.4f, %.4f]\n", fit.reduced_chi2, fit.p_value,
+              dp.size(), I_min, I_max);
+  const std::filesystem::path dir(q.out_dir);
+  std::filesystem::create_directories(dir);
+  write_transport_h5(dir / "transport.h5", runs, pts, scene);
+  std::ostringstream csv;
+  csv.precision(8);
+  csv << "c_l_nominal,alpha,shear_rate,beds,c_l,pressure,inertial_number,K,K_se,K_bed,K_bed_se,c_d,c_d_se,D_all,D_all_se,"
+         "D_large,D_large_se,D_small,D_small_se,D_scaled,D_scaled_se,F_hat_l,F_hat_l_se\n";
+  for (const TransportPoint& p : pts)
+    csv << p.c_l_nominal << "," << p.alpha << "," << p.shear_rate << "," << p.beds << "," << p.c_l << "," << p.pressure
+        << "," << p.inertial_number << "," << p.K << "," << p.K_se << "," << p.K_bed << "," << p.K_bed_se << ","
+        << p.c_d << "," << p.c_d_se << "," << p.D_all << "," << p.D_all_se << "," << p.D_large << "," << p.D_large_se
+        << "," << p.D_small << "," << p.D_small_se << "," << p.D_scaled << "," << p.D_scaled_se << "," << p.F_hat_l
+        << "," << p.F_hat_l_se << "\n";
+  io::write_text_atomic(dir / "transport.csv", csv.str());
+  io::write_text_atomic(dir / "drag.toml",
+                        io::drag_file_text(fit, R, I_min, I_max, static_cast<int>(dp.size()), (dir / "transport.h5").string()));
+  std::printf("\nresults: %s (transport.h5, transport.csv, drag.toml)\n", dir.string().c_str());
+  return 0;
+}
+
+}  // namespace segflow::calibrate
+
+namespace segflow::calibrate {
+
+DiffusivityAt measured_diffusivity(const std::string& path, double c_l, double shear_rate) {
+  const io::H5Reader r(path);
+  if (!r.exists("/points/c_l")) throw io::SceneError(path + ": not a transport.h5 (no /points)");
+  const std::vector<double> c = r.doubles("/points/c_l"), g = r.doubles("/points/shear_rate"), a = r.doubles("/points/alpha");
+  // the points at this shear rate, one per concentration (the largest drive if several)
+  std::map<double, std::size_t> at;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    if (std::fabs(g[k] - shear_rate) > 1e-9 * shear_rate) continue;
+    auto it = at.find(c[k]);
+    if (it == at.end() || a[k] > a[it->second]) at[c[k]] = k;
+  }
+  if (at.empty()) throw io::SceneError(path + ": no point at gammadot = " + std::to_string(shear_rate) + " 1/s");
+  if (c_l < at.begin()->first - 0.05 || c_l > at.rbegin()->first + 0.05)
+    throw io::SceneError(path + ": c_l = " + std::to_string(c_l) + " lies outside the measured " +
+                         std::to_string(at.begin()->first) + "-" + std::to_string(at.rbegin()->first));
+  auto hi = at.lower_bound(c_l);
+  if (hi == at.end()) --hi;
+  auto lo = hi;
+  if (lo != at.begin() && (hi->first > c_l || std::next(hi) == at.end())) --lo;
+  if (lo == hi && std::next(hi) != at.end()) ++hi;
+  const auto profile = [&](std::size_t k, const char* what) {
+    return r.doubles("/points/profile_" + std::to_string(k) + "/" + what);
+  };
+  const double w = hi->first > lo->first ? std::clamp((c_l - lo->first) / (hi->first - lo->first), 0.0, 1.0) : 0.0;
+  const auto zl = profile(lo->second, "z"), Dl = profile(lo->second, "D"), sl = profile(lo->second, "D_se");
+  const auto Dh = profile(hi->second, "D"), sh = profile(hi->second, "D_se");
+  DiffusivityAt out;
+  const std::size_t n = std::min(zl.size(), Dh.size());
+  for (std::size_t b = 0; b < n; ++b) {
+    out.z.push_back(zl[b]);
+    out.D.push_back((1.0 - w) * Dl[b] + w * Dh[b]);
+    out.D_se.push_back((1.0 - w) * sl[b] + w * sh[b]);
+  }
+  out.description = "D(z) of " + path + " at c_l = " + std::to_string(lo->first) +
+                    (hi != lo ? " and " + std::to_string(hi->first) : std::string()) + " (linear in c_l)";
   return out;
 }
 

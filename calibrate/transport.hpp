@@ -63,3 +63,31 @@ std::vector<TransportPoint> group_replicas(const std::vector<TransportRun>& runs
 std::vector<closures::DragPoint> drag_points(const std::vector<TransportPoint>& points);
 
 }  // namespace segflow::calibrate
+
+namespace segflow::calibrate {
+
+struct TransportRequest {
+  std::vector<std::string> runs;               // dem_run.h5 of the species-drive runs
+  std::string out_dir = "results/transport";
+  std::vector<std::string> terms = {"1", "c_l", "I"};  // the drag closure's basis
+};
+// Reduces the runs, groups the replicas, fits c_d(c_l, I), prints the table and writes
+// OUT/transport.h5 (every run and every point, with the D and K profiles), OUT/transport.csv (the
+// points) and OUT/drag.toml (the fit), each atomically. Returns the exit status (0).
+int run_transport(const TransportRequest& request);
+
+}  // namespace segflow::calibrate
+
+namespace segflow::calibrate {
+
+// The measured D(z) of a transport.h5 at concentration c_l and shear rate gammadot, for the
+// continuum: linear in c_l between the two nearest measured points at that gammadot (and alpha),
+// errors likewise. Throws io::SceneError naming the file when no point has that gammadot or c_l
+// lies outside the measured range by more than 0.05.
+struct DiffusivityAt {
+  std::vector<double> z, D, D_se;  // [m], [m^2/s]
+  std::string description;
+};
+DiffusivityAt measured_diffusivity(const std::string& transport_h5, double c_l, double shear_rate);
+
+}  // namespace segflow::calibrate

@@ -163,8 +163,11 @@ const Schema& scene_schema() {
       real("continuum.layer_thickness", "m", "tumbler: flowing-layer thickness delta_0 at the surface's middle (the "
            "layer's shear rate follows from its flux balance)", 0.01, 0.0, 100.0, true),
       choice("continuum.drag", "segregation coefficient K: constant, kappa gammadot, the Lueptow preset "
-             "S gammadot/(F_l0 - 1), S = 0.26 d_s ln R, or the mu(I) Stokes drag", "lueptow",
-             {"constant", "shear_rate", "lueptow", "mu_I"}),
+             "S gammadot/(F_l0 - 1), S = 0.26 d_s ln R, the mu(I) Stokes drag, or that drag with c_d measured in "
+             "the DEM (continuum.drag_file)", "lueptow",
+             {"constant", "shear_rate", "lueptow", "mu_I", "measured"}),
+      text("continuum.drag_file", "the measured drag closure (drag.toml of segflow transport) for continuum.drag = "
+           "\"measured\"; a relative path is taken from the scene file's folder", ""),
       real("continuum.density", "kg/m^3", "grain density rho (mu_I drag; the densest solids are ~2.3e4)", 1000.0, 0.0, 3e4, true),
       real("continuum.solid_fraction", "", "phi of the lithostatic pressure rho phi g (h - z) (mu_I drag)", 0.6, 0.0,
            1.0, true),
@@ -309,6 +312,31 @@ const Schema& closure_file_schema() {
     for (auto& k : fit_keys("quadratic", {"a", "b"})) keys.push_back(k);
     return Schema("segflow closure file", keys);
   }();
+  return schema;
+}
+
+const Schema& drag_file_schema() {
+  const auto repeats_allowed = [](KeySpec k) {
+    k.unique_items = false;  // coefficients and covariances may repeat a value
+    return k;
+  };
+  static const Schema schema("segflow drag file", {
+      choice("drag.model", "c_d(c_l, I) of the Stokes-like drag K = rho g d_l^2 gammadot / (6 c_d mu(I) p)", "stokes_cd",
+             {"stokes_cd"}),
+      real("drag.size_ratio", "", "R of the DEM the drag was measured in", std::nullopt, 1.0, 5.0),
+      list("drag.terms", "the basis of c_d = sum_k a_k b_k(c_l, I)", {"1"}, {"1", "c_l", "c_l^2", "I"}),
+      repeats_allowed(real_list("drag.coefficients", "", "a_k, one per term", {2.0}, std::nullopt, std::nullopt, false,
+                                false)),
+      repeats_allowed(optional_list(real_list("drag.covariance", "", "covariance of the a_k, row-major (terms x "
+                                              "terms); empty: no errors", {}, std::nullopt, std::nullopt, false, false))),
+      real("drag.I_min", "", "smallest inertial number measured", std::nullopt, 0.0, std::nullopt, true),
+      real("drag.I_max", "", "largest inertial number measured", std::nullopt, 0.0, std::nullopt, true),
+      optional(real("drag.reduced_chi2", "", "chi^2 per degree of freedom of the fit", std::nullopt, 0.0, std::nullopt)),
+      optional(real("drag.p_value", "", "P(chi^2 >= chi^2 of the fit)", std::nullopt, 0.0, 1.0)),
+      optional(integer("drag.points", "points fitted", 0, 0, 1000000000)),
+      optional(text("drag.source", "the data the fit came from", "")),
+      optional(text("drag.written_by", "segflow version and revision", "")),
+  });
   return schema;
 }
 

@@ -12,6 +12,8 @@ const Schema& scene_schema();
 
 // Keys of a closure file (closure.toml, written by `segflow closure fit`).
 const Schema& closure_file_schema();
+// The measured drag closure (drag.toml, io/drag_io.hpp).
+const Schema& drag_file_schema();
 
 // The built-in default scene: the closure comparison at R = 2.
 const char* default_scene_text();
