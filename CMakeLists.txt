@@ -101,6 +101,7 @@ add_subdirectory(dem)
 add_subdirectory(continuum)
 add_subdirectory(io)
 add_subdirectory(calibrate)
+add_subdirectory(validate)
 add_subdirectory(report)
 add_subdirectory(app)
 

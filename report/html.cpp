@@ -275,9 +275,40 @@ void section_free_segregation(std::ostringstream& o, const PageInputs& p) {
   }
 }
 
+void section_transport(std::ostringstream& o, const PageInputs& p) {
+  o << "<h2 id=\"transport\">7. The drag and the diffusivity, measured</h2>\n";
+  const auto& all = p.inputs->transport;
+  if (all.empty()) {
+    o << "<p class=\"notice\">No transport measurement in the inputs (run <code>segflow transport</code> on the DEM "
+         "runs of <code>scripts/run_transport_sweep.sh</code>, or pass its shipped transport.h5).</p>\n";
+    return;
+  }
+  for (std::size_t k = 0; k < all.size(); ++k) {
+    const Transport& t = all[k];
+    o << "<p>The species drive pushes every large grain along the vorticity direction with α times its weight and "
+         "the small grains with the opposite total; the core's relative velocity gives the drag K = c_s (V_l − V_s) / α "
+         "that the continuum's segregation velocity w_l = K (F̂_l − 1) needs, and the Stokes-like c_d it implies at the "
+         "run's own I and pressure. Errors: standard errors over the independent beds.</p>\n";
+    figures_of(o, p, "transport", "transport_" + std::to_string(k));
+    o << "<table><tr><th>c_l</th><th>α</th><th>γ̇ [1/s]</th><th>beds</th><th>I</th><th>K core [mm/s]</th>"
+         "<th>K whole bed [mm/s]</th><th>c_d</th><th>c_d of μ(I) form</th><th>D/(γ̇ d̄²)</th></tr>\n";
+    for (std::size_t j = 0; j < t.c_l.size(); ++j) {
+      const double cd_mu = 2.0 - 7.0 * std::exp(-2.6 * t.size_ratio) + 0.57 * t.inertial_number[j] * t.size_ratio;
+      o << "<tr>" << cell(num(t.c_l[j], "%.3f"), true) << cell(num(t.alpha[j], "%g"), true)
+        << cell(num(t.shear_rate[j], "%g"), true) << cell(num(t.beds[j], "%.0f"), true)
+        << cell(num(t.inertial_number[j], "%.4f"), true)
+        << cell(num(1e3 * t.K[j], "%.3f") + " ± " + num(1e3 * t.K_se[j], "%.3f"), true)
+        << cell(num(1e3 * t.K_bed[j], "%.3f") + " ± " + num(1e3 * t.K_bed_se[j], "%.3f"), true)
+        << cell(num(t.c_d[j], "%.3f") + " ± " + num(t.c_d_se[j], "%.3f"), true) << cell(num(cd_mu, "%.3f"), true)
+        << cell(num(t.D_scaled[j], "%.4f") + " ± " + num(t.D_scaled_se[j], "%.4f"), true) << "</tr>\n";
+    }
+    o << "</table>\n";
+  }
+}
+
 void section_cost(std::ostringstream& o, const PageInputs& p) {
   const ReportData& d = *p.data;
-  o << "<h2 id=\"cost\">7. What accuracy costs</h2>\n";
+  o << "<h2 id=\"cost\">8. What accuracy costs</h2>\n";
   if (d.dem_cost.empty() && d.continuum_cost.empty() && p.inputs->studies.empty()) {
     o << "<p class=\"notice\">No DEM points and no continuum benchmark in the inputs.</p>\n";
     return;
@@ -333,7 +364,7 @@ void section_cost(std::ostringstream& o, const PageInputs& p) {
 }
 
 void section_provenance(std::ostringstream& o, const PageInputs& p) {
-  o << "<h2 id=\"provenance\">8. Provenance</h2>\n<table><tr><th>file</th><th>kind</th><th>segflow</th><th>git revision</th>"
+  o << "<h2 id=\"provenance\">9. Provenance</h2>\n<table><tr><th>file</th><th>kind</th><th>segflow</th><th>git revision</th>"
        "<th>created (UTC)</th><th>command</th></tr>\n";
   for (const Provenance& pr : p.inputs->provenance)
     o << "<tr>" << cell(pr.file) << cell(pr.kind) << cell(pr.version) << cell(pr.git_revision) << cell(pr.created)
@@ -363,8 +394,8 @@ std::string render_html(const PageInputs& p) {
        "(Duan et al. 2022), from DEM measurements to continuum predictions. Generated "
     << html_escape(p.generated_utc) << " by <code>" << html_escape(p.command) << "</code>.</p>\n";
   o << "<nav><a href=\"#forces\">1 forces</a><a href=\"#partition\">2 pressure fractions</a><a href=\"#ccrit\">3 c_crit</a>"
-       "<a href=\"#flux\">4 flux</a><a href=\"#continuum\">5 continuum</a><a href=\"#freeseg\">6 free segregation</a>"
-       "<a href=\"#cost\">7 cost</a><a href=\"#provenance\">8 provenance</a></nav>\n";
+       "<a href=\"#flux\">4 flux</a><a href=\"#continuum\">5 continuum</a><a href=\"#freeseg\">6 free segregation</a><a href=\"#transport\">7 transport</a>"
+       "<a href=\"#cost\">8 cost</a><a href=\"#provenance\">9 provenance</a></nav>\n";
   for (const std::string& n : p.notices) o << "<p class=\"notice\">" << html_escape(n) << "</p>\n";
   section_forces(o, p);
   o << "<h2 id=\"partition\">2. Pressure fractions</h2>\n";
@@ -385,6 +416,7 @@ std::string render_html(const PageInputs& p) {
   }
   section_continuum(o, p);
   section_free_segregation(o, p);
+  section_transport(o, p);
   section_cost(o, p);
   section_provenance(o, p);
   o << "</body></html>\n";

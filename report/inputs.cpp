@@ -247,11 +247,47 @@ Study read_study(const io::H5Reader& r, const std::string& file) {
   return st;
 }
 
+Transport read_transport(const io::H5Reader& r, const std::string& file) {
+  Transport t;
+  t.file = file;
+  t.size_ratio = scene_size_ratio(r.attribute_string("/", "scene"));
+  const auto P = [&](const char* name) { return r.doubles(std::string("/points/") + name); };
+  t.c_l = P("c_l");
+  t.alpha = P("alpha");
+  t.shear_rate = P("shear_rate");
+  t.beds = P("beds");
+  t.inertial_number = P("inertial_number");
+  t.pressure = P("pressure");
+  t.K = P("K");
+  t.K_se = P("K_se");
+  t.K_bed = P("K_bed");
+  t.K_bed_se = P("K_bed_se");
+  t.c_d = P("c_d");
+  t.c_d_se = P("c_d_se");
+  t.D = P("D_all");
+  t.D_se = P("D_all_se");
+  t.D_scaled = P("D_scaled");
+  t.D_scaled_se = P("D_scaled_se");
+  require_same_length(file, "/points", t.c_l.size(), t.alpha, t.shear_rate, t.beds, t.inertial_number, t.pressure, t.K,
+                      t.K_se, t.K_bed, t.K_bed_se, t.c_d, t.c_d_se, t.D, t.D_se, t.D_scaled, t.D_scaled_se);
+  for (std::size_t k = 0; k < t.c_l.size(); ++k) {
+    const std::string g = "/points/profile_" + std::to_string(k);
+    t.z.push_back(r.doubles(g + "/z"));
+    t.D_z.push_back(r.doubles(g + "/D"));
+    t.D_z_se.push_back(r.doubles(g + "/D_se"));
+    require_same_length(file, g, t.z.back().size(), t.D_z.back(), t.D_z_se.back());
+  }
+  return t;
+}
+
 // Reads one file into `in`, or records why it was skipped.
 void read_one(const fs::path& path, const std::string& shown, Inputs& in) {
   try {
     const io::H5Reader r(path);
-    if (r.exists("/points/F_hat_l")) {
+    if (r.exists("/points/c_d")) {
+      in.transport.push_back(read_transport(r, shown));
+      in.provenance.push_back(provenance_of(r, shown, "transport: drag and diffusivity"));
+    } else if (r.exists("/points/F_hat_l")) {
       in.calibrations.push_back(read_calibration(r, shown));
       in.provenance.push_back(provenance_of(r, shown, "calibration"));
     } else if (r.exists("/fields/c")) {

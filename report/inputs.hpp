@@ -70,6 +70,16 @@ struct FreeSegregation {
   std::vector<Prediction> predictions;  // by rank
 };
 
+// transport.h5 (segflow transport): the drag and the diffusivity measured by the species drive,
+// one entry per setting (concentration, drive, shear rate) with its replicas' errors.
+struct Transport {
+  std::string file;
+  double size_ratio = 0.0;
+  std::vector<double> c_l, alpha, shear_rate, beds, inertial_number, pressure, K, K_se, K_bed, K_bed_se, c_d, c_d_se,
+      D, D_se, D_scaled, D_scaled_se;
+  std::vector<std::vector<double>> z, D_z, D_z_se;  // per setting, per depth bin
+};
+
 // bench_continuum.h5 (segflow bench continuum): error and cost per integrator x grid x rtol.
 struct BenchTable {
   std::string file;
@@ -100,6 +110,7 @@ struct Inputs {
   std::vector<DemRun> dem_runs;
   std::vector<Study> studies;
   std::vector<FreeSegregation> free_segregation;
+  std::vector<Transport> transport;
   std::vector<double> closure_table_ratios;  // size ratios of closure tables found (segflow closure table)
   std::vector<Provenance> provenance;        // one per file used
   std::vector<std::string> notices;          // files skipped and why

@@ -201,39 +201,101 @@ def band(ax, y, sigma, x, colour, vertical=False):
             ax.fill_between(x, lo, hi, color=colour, alpha=alpha, lw=0)
 
 
+def fig_transport(h, out, name):
+    g = h["transport"][name.split("_", 1)[1]]
+    c, a, gd = g["c_l"][()], g["alpha"][()], g["shear_rate"][()]
+    fig, axes = plt.subplots(1, 3, figsize=(WIDTH * 1.25, 4.0), constrained_layout=True)
+    rates = sorted(set(gd))
+    cmap = plt.get_cmap("viridis")
+    ax = axes[0]
+    for j, r in enumerate(rates):
+        col = cmap(0.15 + 0.7 * j / max(1, len(rates) - 1))
+        for alpha, filled in ((1.0, True), (0.5, False)):
+            sel = (gd == r) & (np.abs(a - alpha) < 1e-9)
+            if not sel.any():
+                continue
+            ax.errorbar(c[sel], g["c_d"][()][sel], yerr=g["c_d_se"][()][sel], fmt="o", color=col, ms=5, capsize=2,
+                        mfc=col if filled else "white",
+                        label="DEM, $\\dot\\gamma$ = %g/s%s" % (r, "" if filled else ", $\\alpha$ = 0.5"))
+        sel = (gd == r) & (np.abs(a - 1.0) < 1e-9)
+        order = np.argsort(c[sel])
+        ax.plot(c[sel][order], g["c_d_mu_I"][()][sel][order], color=col, lw=1.3, ls="--",
+                label="$\\mu(I)$ form at the same I")
+    ax.set_xlabel("$c_l$ [–]")
+    ax.set_ylabel("drag coefficient $c_d$ [–]")
+    ax.set_title("drag")
+    ax.legend(fontsize=6.5)
+    ax = axes[1]
+    for j, r in enumerate(rates):
+        col = cmap(0.15 + 0.7 * j / max(1, len(rates) - 1))
+        sel = (gd == r) & (np.abs(a - 1.0) < 1e-9)
+        ax.errorbar(c[sel], g["D_scaled"][()][sel], yerr=g["D_scaled_se"][()][sel], fmt="o", color=col, ms=5, capsize=2,
+                    label="$\\dot\\gamma$ = %g/s" % r)
+    ax.axhline(0.042, color="grey", ls="--", lw=1, label="Fan et al. 0.042")
+    ax.set_xlabel("$c_l$ [–]")
+    ax.set_ylabel("$D / (\\dot\\gamma \\bar d^2)$ [–]")
+    ax.set_title("diffusivity, whole bed")
+    ax.legend(fontsize=6.5)
+    ax = axes[2]
+    sel = [k for k in range(len(c)) if abs(gd[k] - rates[0]) < 1e-9 and abs(a[k] - 1.0) < 1e-9]
+    for j, k in enumerate(sorted(sel, key=lambda k: c[k])):
+        p = g["profile_%d" % k]
+        col = plt.get_cmap("plasma")(0.1 + 0.8 * j / max(1, len(sel) - 1))
+        ax.errorbar(p["D"][()] * 1e6, p["z"][()] * 1e3, xerr=p["D_se"][()] * 1e6, fmt="o-", color=col, ms=3,
+                    capsize=1.5, lw=1, label="$c_l$ = %.2f" % c[k])
+    ax.set_xlabel("D [$10^{-6}$ m$^2$/s]")
+    ax.set_ylabel("height z [mm]")
+    ax.set_title("D(z), $\\dot\\gamma$ = %g/s" % rates[0])
+    ax.legend(fontsize=6.5)
+    save(fig, out, name)
+
+
+def drag_of(name):
+    for d in ("measured", "mu_I", "lueptow"):
+        if name.endswith("_" + d):
+            return name[: -len(d) - 1], d
+    return name, ""
+
+
+DRAG_STYLE = {"measured": "-", "mu_I": "--", "lueptow": ":"}
+
+
 def fig_freeseg(h, out, name):
     g = h["free_segregation"][name.split("_", 1)[1]]
     z = g["z"][()] * 1e3
     order = strings(g["order"])
-    preds = [(m, g["predictions"][m]) for m in order]
+    # every closure with the best drag family present (measured, else mu_I), and tanh with each drag:
+    # fifteen curves on one axis cannot be read
+    drags = set(drag_of(m)[1] for m in order)
+    main = "measured" if "measured" in drags else "mu_I"
+    shown = [m for m in order if drag_of(m)[1] == main or drag_of(m)[0] == "tanh"]
+    preds = [(m, g["predictions"][m]) for m in shown]
     fig, axes = plt.subplots(1, 3, figsize=(WIDTH * 1.25, 4.6))
     # left: the steady window's profile
     ax = axes[0]
     t0, t1 = g.attrs["steady_from"], g.attrs["steady_to"]
     ax.errorbar(g["steady_c"][()], z, xerr=g["steady_se"][()], fmt="ko", ms=4, capsize=2, label="DEM", zorder=5)
     for m, p in preds:
-        closure, drag = m.rsplit("_", 1) if m.count("_") == 1 else (m.split("_")[0], "_".join(m.split("_")[1:]))
+        closure, drag = drag_of(m)
         t = p["time"][()]
         sel = (t > t0 + 1e-9) & (t <= t1 + 1e-9)
         c, sg = p["c"][()][sel].mean(axis=0), p["c_sigma"][()][sel].mean(axis=0)
         col = MODEL_COLOUR.get(closure, "k")
-        ls = "-" if drag == "mu_I" else "--"
-        ax.plot(c, z, color=col, ls=ls, lw=1.5, label=s(p.attrs["label"]))
+        ax.plot(c, z, color=col, ls=DRAG_STYLE.get(drag, "-"), lw=1.5, label=s(p.attrs["label"]))
         band(ax, c, sg, z, col, vertical=True)
     ax.set_xlim(-0.02, 1.02)
     ax.set_xlabel("$c_l$ [–], %.0f–%.0f s" % (t0, t1))
     ax.set_ylabel("height z [mm]")
     ax.set_title("steady profile")
-    ax.legend(fontsize=6.5, loc="lower right")
+    ax.legend(fontsize=6, loc="lower right")
     # middle: segregation index against time
     ax = axes[1]
     ax.errorbar(g["time"][()], g["index"][()], yerr=g["index_se"][()], fmt="ko", ms=3, capsize=1.5, label="DEM")
     for m, p in preds:
-        closure = m.split("_")[0]
-        drag = "mu_I" if m.endswith("mu_I") else "lueptow"
+        closure, drag = drag_of(m)
         col = MODEL_COLOUR.get(closure, "k")
         t, si, sg = p["time"][()], p["index"][()], p["index_sigma"][()]
-        ax.plot(t, si, color=col, ls="-" if drag == "mu_I" else "--", lw=1.4)
+        ax.plot(t, si, color=col, ls=DRAG_STYLE.get(drag, "-"), lw=1.4)
         band(ax, si, sg, t, col)
     ax.set_xlabel("time since shear onset [s]")
     ax.set_ylabel("segregation index [–]")
@@ -437,7 +499,8 @@ def fig_study_cost(h, out, name):
 
 DRAW = {"forces": fig_forces, "partition": fig_partition, "flux": fig_flux, "ccrit": fig_ccrit,
         "continuum": fig_continuum, "segindex": fig_segindex, "cost_dem": fig_cost_dem,
-        "cost_continuum": fig_cost_continuum, "study_cost": fig_study_cost, "freeseg": fig_freeseg}
+        "cost_continuum": fig_cost_continuum, "study_cost": fig_study_cost, "freeseg": fig_freeseg,
+        "transport": fig_transport}
 
 
 def main(argv):

@@ -336,6 +336,14 @@ std::vector<FigureSpec> figure_list(const ReportData& d, const Inputs& in) {
                  "calibrated parameters and of the measured diffusivity). Left: the profile averaged over the steady "
                  "window; middle: the segregation index of the 1 s window profiles against time; right: the profile at "
                  "several times for the best-ranked prediction."});
+  for (std::size_t k = 0; k < in.transport.size(); ++k)
+    f.push_back({"transport_" + std::to_string(k), "transport",
+                 "The drag and the diffusivity measured in the DEM by the species drive (symbols: the mean of "
+                 "independent beds, error bars one standard error of that mean). Left: the Stokes-like drag coefficient c_d "
+                 "the measured K implies, against c_l, at each shear rate (filled: alpha = 1; open: alpha = 0.5), beside "
+                 "the mu(I) form's c_d = 2 − 7 exp(−2.6 R) + 0.57 I R at the same inertial number (lines). Middle: "
+                 "D/(γ̇ d̄²) of the whole bed against c_l (dashed: the Fan et al. model's 0.042). Right: D(z) per depth "
+                 "bin of one large diameter, at γ̇ = 10/s."});
   if (!d.dem_cost.empty())
     f.push_back({"cost_dem", "cost", "DEM: standard error of F̂_l vs wall time per point. Each point is one run at its own concentration, "
                  "so this shows what each point cost (low c_l: more, smaller grains); the cost study below "
@@ -467,6 +475,28 @@ void write_report_data(const ReportData& d, const Inputs& in, const std::vector<
       order.push_back(p.name);
     }
     w.write(g + "/order", order);
+  }
+  for (std::size_t k = 0; k < in.transport.size(); ++k) {
+    const Transport& t = in.transport[k];
+    const std::string g = "/transport/" + std::to_string(k);
+    // the borrowed drag's c_d at each point's own I: what the measurement replaces
+    std::vector<double> mu_I_cd;
+    for (double I : t.inertial_number)
+      mu_I_cd.push_back(2.0 - 7.0 * std::exp(-2.6 * t.size_ratio) + 0.57 * I * t.size_ratio);
+    w.write(g + "/c_l", t.c_l, "1");
+    w.write(g + "/alpha", t.alpha, "1");
+    w.write(g + "/shear_rate", t.shear_rate, "1/s");
+    w.write(g + "/inertial_number", t.inertial_number, "1");
+    w.write(g + "/c_d", t.c_d, "1");
+    w.write(g + "/c_d_se", t.c_d_se, "1");
+    w.write(g + "/c_d_mu_I", mu_I_cd, "1");
+    w.write(g + "/D_scaled", t.D_scaled, "1");
+    w.write(g + "/D_scaled_se", t.D_scaled_se, "1");
+    for (std::size_t j = 0; j < t.c_l.size(); ++j) {
+      w.write(g + "/profile_" + std::to_string(j) + "/z", t.z[j], "m");
+      w.write(g + "/profile_" + std::to_string(j) + "/D", t.D_z[j], "m^2/s");
+      w.write(g + "/profile_" + std::to_string(j) + "/D_se", t.D_z_se[j], "m^2/s");
+    }
   }
   {
     std::vector<double> wall, sig, blk, c;
