@@ -93,8 +93,8 @@ void run_sweep_points(const std::vector<SweepPoint>& pts, std::int64_t jobs, std
     running.erase(it);
     ++finished;
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const double eta = wall / static_cast<double>(finished) * static_cast<double>(todo.size() - finished) /
-                       static_cast<double>(std::min<std::int64_t>(jobs, static_cast<std::int64_t>(todo.size())));
+    const double eta = sweep_time_remaining(wall, finished, todo.size() - finished,
+                                            static_cast<std::size_t>(std::min<std::int64_t>(jobs, static_cast<std::int64_t>(todo.size()))));
     const auto r = read_point(pts[k]);
     if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && r) {
       std::printf("  run %zu/%zu  c_l = %.3f  seed %lld: F_hat_l = %.4f +- %.4f, F_hat_s = %.4f +- %.4f (this run's own "
@@ -329,6 +329,12 @@ void warn_fit(const FitResult& f) {
 
 }  // namespace
 
+
+double sweep_time_remaining(double wall, std::size_t finished, std::size_t remaining, std::size_t jobs) {
+  if (finished == 0 || jobs == 0) return 0.0;
+  const double per_run = wall / static_cast<double>(finished) * static_cast<double>(jobs);
+  return std::ceil(static_cast<double>(remaining) / static_cast<double>(jobs)) * per_run;
+}
 
 int run_calibration(const CalibrationRequest& o) {
   if (o.scene.scene_path.empty()) throw std::invalid_argument("segflow calibrate needs a scene file (e.g. cases/calibrate_R2.toml)");

@@ -294,12 +294,14 @@ int run_transport(const TransportRequest& q) {
   const std::vector<TransportPoint> pts = group_replicas(runs);
   std::printf("\nsegflow transport: %zu runs, %zu settings, R = %g (errors: standard errors over the beds)\n",
               runs.size(), pts.size(), R);
-  std::printf("  %-6s %-6s %-8s %-4s %-7s %-20s %-17s %-20s %-16s %s\n", "c_l", "alpha", "gammadot", "beds", "I",
-              "K [m/s] (core)", "c_d", "D [m^2/s]", "D/(gd d_bar^2)", "bed/replica err");
+  std::printf("  %-6s %-6s %-8s %-4s %-7s %-20s %-17s %-8s %-20s %-16s %s\n", "c_l", "alpha", "gammadot", "beds", "I",
+              "K [m/s] (core)", "c_d", "mu(I) c_d", "D [m^2/s]", "D/(gd d_bar^2)", "bed/replica err");
   for (const TransportPoint& p : pts)
-    std::printf("  %-6.3f %-6g %-8g %-4d %-7.4f %.3e +- %-9.1e %.3f +- %-8.3f %.3e +- %-9.1e %.4f+-%.4f %.2f\n", p.c_l,
-                p.alpha, p.shear_rate, p.beds, p.inertial_number, p.K, p.K_se, p.c_d, p.c_d_se, p.D_all, p.D_all_se,
-                p.D_scaled, p.D_scaled_se, p.block_se_over_replica_se);
+    std::printf("  %-6.3f %-6g %-8g %-4d %-7.4f %.3e +- %-9.1e %.3f +- %-8.3f %-8.3f %.3e +- %-9.1e %.4f+-%.4f %.2f\n", p.c_l,
+                p.alpha, p.shear_rate, p.beds, p.inertial_number, p.K, p.K_se, p.c_d, p.c_d_se,
+                // the borrowed form (continuum/flows.hpp, mu_I) at the same I, for comparison point by point
+                2.0 - 7.0 * std::exp(-2.6 * R) + 0.57 * p.inertial_number * R, p.D_all, p.D_all_se, p.D_scaled,
+                p.D_scaled_se, p.block_se_over_replica_se);
   const std::vector<closures::DragPoint> dp = drag_points(pts);
   double I_min = 1e300, I_max = 0.0;
   for (const closures::DragPoint& p : dp) {

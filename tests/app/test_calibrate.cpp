@@ -11,7 +11,9 @@
 #include <random>
 #include <regex>
 #include <set>
+#include <algorithm>
 
+#include "calibrate/calibration.hpp"
 #include "calibrate/sweep.hpp"
 #include "calibrate/replicas.hpp"
 #include "closures/closure.hpp"
@@ -365,4 +367,31 @@ TEST_CASE("the stabilizer study: every row's bias is against the scene's own gai
     CHECK(bias[k] == Approx(F[k] - F[rk]).margin(1e-12));
   }
   fs::remove_all(d);
+}
+
+TEST_CASE("the sweep's time-remaining estimate follows a simulated two-job schedule", "[calibrate]") {
+  // Fails if the estimate divides by the job count twice (wall time per finished run already has
+  // the parallelism in it): it would then say half the time that remains, as the main job once did
+  // ("12/24 new runs, 866 s, ETA 433 s", with the second twelve as long as the first).
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> dur(80.0, 120.0);
+  const std::size_t runs = 24, jobs = 2;
+  std::vector<double> ends;  // completion times of a greedy two-worker schedule
+  std::vector<double> free_at(jobs, 0.0);
+  for (std::size_t k = 0; k < runs; ++k) {
+    auto w = std::min_element(free_at.begin(), free_at.end());
+    *w += dur(rng);
+    ends.push_back(*w);
+  }
+  std::sort(ends.begin(), ends.end());
+  double worst = 0.0;
+  for (std::size_t f = 4; f + 2 < runs; ++f) {
+    const double wall = ends[f - 1], truth = ends.back() - wall;
+    const double eta = segflow::calibrate::sweep_time_remaining(wall, f, runs - f, jobs);
+    worst = std::max(worst, std::fabs(eta / truth - 1.0));
+  }
+  INFO("largest relative error of the estimate over the sweep: " << worst);
+  CHECK(worst < 0.25);
+  // half-way through, the estimate is about the time already spent
+  CHECK(segflow::calibrate::sweep_time_remaining(866.0, 12, 12, 2) == Approx(866.0).epsilon(1e-12));
 }
