@@ -297,6 +297,7 @@ struct Prediction {
   // z = (prediction - DEM) / sqrt(band^2 + DEM standard error^2)
   double core_within_2sigma = 0.0, core_max_z = 0.0, core_rms_z = 0.0;
   double core_z_late = 0.0;  // rms z over the core in the steady window
+  std::vector<double> z_score;  // [window][bin] (every bin; the core's are judged)
 };
 
 // Cell averages of a 1D field over the DEM's bins (`edges`, dem::profile_bin_edges; cells are much
@@ -617,14 +618,16 @@ int run_free_segregation_test(const SegregateRequest& q, const ProgressHook& pro
     }
     p.index_error_sigma = std::sqrt(g2);
     double within = 0.0, count = 0.0, z2 = 0.0, zmax = 0.0, late2 = 0.0, late_n = 0.0;
+    p.z_score.assign(dem.time.size() * nb, 0.0);
     for (std::size_t w = 0; w < dem.time.size(); ++w)
       for (std::size_t k = 0; k < nb; ++k) {
-        if (z[k] < kCoreMargin * st.d_l || z[k] > st.height - kCoreMargin * st.d_l) continue;
         std::vector<double> pc_k, ps_k;
         for (const auto& row : p.c) pc_k.push_back(row[k]);
         for (const auto& row : p.c_sigma) ps_k.push_back(row[k]);
         const double sig = std::hypot(at_window(ps_k, w), dem.c_se[w][k]);
         const double zz = (at_window(pc_k, w) - dem.c[w][k]) / std::max(sig, 1e-300);
+        p.z_score[w * nb + k] = zz;
+        if (z[k] < kCoreMargin * st.d_l || z[k] > st.height - kCoreMargin * st.d_l) continue;
         within += std::fabs(zz) <= 2.0 ? 1.0 : 0.0;
         count += 1.0;
         z2 += zz * zz;
@@ -660,6 +663,38 @@ int run_free_segregation_test(const SegregateRequest& q, const ProgressHook& pro
         << p.index_error << "," << p.index_error_sigma << "," << p.index.back() << "," << p.index_sigma.back() << ","
         << p.core_within_2sigma << "," << p.core_rms_z << "," << p.core_max_z << "," << p.core_z_late << ","
         << p.wall_seconds << "\n";
+  }
+  // where the best prediction misses: its signed z-score averaged over time per bin, and over the
+  // core's bins per stretch of time (the pattern says whether depth, time or the walls carry it)
+  {
+    std::size_t best = order.front();
+    for (std::size_t r : order)
+      if (preds[r].drag == "measured") {
+        best = r;
+        break;
+      }
+    const Prediction& p = preds[best];
+    std::printf("\n  where %s misses (signed z = (prediction - DEM) / combined sigma):\n    by depth, mean over "
+                "windows:", p.label.c_str());
+    for (std::size_t k = 0; k < nb; ++k) {
+      double m = 0.0;
+      for (std::size_t w = 0; w < dem.time.size(); ++w) m += p.z_score[w * nb + k] / static_cast<double>(dem.time.size());
+      std::printf(" %.0f mm: %+.1f%s", z[k] * 1e3, m, k + 1 < nb ? "," : "\n");
+    }
+    std::printf("    in time, mean over the core's bins:");
+    const std::size_t stretch = std::max<std::size_t>(1, dem.time.size() / 8);
+    for (std::size_t w0 = 0; w0 < dem.time.size(); w0 += stretch) {
+      double m = 0.0, n = 0.0;
+      for (std::size_t w = w0; w < std::min(dem.time.size(), w0 + stretch); ++w)
+        for (std::size_t k = 0; k < nb; ++k)
+          if (z[k] >= kCoreMargin * st.d_l && z[k] <= st.height - kCoreMargin * st.d_l) {
+            m += p.z_score[w * nb + k];
+            n += 1.0;
+          }
+      std::printf(" %.0f-%.0f s: %+.1f", dem.time[w0] - 0.5 * kWindow,
+                  dem.time[std::min(dem.time.size(), w0 + stretch) - 1] + 0.5 * kWindow, n > 0.0 ? m / n : 0.0);
+    }
+    std::printf("\n");
   }
   std::printf("  DEM: S = %.3f +- %.3f at the end; the beds' steady profile has a mean standard error of %.4f per bin\n",
               dem.index.back(), dem.index_se.back(), mean_of(steady_se));
@@ -704,6 +739,7 @@ int run_free_segregation_test(const SegregateRequest& q, const ProgressHook& pro
       w.write(g + "/c_l_sigma", flatten(p.c_sigma), "1", {p.time.size(), nb});
       w.write(g + "/index", p.index, "1");
       w.write(g + "/index_sigma", p.index_sigma, "1");
+      w.write(g + "/z_score", p.z_score, "1", {dem.time.size(), nb});
       w.write(g + "/parameters", p.parameters);
       w.attribute(g, "rank", static_cast<std::int64_t>(r + 1));
       w.attribute(g, "label", p.label);
