@@ -34,7 +34,8 @@ target_compile_definitions(segflow_dem_tests PRIVATE
   SEGFLOW_BIN="$<TARGET_FILE:segflow>" SEGFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(segflow_dem_tests segflow)
 segflow_target_defaults(segflow_dem_tests)
-catch_discover_tests(segflow_dem_tests TEST_SPEC "~[physics]~[gpu]")
+catch_discover_tests(segflow_dem_tests TEST_SPEC "~[physics]~[gpu]"
+                     PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED: a CUDA device is present")
 # The CUDA backend on the device: reported as skipped where no GPU is present.
 catch_discover_tests(segflow_dem_tests TEST_SPEC "[gpu]" PROPERTIES LABELS gpu TIMEOUT 600
                      SKIP_REGULAR_EXPRESSION "SKIPPED: no CUDA device")
@@ -53,6 +54,10 @@ if(SEGFLOW_PYTHON)
            COMMAND ${SEGFLOW_PYTHON} ${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz_inputs.py --segflow $<TARGET_FILE:segflow>
                    --mutants ${SEGFLOW_FUZZ_MUTANTS} --seed ${SEGFLOW_FUZZ_SEED} --keep ${CMAKE_CURRENT_BINARY_DIR}/fuzz_failures)
   set_tests_properties(fuzz_inputs PROPERTIES LABELS fuzz TIMEOUT 1800)
+else()
+  # registered all the same, so a machine without Debian's python3 reports it skipped, never absent
+  add_test(NAME fuzz_inputs COMMAND sh -c "echo 'SKIPPED: /usr/bin/python3 not found'; exit 77")
+  set_tests_properties(fuzz_inputs PROPERTIES LABELS fuzz SKIP_RETURN_CODE 77)
 endif()
 
 # The report in a real browser (headless Chromium): figures load and fit, tables present, no
@@ -64,4 +69,7 @@ if(SEGFLOW_PYTHON)
                    --out ${CMAKE_CURRENT_BINARY_DIR}/report_in_browser --input ${PROJECT_SOURCE_DIR}/tests/data/report
                    --input ${PROJECT_SOURCE_DIR}/calibrate/data)
   set_tests_properties(report_in_browser PROPERTIES LABELS browser TIMEOUT 600 SKIP_RETURN_CODE 77)
+else()
+  add_test(NAME report_in_browser COMMAND sh -c "echo 'SKIPPED: /usr/bin/python3 not found'; exit 77")
+  set_tests_properties(report_in_browser PROPERTIES LABELS browser SKIP_RETURN_CODE 77)
 endif()

@@ -309,7 +309,11 @@ TEST_CASE("backend engine (host emulation) runs the whole shear-cell protocol li
 }
 
 TEST_CASE("segflow dem/bench --device gpu without a usable GPU: exit status 2, nothing written", "[dem][backend][cli]") {
-  if (cuda_status().device) return;  // a GPU is there: the [gpu] tests cover it
+  if (cuda_status().device) {  // a GPU is there: the [gpu] tests cover it, and this one reports skipped
+    std::cout << "SKIPPED: a CUDA device is present, so the refusal without one cannot be tested here" << std::endl;
+    WARN("SKIPPED: a CUDA device is present");
+    return;
+  }
   const auto d = std::filesystem::temp_directory_path() / ("segflow_test_nogpu_" + std::to_string(::getpid()));
   std::filesystem::remove_all(d);
   const std::string scene = std::string(SEGFLOW_SOURCE_DIR) + "/tests/dem/data/dem_tiny.toml";

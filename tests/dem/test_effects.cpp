@@ -64,14 +64,33 @@ TEST_CASE("restoring spring alone: the forces on the particles are -K_r Delta / 
   CHECK(std::fabs(sum_z) < 1e-12 * ph.K_r * delta);  // an internal force: the bed's momentum is kept
 }
 
-TEST_CASE("restoring spring in the shear cell: the species heights stay within 0.1 d_l", "[dem][effects]") {
-  ShearCellSpec spec = small_cell(2.0, 5.0, 5.0);
-  ShearCell cell(spec);
-  System& s = cell.system();
-  s.run(static_cast<int>(0.3 / s.dt()));
-  // The bed settled and was compressed by the lid with the spring on: still mixed.
-  INFO("Delta = " << s.spring().delta / spec.bed.d_l << " d_l");
-  CHECK(std::fabs(s.spring().delta) < 0.1 * spec.bed.d_l);
+TEST_CASE("restoring spring in the sheared cell: the species stay mixed where the same bed released un-mixes", "[dem][effects]") {
+  // Fails with the spring deleted or too weak: the sheared bed then segregates like the released
+  // one (Delta +0.2 d_l in 1 s on the quick box), instead of staying within 0.1 d_l.
+  auto run = [](bool release) {
+    ShearCellSpec spec;
+    spec.bed.size_ratio = 2.0;
+    spec.bed.length = spec.bed.width = 5.0 * spec.bed.d_l;
+    spec.bed.depth = 6.0 * spec.bed.d_l;
+    spec.numerics.skin = 0.1 * spec.bed.d_l;
+    spec.effects = Effects::from_names({"gravity", "contacts", "walls", "shear_stabilizer", "restoring_spring"});
+    spec.spring_kappa = 10.0;
+    spec.release_spring_at_shear = release;
+    spec.settle_time = 0.3;
+    spec.shear_time = 1.5;
+    spec.average_start = 1.0;
+    spec.snapshot_interval = 0.0;
+    ShearCell cell(spec);
+    cell.prepare();
+    const double d0 = cell.system().spring().delta;
+    cell.shear();
+    return std::make_pair(d0 / spec.bed.d_l, cell.system().spring().delta / spec.bed.d_l);
+  };
+  const auto held = run(false), free = run(true);
+  INFO("held: Delta " << held.first << " -> " << held.second << " d_l; released: " << free.first << " -> " << free.second);
+  CHECK(std::fabs(held.first) < 0.1);  // mixed at shear onset (the spring held it while it settled)
+  CHECK(std::fabs(held.second) < 0.1);
+  CHECK(free.second - held.second > 0.1);
 }
 
 TEST_CASE("absent effects apply no force: gravity alone is -m g on every particle, with contacts the bed's total is -M g", "[dem][effects]") {

@@ -126,7 +126,7 @@ TEST_CASE("in a sheared bed the list (affine-corrected rebuild criterion) never 
   sys.run(static_cast<std::int64_t>(0.15 / sys.dt()));  // settle
   sys.set_shearing(true);
   const std::int64_t builds0 = sys.counters().neighbor_builds;
-  std::size_t checks = 0, mismatches = 0;
+  std::size_t touching_compared = 0, mismatches = 0;
   // Beside the production criterion, the plain rule on the same trajectory: a list expires when
   // some particle has moved skin/2 from where the build saw it (x0, y0, z0), shear included.
   // For each interval between two production builds: its length, and the step at which the plain
@@ -158,14 +158,15 @@ TEST_CASE("in a sheared bed the list (affine-corrected rebuild criterion) never 
       plain_at = since;
     }
     if (k % 50 == 0) {
-      ++checks;
-      mismatches += listed_pairs(sys.particles(), sys.box(), sys.neighbors(), 0.0) !=
-                    brute_force_pairs(sys.particles(), sys.box(), 0.0);
+      const auto touching = brute_force_pairs(sys.particles(), sys.box(), 0.0);
+      touching_compared += touching.size();
+      mismatches += listed_pairs(sys.particles(), sys.box(), sys.neighbors(), 0.0) != touching;
     }
   }
   INFO(sys.counters().neighbor_builds - builds0 << " rebuilds in 6000 steps");
   CHECK(mismatches == 0);
-  CHECK(checks == 120);
+  // the comparison means something only if the bed was dense: at least ~1 contact per particle per check
+  CHECK(touching_compared > 120 * sys.particles().size() / 2);
   // The plain rule expires inside almost every interval the production criterion lets run, and
   // earlier: the production list lives longer than the plain skin/2 one would on this
   // trajectory (measured: 58 against 30 steps at five times the default shear rate, where the
