@@ -308,13 +308,25 @@ int run_transport(const TransportRequest& q) {
     I_min = std::min(I_min, p.I);
     I_max = std::max(I_max, p.I);
   }
-  const closures::DragFit fit = closures::fit_drag(dp, terms);
+  if (dp.size() < terms.size())
+    throw io::SceneError("segflow transport: " + std::to_string(dp.size()) + " settings with replica errors cannot fit the " +
+                         std::to_string(terms.size()) + " terms of c_d (--terms); run more settings or fit fewer terms");
+  closures::DragFit fit;
+  try {
+    fit = closures::fit_drag(dp, terms);
+  } catch (const std::invalid_argument& e) {
+    throw io::SceneError(std::string("segflow transport: ") + e.what() + " (--terms)");
+  }
   std::printf("\n  drag closure c_d(c_l, I) =");
   for (std::size_t k = 0; k < terms.size(); ++k)
     std::printf(" %s(%.4f +- %.4f) %s", k ? "+ " : "", fit.closure.coefficients[k], fit.errors[k],
                 closures::drag_term_name(terms[k]));
-  std::printf("\n  chi^2/dof = %.2f (p = %.3f) on %zu points, I in [%.4f, %.4f]\n", fit.reduced_chi2, fit.p_value,
-              dp.size(), I_min, I_max);
+  if (fit.dof > 0)
+    std::printf("\n  chi^2/dof = %.2f (p = %.3f) on %zu points, I in [%.4f, %.4f]%s\n", fit.reduced_chi2, fit.p_value,
+                dp.size(), I_min, I_max, fit.p_value < 0.01 ? "  (the form does not describe the points within their errors)" : "");
+  else
+    std::printf("\n  as many points as terms (%zu): no degree of freedom to test the form; I in [%.4f, %.4f]\n", dp.size(),
+                I_min, I_max);
   const std::filesystem::path dir(q.out_dir);
   std::filesystem::create_directories(dir);
   write_transport_h5(dir / "transport.h5", runs, pts, scene);

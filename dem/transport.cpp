@@ -36,10 +36,10 @@ void add_interval(const SnapshotSeries& s, std::size_t t, double width, double z
       if (z0 < z_lo || z0 >= z_hi) continue;
       double dy = (*p1[i])[3 * k + 1] - (*p0[i])[3 * k + 1];
       dy -= width * std::round(dy / width);
-      if (std::fabs(dy) > 0.25 * width)
+      if (std::fabs(dy) > 0.45 * width)  // near the half box where the minimum image turns ambiguous
         throw std::invalid_argument("slab_drift: a particle moved " + std::to_string(dy) +
-                                    " m in y between two snapshots, too far to unwrap in a box " +
-                                    std::to_string(width) + " m wide (take snapshots more often)");
+                                    " m in y between two snapshots, too close to half the box to unwrap (box " +
+                                    std::to_string(width) + " m wide; take snapshots more often)");
       const double d = (*dia[i])[k], vk = d * d * d;
       dy_sum[i] += vk * dy;
       v_sum[i] += vk;

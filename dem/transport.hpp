@@ -32,8 +32,9 @@ namespace segflow::dem {
 
 // The species' drift in the slab z_lo <= z < z_hi over the snapshot intervals inside [t0, t1];
 // w_l_block_se from the scatter of w_l over `blocks` equal sub-windows (a run's own error; the
-// replicas decide). Throws std::invalid_argument when a particle moved more than a quarter box
-// in y between two snapshots (too far apart to unwrap) or the window holds no interval.
+// replicas decide). The minimum image unwraps a move shorter than half the box; a move found
+// longer than 0.45 W means the snapshots are too sparse to unwrap and throws std::invalid_argument
+// (in the sheared beds a grain moves ~1 mm in y per 0.1 s), as does a window with no interval.
 struct SlabDrift {
   double V_large = 0.0, V_small = 0.0;  // [m/s]
   double c_l = 0.0;                     // large share of the slab's particle volume
