@@ -69,6 +69,13 @@ TransportRun reduce_transport_run(const DemRunFile& f) {
   if (!(r.height > 2.0 * margin)) throw io::SceneError(f.path + ": the bed is no deeper than its two wall margins");
   const dem::SlabDrift core = dem::slab_drift(s, W, margin, r.height - margin, r.window_start, r.window_end, kDriftBlocks);
   const dem::SlabDrift bed = dem::slab_drift(s, W, -inf, inf, r.window_start, r.window_end, 0);
+  // moves too close to half the box to unwrap: fewer than 1 in 10^4 leaves V_i within ~0.1 %
+  if (bed.excluded > 1e-4 * (bed.particle_intervals + bed.excluded))
+    throw io::SceneError(f.path + ": " + std::to_string(static_cast<long long>(bed.excluded)) + " of " +
+                         std::to_string(static_cast<long long>(bed.particle_intervals + bed.excluded)) +
+                         " moves between snapshots were too close to half the box to unwrap; take snapshots more often "
+                         "(dem.run.snapshot_interval)");
+  r.excluded_moves = bed.excluded;
   r.w_l = core.w_l;
   r.K = core.w_l / r.alpha;
   r.K_block_se = core.w_l_block_se / std::fabs(r.alpha);
@@ -194,9 +201,11 @@ namespace segflow::calibrate {
 namespace {
 
 void write_transport_h5(const std::filesystem::path& file, const std::vector<TransportRun>& runs,
-                        const std::vector<TransportPoint>& pts, const std::string& scene) {
+                        const std::vector<TransportPoint>& pts, const std::string& scene,
+                        const std::vector<std::string>& left_out) {
   io::H5Writer w(file);
   io::write_provenance(w, scene, io::command_line());
+  if (!left_out.empty()) w.write("/left_out", left_out);
   auto col = [&](const std::string& name, auto get, const char* unit) {
     std::vector<double> v;
     for (const TransportRun& r : runs) v.push_back(get(r));
@@ -218,6 +227,7 @@ void write_transport_h5(const std::filesystem::path& file, const std::vector<Tra
   col("D_large", [](const TransportRun& r) { return r.D_large; }, "m^2/s");
   col("D_small", [](const TransportRun& r) { return r.D_small; }, "m^2/s");
   col("F_hat_l", [](const TransportRun& r) { return r.F_hat_l; }, "1");
+  col("excluded_moves", [](const TransportRun& r) { return r.excluded_moves; }, "1");
   col("wall_seconds", [](const TransportRun& r) { return r.wall_seconds; }, "s");
   std::vector<std::string> src;
   for (const TransportRun& r : runs) src.push_back(r.source);
@@ -279,21 +289,35 @@ int run_transport(const TransportRequest& q) {
   }
   std::vector<TransportRun> runs;
   std::string scene;
+  std::vector<std::string> left_out;
   for (const std::string& path : q.runs) {
     const DemRunFile f = read_dem_run(path, true);
     if (scene.empty()) scene = f.scene.resolved_toml();
-    runs.push_back(reduce_transport_run(f));
+    // a run whose measurement cannot be made (e.g. snapshots too sparse to unwrap) is left out
+    // and said so, and the others go on; a file that is not a drive run at all is bad input
+    if (!f.spec.effects.species_drive) {
+      runs.push_back(reduce_transport_run(f));  // throws, naming the effect
+      continue;
+    }
+    try {
+      runs.push_back(reduce_transport_run(f));
+    } catch (const io::SceneError& e) {
+      left_out.push_back(e.what());
+      std::printf("  LEFT OUT: %s\n", e.what());
+      continue;
+    }
     std::printf("  %s: c_l = %.3f, alpha = %g, gammadot = %g: K = %.3e +- %.1e m/s (core; bed %.3e), D = %.3e m^2/s\n",
                 path.c_str(), runs.back().c_l, runs.back().alpha, runs.back().shear_rate, runs.back().K,
                 runs.back().K_block_se, runs.back().K_bed, runs.back().D_all);
     std::fflush(stdout);
   }
+  if (runs.empty()) throw io::SceneError("segflow transport: every run was left out");
   const double R = runs.front().R;
   for (const TransportRun& r : runs)
     if (std::fabs(r.R - R) > 1e-12) throw io::SceneError(r.source + ": another size ratio than the first run's");
   const std::vector<TransportPoint> pts = group_replicas(runs);
-  std::printf("\nsegflow transport: %zu runs, %zu settings, R = %g (errors: standard errors over the beds)\n",
-              runs.size(), pts.size(), R);
+  std::printf("\nsegflow transport: %zu runs (%zu left out), %zu settings, R = %g (errors: standard errors over the beds)\n",
+              runs.size(), left_out.size(), pts.size(), R);
   std::printf("  %-6s %-6s %-8s %-4s %-7s %-20s %-17s %-8s %-20s %-16s %s\n", "c_l", "alpha", "gammadot", "beds", "I",
               "K [m/s] (core)", "c_d", "mu(I) c_d", "D [m^2/s]", "D/(gd d_bar^2)", "bed/replica err");
   for (const TransportPoint& p : pts)
@@ -321,6 +345,8 @@ int run_transport(const TransportRequest& q) {
   for (std::size_t k = 0; k < terms.size(); ++k)
     std::printf(" %s(%.4f +- %.4f) %s", k ? "+ " : "", fit.closure.coefficients[k], fit.errors[k],
                 closures::drag_term_name(terms[k]));
+  std::printf("\n  residuals (c_d - fit) / sigma:");
+  for (std::size_t k = 0; k < dp.size(); ++k) std::printf(" c_l %.2f I %.3f: %+.1f;", dp[k].c_l, dp[k].I, fit.residuals[k]);
   if (fit.dof > 0)
     std::printf("\n  chi^2/dof = %.2f (p = %.3f) on %zu points, I in [%.4f, %.4f]%s\n", fit.reduced_chi2, fit.p_value,
                 dp.size(), I_min, I_max, fit.p_value < 0.01 ? "  (the form does not describe the points within their errors)" : "");
@@ -329,7 +355,7 @@ int run_transport(const TransportRequest& q) {
                 I_min, I_max);
   const std::filesystem::path dir(q.out_dir);
   std::filesystem::create_directories(dir);
-  write_transport_h5(dir / "transport.h5", runs, pts, scene);
+  write_transport_h5(dir / "transport.h5", runs, pts, scene, left_out);
   std::ostringstream csv;
   csv.precision(8);
   csv << "c_l_nominal,alpha,shear_rate,beds,c_l,pressure,inertial_number,K,K_se,K_bed,K_bed_se,c_d,c_d_se,D_all,D_all_se,"

@@ -29,6 +29,7 @@ struct TransportRun {
   double w_l = 0.0, K = 0.0, K_block_se = 0.0;         // the core's [m/s]
   double K_bed = 0.0;                                  // the whole bed's, walls included [m/s]
   double V_mixture = 0.0;                              // the whole bed's volume-averaged y velocity [m/s]
+  double excluded_moves = 0.0;                         // moves near half the box left out (dem/transport.hpp)
   std::vector<double> K_z;                             // per depth bin [m/s]
   double c_d = 0.0;                                    // the Stokes-like coefficient K implies
   double D_large = 0.0, D_small = 0.0, D_all = 0.0;    // whole bed [m^2/s]

@@ -28,14 +28,15 @@ const char* drag_term_name(DragTerm t) {
     case DragTerm::c_l: return "c_l";
     case DragTerm::c_l2: return "c_l^2";
     case DragTerm::I: return "I";
+    case DragTerm::c_l_I: return "c_l*I";
   }
   return "?";
 }
 
 DragTerm drag_term_from_name(const std::string& s) {
-  for (DragTerm t : {DragTerm::one, DragTerm::c_l, DragTerm::c_l2, DragTerm::I})
+  for (DragTerm t : {DragTerm::one, DragTerm::c_l, DragTerm::c_l2, DragTerm::I, DragTerm::c_l_I})
     if (s == drag_term_name(t)) return t;
-  throw std::invalid_argument("unknown drag term \"" + s + "\" (allowed: \"1\", \"c_l\", \"c_l^2\", \"I\")");
+  throw std::invalid_argument("unknown drag term \"" + s + "\" (allowed: \"1\", \"c_l\", \"c_l^2\", \"I\", \"c_l*I\")");
 }
 
 namespace {
@@ -45,6 +46,7 @@ double basis_value(DragTerm t, double c_l, double I) {
     case DragTerm::c_l: return c_l;
     case DragTerm::c_l2: return c_l * c_l;
     case DragTerm::I: return I;
+    case DragTerm::c_l_I: return c_l * I;
   }
   return 0.0;
 }
@@ -83,8 +85,8 @@ void DragClosure::validate(double I_min, double I_max) const {
           throw std::invalid_argument("drag closure: the covariance is not symmetric");
     }
   }
-  // c_d is affine in I and quadratic in c_l: its minimum over the box is at a corner or at the
-  // quadratic's vertex, so a grid of c_l at both I ends is exact enough to refuse a sign change.
+  // c_d is affine in I for each c_l and quadratic in c_l: its minimum over the box lies on an I
+  // end, at a c_l corner or the quadratic's vertex, so a fine grid of c_l at both I ends finds it.
   for (double I : {I_min, I_max})
     for (int k = 0; k <= 200; ++k)
       if (!(c_d(k / 200.0, I) > 0.0))

@@ -6,7 +6,7 @@
 // (the continuum's mu_I drag, continuum/flows.hpp, with the borrowed c_d replaced). mu(I) here only
 // converts a measured K into c_d and back at the same I, p and gammadot, so at a measured point
 // the prediction uses the measured K exactly; between points c_d is the fitted surface
-//   c_d(c_l, I) = sum_k a_k b_k(c_l, I),  b_k in {1, c_l, c_l^2, I}
+//   c_d(c_l, I) = sum_k a_k b_k(c_l, I),  b_k in {1, c_l, c_l^2, I, c_l I}
 // with the coefficients' covariance from a weighted linear least-squares fit. Pure math, no I/O.
 #pragma once
 
@@ -23,8 +23,8 @@ double drag_mu_of_I(double I);
 double stokes_drag_K(double c_d, double rho, double g, double d_l, double gammadot, double p, double I);
 double stokes_drag_c_d(double K, double rho, double g, double d_l, double gammadot, double p, double I);
 
-enum class DragTerm { one, c_l, c_l2, I };
-const char* drag_term_name(DragTerm t);            // "1", "c_l", "c_l^2", "I"
+enum class DragTerm { one, c_l, c_l2, I, c_l_I };
+const char* drag_term_name(DragTerm t);            // "1", "c_l", "c_l^2", "I", "c_l*I"
 DragTerm drag_term_from_name(const std::string& s);  // throws std::invalid_argument naming the allowed ones
 
 struct DragClosure {

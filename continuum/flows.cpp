@@ -162,8 +162,38 @@ namespace {
 Physics tumbler_physics(const FlowSpec& s, const closures::Closure& closure);
 }
 
+// The measured drag's dependence on the local concentration, as the flux weight m(c) of
+// continuum/segregation_flux.hpp: K(z) is evaluated at the mean concentration, and
+//   m(c) = c_d(c_mean, I_mid) / c_d(c, I_mid)
+// at the layer's mid-depth inertial number (at the scene's shear rate under the overburden). Exact
+// for a c_d whose I and c_l terms factor; the I term's share changes by a few per cent across a
+// shear cell's depth.
+std::vector<double> measured_drag_weight(const FlowSpec& s) {
+  const double p_mid = s.top_pressure + s.density * s.solid_fraction * s.gravity * 0.5 * s.depth;
+  const double p_floor = s.density * s.solid_fraction * s.gravity * s.d_l;
+  const double I_mid = s.shear_rate * mean_diameter(s) / std::sqrt(std::max(p_mid, p_floor) / s.density);
+  const closures::DragClosure& d = s.measured_drag;
+  const double ref = d.c_d(s.c_mean, I_mid);
+  std::vector<double> q(3, 0.0);
+  for (std::size_t k = 0; k < d.terms.size(); ++k) {
+    const double a = d.coefficients[k] / ref;
+    switch (d.terms[k]) {
+      case closures::DragTerm::one: q[0] += a; break;
+      case closures::DragTerm::I: q[0] += a * I_mid; break;
+      case closures::DragTerm::c_l: q[1] += a; break;
+      case closures::DragTerm::c_l_I: q[1] += a * I_mid; break;
+      case closures::DragTerm::c_l2: q[2] += a; break;
+    }
+  }
+  return q;
+}
+
 Physics build_physics(const FlowSpec& s, const closures::Closure& closure) {
-  if (s.kinematics == Kinematics::tumbler_2d) return tumbler_physics(s, closure);
+  if (s.kinematics == Kinematics::tumbler_2d) {
+    Physics p = tumbler_physics(s, closure);
+    if (s.drag == Drag::measured) p.drag_weight = measured_drag_weight(s);
+    return p;
+  }
   if (!(s.depth > 0.0) || s.nz < 2 || s.nx < 1) throw std::invalid_argument("continuum: bad grid");
   const bool two_d = is_two_dimensional(s.kinematics);
   Physics p;
@@ -181,6 +211,7 @@ Physics build_physics(const FlowSpec& s, const closures::Closure& closure) {
   const std::size_t nzf = static_cast<std::size_t>(g.nx) * static_cast<std::size_t>(g.nz + 1);
   p.K_z.assign(nzf, 0.0);
   p.D_z.assign(nzf, 0.0);
+  if (s.drag == Drag::measured) p.drag_weight = measured_drag_weight(s);
   for (int i = 0; i < g.nx; ++i)
     for (int j = 0; j <= g.nz; ++j) {
       const Velocity v = velocity(s, g.xc(i), g.zf(j));

@@ -41,6 +41,7 @@ struct Grid {
 struct Physics {
   Grid grid;
   std::vector<double> K_z;   // [m/s]  segregation coefficient on z faces (J_seg = K G)
+  std::vector<double> drag_weight;  // q0, q1, q2: J_seg = K m(c) G, m = 1/(q0 + q1 c + q2 c^2) (empty: m = 1)
   std::vector<double> D_z;   // [m^2/s] diffusivity on z faces
   std::vector<double> D_x;   // [m^2/s] diffusivity on x faces
   std::vector<double> w_z;   // [m/s]  vertical velocity on z faces (bottom face < 0: outflow)

@@ -2,23 +2,38 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace segflow::continuum {
 
-SegregationFlux::SegregationFlux(const closures::Closure& closure) : closure_(closure) {
+double SegregationFlux::dG(double c) const {
+  if (q_.empty()) return closure_.dG_dc(c);
+  // (m G)' = m G' + G m',  m' = -(q1 + 2 q2 c) m^2
+  const double m = weight(c);
+  return m * closure_.dG_dc(c) - closure_.G(c) * (q_[1] + 2.0 * q_[2] * c) * m * m;
+}
+
+SegregationFlux::SegregationFlux(const closures::Closure& closure, std::vector<double> drag_weight)
+    : closure_(closure), q_(std::move(drag_weight)) {
+  if (!q_.empty()) {
+    if (q_.size() != 3) throw std::invalid_argument("segregation flux: the drag weight needs q0, q1, q2");
+    for (int k = 0; k <= 100; ++k)
+      if (!(q_[0] + (k / 100.0) * (q_[1] + (k / 100.0) * q_[2]) > 0.0))
+        throw std::invalid_argument("segregation flux: the drag weight's denominator is not positive on [0, 1]");
+  }
   constexpr int kScan = 4096;
-  double prev = closure_.dG_dc(0.0);
+  double prev = dG(0.0);
   max_dG_ = std::fabs(prev);
   for (int i = 1; i <= kScan; ++i) {
     const double c = static_cast<double>(i) / kScan;
-    const double d = closure_.dG_dc(c);
+    const double d = dG(c);
     max_dG_ = std::max(max_dG_, std::fabs(d));
     if ((prev > 0.0 && d < 0.0) || (prev < 0.0 && d > 0.0)) {
       double lo = static_cast<double>(i - 1) / kScan, hi = c;
       const bool lo_positive = prev > 0.0;
       for (int it = 0; it < 60; ++it) {
         const double mid = 0.5 * (lo + hi);
-        if ((closure_.dG_dc(mid) > 0.0) == lo_positive) lo = mid;
+        if ((dG(mid) > 0.0) == lo_positive) lo = mid;
         else hi = mid;
       }
       critical_.push_back(0.5 * (lo + hi));
@@ -60,12 +75,12 @@ double SegregationFlux::G_minus(double c) const {
 
 double SegregationFlux::dflux_dlower(double lower) const {
   if (lower < 0.0 || lower > 1.0) return 0.0;  // the flux is flat outside [0, 1] (clamped)
-  return std::max(closure_.dG_dc(lower), 0.0);
+  return std::max(dG(lower), 0.0);
 }
 
 double SegregationFlux::dflux_dupper(double upper) const {
   if (upper < 0.0 || upper > 1.0) return 0.0;
-  return std::min(closure_.dG_dc(upper), 0.0);
+  return std::min(dG(upper), 0.0);
 }
 
 }  // namespace segflow::continuum

@@ -13,6 +13,10 @@
 // bisection on dG/dc), and G+ is a sum of G differences over the increasing pieces.
 // G+ and G- of every segment below c's own are tabulated at construction, so a flux costs at most
 // two evaluations of G.
+//
+// A drag that depends on the concentration (the measured c_d(c_l), closures/drag.hpp) enters as a
+// weight on G: J_seg = K(z) m(c) G(c) with m(c) = 1 / (q0 + q1 c + q2 c^2), the drag relative to its
+// value where K(z) was evaluated; the split above is then of m G, whatever its shape.
 #pragma once
 
 #include <vector>
@@ -23,10 +27,11 @@ namespace segflow::continuum {
 
 class SegregationFlux {
  public:
-  explicit SegregationFlux(const closures::Closure& closure);
+  // drag_weight: q0, q1, q2 of m(c) above (empty: m = 1)
+  explicit SegregationFlux(const closures::Closure& closure, std::vector<double> drag_weight = {});
 
-  double G(double c) const { return closure_.G(c); }
-  double dG(double c) const { return closure_.dG_dc(c); }
+  double G(double c) const { return q_.empty() ? closure_.G(c) : closure_.G(c) * weight(c); }
+  double dG(double c) const;
   double flux(double lower, double upper) const { return G_plus(lower) + G_minus(upper); }
   double dflux_dlower(double lower) const;
   double dflux_dupper(double upper) const;
@@ -38,7 +43,9 @@ class SegregationFlux {
 
  private:
   static double clamp(double c) { return c < 0.0 ? 0.0 : (c > 1.0 ? 1.0 : c); }
+  double weight(double c) const { return 1.0 / (q_[0] + c * (q_[1] + c * q_[2])); }
   closures::Closure closure_;
+  std::vector<double> q_;
   std::vector<double> critical_;  // sorted
   std::vector<double> breaks_;    // 0, critical..., 1
   std::vector<bool> rising_;      // G increasing on [breaks_[k], breaks_[k+1]]

@@ -55,7 +55,7 @@ SteadyMethod steady_method_from_name(const std::string& s) {
 }
 
 Operator::Operator(Physics physics, const closures::Closure& closure, Reconstruction reconstruction)
-    : phys_(std::move(physics)), flux_(closure), recon_(reconstruction) {
+    : phys_(std::move(physics)), flux_(closure, phys_.drag_weight), recon_(reconstruction) {
   for (Term x : {Term::advection, Term::segregation, Term::diffusion})
     if (phys_.has(x)) listed_.push_back(x);
   const Grid& g = phys_.grid;

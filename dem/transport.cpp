@@ -11,6 +11,7 @@ namespace {
 
 struct DriftSums {
   double dy_l = 0.0, v_l = 0.0, dy_s = 0.0, v_s = 0.0, n = 0.0, dt = 0.0;  // volume-weighted sums
+  double excluded = 0.0;
   SlabDrift result() const {
     SlabDrift d;
     d.V_large = v_l > 0.0 ? dy_l / v_l / dt : 0.0;
@@ -18,6 +19,7 @@ struct DriftSums {
     d.c_l = v_l + v_s > 0.0 ? v_l / (v_l + v_s) : 0.0;
     d.w_l = (1.0 - d.c_l) * (d.V_large - d.V_small);
     d.particle_intervals = n;
+    d.excluded = excluded;
     return d;
   }
 };
@@ -36,10 +38,11 @@ void add_interval(const SnapshotSeries& s, std::size_t t, double width, double z
       if (z0 < z_lo || z0 >= z_hi) continue;
       double dy = (*p1[i])[3 * k + 1] - (*p0[i])[3 * k + 1];
       dy -= width * std::round(dy / width);
-      if (std::fabs(dy) > 0.45 * width)  // near the half box where the minimum image turns ambiguous
-        throw std::invalid_argument("slab_drift: a particle moved " + std::to_string(dy) +
-                                    " m in y between two snapshots, too close to half the box to unwrap (box " +
-                                    std::to_string(width) + " m wide; take snapshots more often)");
+      // near half the box the minimum image is ambiguous: such a move is left out and counted
+      if (std::fabs(dy) > 0.45 * width) {
+        S.excluded += 1.0;
+        continue;
+      }
       const double d = (*dia[i])[k], vk = d * d * d;
       dy_sum[i] += vk * dy;
       v_sum[i] += vk;

@@ -32,15 +32,17 @@ namespace segflow::dem {
 
 // The species' drift in the slab z_lo <= z < z_hi over the snapshot intervals inside [t0, t1];
 // w_l_block_se from the scatter of w_l over `blocks` equal sub-windows (a run's own error; the
-// replicas decide). The minimum image unwraps a move shorter than half the box; a move found
-// longer than 0.45 W means the snapshots are too sparse to unwrap and throws std::invalid_argument
-// (in the sheared beds a grain moves ~1 mm in y per 0.1 s), as does a window with no interval.
+// replicas decide). The minimum image unwraps a move shorter than half the box; a move longer
+// than 0.45 W is ambiguous and is left out of the sums and counted (`excluded`): in the sheared
+// beds a grain moves ~1 mm in y per 0.1 s and one such move in 10^4 biases V_i by ~0.1 %; the
+// caller decides how many it accepts. Throws std::invalid_argument for a window with no interval.
 struct SlabDrift {
   double V_large = 0.0, V_small = 0.0;  // [m/s]
   double c_l = 0.0;                     // large share of the slab's particle volume
   double w_l = 0.0, w_l_block_se = 0.0; // [m/s]
   int blocks = 0;
   double particle_intervals = 0.0;      // particle-intervals averaged (both species)
+  double excluded = 0.0;                // moves too close to half the box to unwrap, left out
 };
 SlabDrift slab_drift(const SnapshotSeries& s, double width, double z_lo, double z_hi, double t0, double t1,
                      int blocks);

@@ -324,7 +324,7 @@ const Schema& drag_file_schema() {
       choice("drag.model", "c_d(c_l, I) of the Stokes-like drag K = rho g d_l^2 gammadot / (6 c_d mu(I) p)", "stokes_cd",
              {"stokes_cd"}),
       real("drag.size_ratio", "", "R of the DEM the drag was measured in", std::nullopt, 1.0, 5.0),
-      list("drag.terms", "the basis of c_d = sum_k a_k b_k(c_l, I)", {"1"}, {"1", "c_l", "c_l^2", "I"}),
+      list("drag.terms", "the basis of c_d = sum_k a_k b_k(c_l, I)", {"1"}, {"1", "c_l", "c_l^2", "I", "c_l*I"}),
       repeats_allowed(real_list("drag.coefficients", "", "a_k, one per term", {2.0}, std::nullopt, std::nullopt, false,
                                 false)),
       repeats_allowed(optional_list(real_list("drag.covariance", "", "covariance of the a_k, row-major (terms x "

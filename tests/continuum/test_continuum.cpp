@@ -2,6 +2,7 @@
 // convergence order, quadrature references for non-linear closures, shock meeting times, mass
 // conservation to round-off, bounds, and integrator agreement.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 
 #include "closures/intruder.hpp"
@@ -251,4 +252,66 @@ TEST_CASE("mu(I) drag: the formula of physics.md 4 at a hand-computed point", "[
   // Pressure floored at one large-grain layer: finite at a free surface.
   CHECK(std::isfinite(mu_I_drag(s, 20.0, 0.0)));
   CHECK(mu_I_drag(s, 20.0, 0.0) == mu_I_drag(s, 20.0, 2500.0 * 0.6 * 9.81 * 4e-3));
+}
+
+TEST_CASE("a concentration-dependent drag: the weighted flux splits exactly, and the steady profile converges to its ODE",
+          "[continuum]") {
+  // Fails if the weight m(c) = 1/(q0 + q1 c + q2 c^2) is left out of G, of G' (the Jacobian and the
+  // monotone split), or applied with the wrong sign of its derivative.
+  const auto lim = closures::builtin_intruder_limits(2.0);
+  const Closure cl = Closure::tanh(lim.F_l0, lim.F_s0);
+  const std::vector<double> q = {1.8, -1.2, 0.3};  // the drag falls threefold from c = 0 to 1, as measured
+  const SegregationFlux f(cl, q);
+  for (int i = 0; i <= 100; ++i) {
+    const double c = i / 100.0, m = 1.0 / (q[0] + c * (q[1] + c * q[2]));
+    INFO("c = " << c);
+    CHECK(f.G(c) == Approx(m * cl.G(c)).margin(1e-15));
+    CHECK(f.G_plus(c) + f.G_minus(c) == Approx(f.G(c)).margin(1e-14));
+    if (i > 0 && i < 100) {
+      const double h = 1e-6;
+      CHECK(f.dG(c) == Approx((f.G(c + h) - f.G(c - h)) / (2.0 * h)).margin(1e-8));
+    }
+    CHECK(f.dflux_dlower(c) >= 0.0);
+    CHECK(f.dflux_dupper(c) <= 0.0);
+  }
+  CHECK_THROWS_AS(SegregationFlux(cl, {0.5, -1.0, 0.0}), std::invalid_argument);  // m < 0 beyond c = 0.5
+  // Steady zero-flux column: D c' = K m(c) G(c), shot by RK4 from c(0) to the mean concentration
+  const double h = 0.05, K = 1e-3, D = 2e-6, c_mean = 0.4;
+  const auto profile = [&](double c0, int n, std::vector<double>* means) {
+    const int sub = 400;  // RK4 steps per cell
+    const double dz = h / (n * sub);
+    double c = c0, total = 0.0;
+    const auto rhs = [&](double x) { return K / D * f.G(std::clamp(x, 0.0, 1.0)); };
+    for (int j = 0; j < n; ++j) {
+      double cell = 0.0;
+      for (int k = 0; k < sub; ++k) {
+        const double k1 = rhs(c), k2 = rhs(c + 0.5 * dz * k1), k3 = rhs(c + 0.5 * dz * k2), k4 = rhs(c + dz * k3);
+        const double next = c + dz / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
+        cell += 0.5 * (c + next) / sub;
+        c = next;
+      }
+      if (means) means->push_back(cell);
+      total += cell / n;
+    }
+    return total;
+  };
+  double lo = 0.0, hi = c_mean;
+  for (int it = 0; it < 80; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (profile(mid, 50, nullptr) < c_mean ? lo : hi) = mid;
+  }
+  std::vector<double> errs;
+  for (int n : {50, 100, 200}) {
+    Physics p = column(n, h, K, D);
+    p.drag_weight = q;
+    Operator m(p, cl, Reconstruction::vanleer);
+    const Trajectory tr = to_steady(m, c_mean);
+    REQUIRE(tr.steady);
+    std::vector<double> ref;
+    profile(0.5 * (lo + hi), n, &ref);
+    errs.push_back(max_error(tr.fields.back(), ref));
+  }
+  INFO("errors " << errs[0] << " " << errs[1] << " " << errs[2]);
+  CHECK(std::log(errs[1] / errs[2]) / std::log(2.0) > 1.7);
+  CHECK(errs[2] < 1e-3);
 }

@@ -111,10 +111,12 @@ TEST_CASE("slab drift: known species velocities come back through the periodic b
   // a slab holding none of the particles (they all lie in 10-20 mm) reads nothing
   const SlabDrift none = slab_drift(s, width, 0.0, 0.005, 1.0, 5.9, 0);
   CHECK(none.particle_intervals == 0.0);
-  // snapshots too far apart to unwrap are refused, not misread
+  CHECK(d.excluded == 0.0);
+  // moves too close to half the box to unwrap are left out and counted, not misread
   std::mt19937_64 rng2(8);
   const SnapshotSeries fast = drifting_walkers(0.1, 0.0, D, width, 0.1, 10, rng2);  // 10 mm per snapshot
-  CHECK_THROWS_AS(slab_drift(fast, width, -inf, inf, 0.0, 0.9, 0), std::invalid_argument);
+  const SlabDrift f = slab_drift(fast, width, -inf, inf, 0.0, 0.9, 0);
+  CHECK(f.excluded > 0.5 * 9 * 300);  // about every large walker's move is ambiguous
 }
 
 TEST_CASE("diffusivity profile: a random walk whose D changes with height gives back D below and above",
