@@ -254,11 +254,17 @@ void section_free_segregation(std::ostringstream& o, const PageInputs& p) {
   }
   for (std::size_t k = 0; k < all.size(); ++k) {
     const FreeSegregation& f = all[k];
-    o << "<p>The restoring spring released at shear onset, the bed un-mixes; the 1D shear-layer model predicts it from "
-         "the same size ratio, shear rate, depth and mean concentration, with the diffusivity the DEM measured "
-         "(D = " << num(f.D, "%.3g") << " ± " << num(f.D_se, "%.1g") << " m²/s, D/(γ̇ d̄²) = " << num(f.b, "%.4f") << " ± "
-      << num(f.b_se, "%.4f") << ", against 0.042 in the Fan et al. model). Errors: root-mean-square difference from the DEM "
-         "over the bins of the profile averaged over " << num(f.steady_from, "%.0f") << "–" << num(f.steady_to, "%.0f")
+    o << "<h3>Mean concentration c_l = " << num(f.c_l, "%.3f") << "</h3>\n<p>The restoring spring released at shear onset, "
+         "the bed un-mixes; the 1D shear-layer model predicts it from the same size ratio, shear rate, depth and mean "
+         "concentration, started from the beds' own profile at their first snapshot, with "
+      << (f.diffusivity_source.empty() || f.diffusivity_source == "free-segregation beds"
+              ? "the diffusivity the DEM beds themselves measured (D = " + num(f.D, "%.3g") + " ± " + num(f.D_se, "%.1g") +
+                    " m²/s, D/(γ̇ d̄²) = " + num(f.b, "%.4f") + " ± " + num(f.b_se, "%.4f") + ", against 0.042 in the Fan et al. model)"
+              : "the diffusivity measured per depth bin in the species-drive runs (" + html_escape(f.diffusivity_source) +
+                    "; the beds' own MSD gives D = " + num(f.D, "%.3g") + " ± " + num(f.D_se, "%.1g") + " m²/s)")
+      << ". Drags: the Lueptow preset and the μ(I) form, borrowed, and, where given, the drag measured in the same DEM "
+         "(section 7). Errors: root-mean-square difference from the DEM over the bins of the profile averaged over "
+      << num(f.steady_from, "%.0f") << "–" << num(f.steady_to, "%.0f")
       << " s, and over time of the segregation index, each ± its uncertainty from the DEM's replica errors and the "
          "prediction's band. DEM cost: " << num(f.dem_wall, "%.0f") << " s of wall time.</p>\n";
     figures_of(o, p, "freeseg", "freeseg_" + std::to_string(k));

@@ -167,6 +167,8 @@ FreeSegregation read_free_segregation(const io::H5Reader& r, const std::string& 
   f.b = r.attribute_double("/dem", "D_over_gammadot_dbar2");
   f.b_se = r.attribute_double("/dem", "D_over_gammadot_dbar2_se");
   f.dem_wall = r.attribute_double("/dem", "wall_seconds");
+  f.c_l = r.attribute_double("/dem", "c_l");
+  if (r.has_attribute("/dem", "diffusivity_source")) f.diffusivity_source = r.attribute_string("/dem", "diffusivity_source");
   for (const std::string& name : r.children("/predictions")) {
     const std::string g = "/predictions/" + name;
     FreeSegregation::Prediction p;

@@ -61,6 +61,8 @@ struct FreeSegregation {
   std::string file;
   std::vector<double> z, time, c, c_se, index, index_se, steady_c, steady_se;  // c: [window][bin]
   double steady_from = 0.0, steady_to = 0.0, D = 0.0, D_se = 0.0, b = 0.0, b_se = 0.0, dem_wall = 0.0;
+  double c_l = 0.0;              // the beds' mean concentration
+  std::string diffusivity_source;  // what D the predictions took (empty in older files)
   struct Prediction {
     std::string name, label;
     std::int64_t rank = 0;

@@ -207,42 +207,46 @@ def fig_transport(h, out, name):
     fig, axes = plt.subplots(1, 3, figsize=(WIDTH * 1.25, 4.0), constrained_layout=True)
     rates = sorted(set(gd))
     cmap = plt.get_cmap("viridis")
+    colour = {r: cmap(0.15 + 0.7 * j / max(1, len(rates) - 1)) for j, r in enumerate(rates)}
     ax = axes[0]
-    for j, r in enumerate(rates):
-        col = cmap(0.15 + 0.7 * j / max(1, len(rates) - 1))
-        for alpha, filled in ((1.0, True), (0.5, False)):
-            sel = (gd == r) & (np.abs(a - alpha) < 1e-9)
-            if not sel.any():
-                continue
+    for r in rates:
+        col = colour[r]
+        for alpha in sorted(set(a[gd == r]), reverse=True):
+            sel = (gd == r) & (a == alpha)
             ax.errorbar(c[sel], g["c_d"][()][sel], yerr=g["c_d_se"][()][sel], fmt="o", color=col, ms=5, capsize=2,
-                        mfc=col if filled else "white",
-                        label="DEM, $\\dot\\gamma$ = %g/s%s" % (r, "" if filled else ", $\\alpha$ = 0.5"))
-        sel = (gd == r) & (np.abs(a - 1.0) < 1e-9)
+                        mfc=col if alpha == 1.0 else "white",
+                        label="DEM, $\\dot\\gamma$ = %g/s, $\\alpha$ = %g" % (r, alpha))
+        sel = gd == r
         order = np.argsort(c[sel])
         ax.plot(c[sel][order], g["c_d_mu_I"][()][sel][order], color=col, lw=1.3, ls="--",
-                label="$\\mu(I)$ form at the same I")
+                label="$\\mu(I)$ form, same I")
     ax.set_xlabel("$c_l$ [–]")
     ax.set_ylabel("drag coefficient $c_d$ [–]")
     ax.set_title("drag")
-    ax.legend(fontsize=6.5)
+    ax.legend(fontsize=6)
     ax = axes[1]
-    for j, r in enumerate(rates):
-        col = cmap(0.15 + 0.7 * j / max(1, len(rates) - 1))
-        sel = (gd == r) & (np.abs(a - 1.0) < 1e-9)
-        ax.errorbar(c[sel], g["D_scaled"][()][sel], yerr=g["D_scaled_se"][()][sel], fmt="o", color=col, ms=5, capsize=2,
-                    label="$\\dot\\gamma$ = %g/s" % r)
+    for r in rates:
+        for alpha in sorted(set(a[gd == r]), reverse=True):
+            sel = (gd == r) & (a == alpha)
+            ax.errorbar(c[sel], g["D_scaled"][()][sel], yerr=g["D_scaled_se"][()][sel], fmt="o", color=colour[r], ms=5,
+                        capsize=2, mfc=colour[r] if alpha == 1.0 else "white",
+                        label="$\\dot\\gamma$ = %g/s" % r if alpha == 1.0 else None)
     ax.axhline(0.042, color="grey", ls="--", lw=1, label="Fan et al. 0.042")
     ax.set_xlabel("$c_l$ [–]")
     ax.set_ylabel("$D / (\\dot\\gamma \\bar d^2)$ [–]")
     ax.set_title("diffusivity, whole bed")
     ax.legend(fontsize=6.5)
     ax = axes[2]
-    sel = [k for k in range(len(c)) if abs(gd[k] - rates[0]) < 1e-9 and abs(a[k] - 1.0) < 1e-9]
-    for j, k in enumerate(sorted(sel, key=lambda k: c[k])):
-        p = g["profile_%d" % k]
-        col = plt.get_cmap("plasma")(0.1 + 0.8 * j / max(1, len(sel) - 1))
+    # each concentration's strongest drive at the lower shear rate
+    best = {}
+    for k in range(len(c)):
+        if gd[k] == rates[0] and (c[k] not in best or a[k] > a[best[c[k]]]):
+            best[c[k]] = k
+    for j, ck in enumerate(sorted(best)):
+        p = g["profile_%d" % best[ck]]
+        col = plt.get_cmap("plasma")(0.1 + 0.8 * j / max(1, len(best) - 1))
         ax.errorbar(p["D"][()] * 1e6, p["z"][()] * 1e3, xerr=p["D_se"][()] * 1e6, fmt="o-", color=col, ms=3,
-                    capsize=1.5, lw=1, label="$c_l$ = %.2f" % c[k])
+                    capsize=1.5, lw=1, label="$c_l$ = %.2f" % ck)
     ax.set_xlabel("D [$10^{-6}$ m$^2$/s]")
     ax.set_ylabel("height z [mm]")
     ax.set_title("D(z), $\\dot\\gamma$ = %g/s" % rates[0])
@@ -286,7 +290,7 @@ def fig_freeseg(h, out, name):
     ax.set_xlim(-0.02, 1.02)
     ax.set_xlabel("$c_l$ [–], %.0f–%.0f s" % (t0, t1))
     ax.set_ylabel("height z [mm]")
-    ax.set_title("steady profile")
+    ax.set_title("steady profile, mean $c_l$ = %.2f" % g.attrs["c_l"] if "c_l" in g.attrs else "steady profile")
     ax.legend(fontsize=6, loc="lower right")
     # middle: segregation index against time
     ax = axes[1]

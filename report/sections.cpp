@@ -463,6 +463,7 @@ void write_report_data(const ReportData& d, const Inputs& in, const std::vector<
     w.write(g + "/steady_se", f.steady_se, "1");
     w.attribute(g, "steady_from", f.steady_from);
     w.attribute(g, "steady_to", f.steady_to);
+    w.attribute(g, "c_l", f.c_l);
     std::vector<std::string> order;
     for (const FreeSegregation::Prediction& p : f.predictions) {
       const std::string pg = g + "/predictions/" + p.name;

@@ -318,9 +318,12 @@ TEST_CASE("segregate: the shipped DEM profiles give back the shipped ranking; a 
   namespace fs = std::filesystem;
   const fs::path dir = segflow::testing::fresh_dir("segregate");
   const fs::path data = fs::path(SEGFLOW_SOURCE_DIR) / "calibrate" / "data" / "free_segregation_R2";
+  // the shipped comparison's own inputs: the measured drag and D(z) of the transport dataset
+  const fs::path transport = fs::path(SEGFLOW_SOURCE_DIR) / "calibrate" / "data" / "transport_R2";
   const auto run = segflow::testing::run_command(std::string(SEGFLOW_BIN) + " segregate " +
                                                  (data / "dem_profiles.h5").string() + " --closure " + kClosure +
-                                                 " -o " + dir.string());
+                                                 " --drag " + (transport / "drag.toml").string() + " --transport " +
+                                                 (transport / "transport.h5").string() + " -o " + dir.string());
   INFO(run.output);
   REQUIRE(run.status == 0);
   const io::H5Reader shipped(data / "comparison.h5"), again(dir / "comparison.h5");
