@@ -36,7 +36,7 @@
 namespace segflow::dem {
 
 // The effects a scene may list (architecture.md, "Scenes declare their effects"); their names
-// are dem/effect_list.hpp's.
+// are io/dem_effect_names.hpp's.
 struct Effects {
   bool gravity = false, contacts = false, walls = false, shear_stabilizer = false, restoring_spring = false;
   bool species_drive = false;

@@ -10,7 +10,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "dem/effect_list.hpp"
+#include "io/dem_effect_names.hpp"
 #include "dem/integrator.hpp"
 
 namespace segflow::dem {
@@ -24,32 +24,32 @@ constexpr int kMaxThreads = 256;  // per-thread partial sums live on the stack: 
 }  // namespace
 
 namespace {
-// The Effects member of each entry of kEffectNames, in its order.
+// The Effects member of each entry of io::kDemEffectNames, in its order.
 constexpr bool Effects::*kEffectFlags[] = {&Effects::gravity,          &Effects::contacts,
                                            &Effects::walls,            &Effects::shear_stabilizer,
                                            &Effects::restoring_spring, &Effects::species_drive};
-static_assert(std::size(kEffectFlags) == kEffectNames.size(), "one flag per effect name");
+static_assert(std::size(kEffectFlags) == io::kDemEffectNames.size(), "one flag per effect name");
 }  // namespace
 
 const std::vector<std::string>& effect_names() {
-  static const std::vector<std::string> names(kEffectNames.begin(), kEffectNames.end());
+  static const std::vector<std::string> names(io::kDemEffectNames.begin(), io::kDemEffectNames.end());
   return names;
 }
 
 Effects Effects::from_names(const std::vector<std::string>& names) {
   Effects e;
   for (const std::string& n : names) {
-    const auto it = std::find(kEffectNames.begin(), kEffectNames.end(), n);
-    if (it == kEffectNames.end()) throw std::invalid_argument("unknown DEM effect \"" + n + "\"");
-    e.*kEffectFlags[it - kEffectNames.begin()] = true;
+    const auto it = std::find(io::kDemEffectNames.begin(), io::kDemEffectNames.end(), n);
+    if (it == io::kDemEffectNames.end()) throw std::invalid_argument("unknown DEM effect \"" + n + "\"");
+    e.*kEffectFlags[it - io::kDemEffectNames.begin()] = true;
   }
   return e;
 }
 
 std::vector<std::string> Effects::names() const {
   std::vector<std::string> out;
-  for (std::size_t i = 0; i < kEffectNames.size(); ++i)
-    if (this->*kEffectFlags[i]) out.emplace_back(kEffectNames[i]);
+  for (std::size_t i = 0; i < io::kDemEffectNames.size(); ++i)
+    if (this->*kEffectFlags[i]) out.emplace_back(io::kDemEffectNames[i]);
   return out;
 }
 

@@ -1,6 +1,6 @@
 #include "io/scene_schema.hpp"
 
-#include "dem/effect_list.hpp"
+#include "io/dem_effect_names.hpp"
 
 namespace segflow::io {
 
@@ -66,7 +66,7 @@ KeySpec boolean(std::string path, std::string help, bool def) {
   return k;
 }
 
-std::vector<std::string> dem_effect_names() { return {dem::kEffectNames.begin(), dem::kEffectNames.end()}; }
+std::vector<std::string> dem_effect_names() { return {kDemEffectNames.begin(), kDemEffectNames.end()}; }
 
 KeySpec list(std::string path, std::string help, std::vector<std::string> def, std::vector<std::string> choices) {
   KeySpec k;

@@ -60,6 +60,15 @@ else()
   set_tests_properties(fuzz_inputs PROPERTIES LABELS fuzz SKIP_RETURN_CODE 77)
 endif()
 
+# The include graph between the top-level folders follows docs/architecture.md's layers (no
+# cycle can come back), and every docs/ section a source comment cites exists.
+if(SEGFLOW_PYTHON)
+  add_test(NAME layering COMMAND ${SEGFLOW_PYTHON} ${PROJECT_SOURCE_DIR}/tests/layering/check_layers.py ${PROJECT_SOURCE_DIR})
+else()
+  add_test(NAME layering COMMAND sh -c "echo 'SKIPPED: /usr/bin/python3 not found'; exit 77")
+  set_tests_properties(layering PROPERTIES SKIP_RETURN_CODE 77)
+endif()
+
 # The report in a real browser (headless Chromium): figures load and fit, tables present, no
 # sideways scrolling at 500 px. Skipped (exit 77, counted as skipped) where Chromium is missing,
 # as in CI, which does not install it.
