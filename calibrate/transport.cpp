@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "closures/statistics.hpp"
 #include "dem/transport.hpp"
 #include "io/atomic_file.hpp"
 #include "io/drag_io.hpp"
@@ -22,16 +23,8 @@ namespace segflow::calibrate {
 
 namespace {
 
-double mean_of(const std::vector<double>& v) {
-  return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
-}
-double se_of(const std::vector<double>& v) {
-  if (v.size() < 2) return 0.0;
-  const double m = mean_of(v);
-  double s = 0.0;
-  for (double x : v) s += (x - m) * (x - m);
-  return std::sqrt(s / static_cast<double>(v.size() - 1) / static_cast<double>(v.size()));
-}
+double mean_of(const std::vector<double>& v) { return closures::sample_mean(v); }
+double se_of(const std::vector<double>& v) { return closures::standard_error_of_mean(v); }
 
 }  // namespace
 

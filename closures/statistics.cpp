@@ -119,4 +119,18 @@ double student_t_quantile(double p, int dof) {
 
 double one_sigma_coverage() { return std::erf(1.0 / std::sqrt(2.0)); }
 
+double sample_mean(const std::vector<double>& v) {
+  double m = 0.0;
+  for (double x : v) m += x;
+  return v.empty() ? 0.0 : m / static_cast<double>(v.size());
+}
+
+double standard_error_of_mean(const std::vector<double>& v) {
+  if (v.size() < 2) return 0.0;
+  const double m = sample_mean(v);
+  double s = 0.0;
+  for (double x : v) s += (x - m) * (x - m);
+  return std::sqrt(s / static_cast<double>(v.size() - 1) / static_cast<double>(v.size()));
+}
+
 }  // namespace segflow::closures

@@ -8,7 +8,14 @@
 // Lentz), accurate to ~1e-13 relative (Abramowitz & Stegun 6.5.29, 6.5.31, 26.5.8).
 #pragma once
 
+#include <vector>
+
 namespace segflow::closures {
+
+// The mean of independent replicas and its standard error sqrt(s^2 / n) (s^2 with n - 1); the
+// error is 0 for fewer than two.
+double sample_mean(const std::vector<double>& v);
+double standard_error_of_mean(const std::vector<double>& v);
 
 double regularized_gamma_q(double a, double x);          // Q(a, x), a > 0, x >= 0
 double regularized_beta(double x, double a, double b);   // I_x(a, b), 0 <= x <= 1, a, b > 0

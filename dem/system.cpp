@@ -205,21 +205,13 @@ SEGFLOW_VECTOR_CLONES std::int64_t shear_stabilizer_block(double* __restrict fx,
   }
   return visits;
 }
-SEGFLOW_VECTOR_CLONES std::int64_t restoring_spring_block(double* __restrict fz,
-                                                          const std::uint8_t* __restrict species,
-                                                          const SpringForces sp, std::size_t k0, std::size_t k1) {
+// A constant force per species along one axis (the restoring spring along z, the species drive
+// along y): f[k] += large or small.
+SEGFLOW_VECTOR_CLONES std::int64_t species_force_block(double* __restrict f, const std::uint8_t* __restrict species,
+                                                       double large, double small, std::size_t k0, std::size_t k1) {
   std::int64_t visits = 0;
   for (std::size_t k = k0; k < k1; ++k) {
-    fz[k] += species[k] == kLarge ? sp.large : sp.small;
-    ++visits;
-  }
-  return visits;
-}
-SEGFLOW_VECTOR_CLONES std::int64_t species_drive_block(double* __restrict fy, const std::uint8_t* __restrict species,
-                                                       const DriveForces dr, std::size_t k0, std::size_t k1) {
-  std::int64_t visits = 0;
-  for (std::size_t k = k0; k < k1; ++k) {
-    fy[k] += species[k] == kLarge ? dr.large : dr.small;
+    f[k] += species[k] == kLarge ? large : small;
     ++visits;
   }
   return visits;
@@ -523,16 +515,14 @@ class CpuBackend {
   void body_and_walls(const BodyForces& B, const Lid& lid_state, bool update_history, std::size_t k0, std::size_t k1,
                       Part& my) {
     const bool grav = B.gravity, stab = B.shear_stabilizer, spring = B.restoring_spring, walls = B.walls;
-    const SpringForces sp{B.F_l, B.F_s, 0.0};
     Particles& P = p_;
     const ForceArrays F{P.fx.data(), P.fy.data(), P.fz.data(), P.tx.data(), P.ty.data(), P.tz.data()};
     if (grav) my.gravity = gravity_block(F.fz, P.mass.data(), B.g, k0, k1);
     if (stab)
       my.shear_stabilizer = shear_stabilizer_block(F.fx, P.mass.data(), P.z.data(), P.pvx.data(), B.K_s,
                                                    B.K_s_per_mass, B.shear_rate, k0, k1);
-    if (spring) my.restoring_spring = restoring_spring_block(F.fz, P.species.data(), sp, k0, k1);
-    if (B.species_drive)
-      my.species_drive = species_drive_block(F.fy, P.species.data(), DriveForces{B.Dy_l, B.Dy_s}, k0, k1);
+    if (spring) my.restoring_spring = species_force_block(F.fz, P.species.data(), B.F_l, B.F_s, k0, k1);
+    if (B.species_drive) my.species_drive = species_force_block(F.fy, P.species.data(), B.Dy_l, B.Dy_s, k0, k1);
     if (!walls) return;
     my.walls = flat_walls(B, update_history, k0, k1, my.lid_f);
     if (!glued_.empty())

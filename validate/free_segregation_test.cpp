@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "closures/closure.hpp"
+#include "closures/statistics.hpp"
 #include "continuum/flows.hpp"
 #include "continuum/integrate.hpp"
 #include "calibrate/dem_run_file.hpp"
@@ -59,16 +60,8 @@ struct Setting {
   double area = 0.0, bin = 0.0, height = 0.0;
 };
 
-double mean_of(const std::vector<double>& v) {
-  return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
-}
-double se_of(const std::vector<double>& v) {
-  if (v.size() < 2) return 0.0;
-  const double m = mean_of(v);
-  double s = 0.0;
-  for (double x : v) s += (x - m) * (x - m);
-  return std::sqrt(s / static_cast<double>(v.size() - 1) / static_cast<double>(v.size()));
-}
+double mean_of(const std::vector<double>& v) { return closures::sample_mean(v); }
+double se_of(const std::vector<double>& v) { return closures::standard_error_of_mean(v); }
 
 Setting setting_of(const io::Scene& scene) {
   const dem::ShearCellSpec spec = dem::shear_cell_spec(scene);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include "dem/shear_cell.hpp"
 #include "dem/system.hpp"
 
 namespace segflow::dem::testing {
@@ -42,6 +43,24 @@ inline std::size_t index_of(const System& s, std::int32_t id) {
   for (std::size_t k = 0; k < p.size(); ++k)
     if (p.id[k] == id) return k;
   return p.size();
+}
+
+// A small sheared bed (5 x 5 x 6 d_l, R = 2) held mixed while it settles, with the spring released
+// at shear onset or kept on: 0.3 s of preparation, 1.5 s of shear.
+inline ShearCellSpec small_released_bed(bool release) {
+  ShearCellSpec spec;
+  spec.bed.size_ratio = 2.0;
+  spec.bed.length = spec.bed.width = 5.0 * spec.bed.d_l;
+  spec.bed.depth = 6.0 * spec.bed.d_l;
+  spec.numerics.skin = 0.1 * spec.bed.d_l;
+  spec.effects = Effects::from_names({"gravity", "contacts", "walls", "shear_stabilizer", "restoring_spring"});
+  spec.spring_kappa = 10.0;
+  spec.release_spring_at_shear = release;
+  spec.settle_time = 0.3;
+  spec.shear_time = 1.5;
+  spec.average_start = 1.0;
+  spec.snapshot_interval = 0.0;
+  return spec;
 }
 
 }  // namespace segflow::dem::testing

@@ -68,18 +68,7 @@ TEST_CASE("restoring spring in the sheared cell: the species stay mixed where th
   // Fails with the spring deleted or too weak: the sheared bed then segregates like the released
   // one (Delta +0.2 d_l in 1 s on the quick box), instead of staying within 0.1 d_l.
   auto run = [](bool release) {
-    ShearCellSpec spec;
-    spec.bed.size_ratio = 2.0;
-    spec.bed.length = spec.bed.width = 5.0 * spec.bed.d_l;
-    spec.bed.depth = 6.0 * spec.bed.d_l;
-    spec.numerics.skin = 0.1 * spec.bed.d_l;
-    spec.effects = Effects::from_names({"gravity", "contacts", "walls", "shear_stabilizer", "restoring_spring"});
-    spec.spring_kappa = 10.0;
-    spec.release_spring_at_shear = release;
-    spec.settle_time = 0.3;
-    spec.shear_time = 1.5;
-    spec.average_start = 1.0;
-    spec.snapshot_interval = 0.0;
+    const ShearCellSpec spec = small_released_bed(release);
     ShearCell cell(spec);
     cell.prepare();
     const double d0 = cell.system().spring().delta;

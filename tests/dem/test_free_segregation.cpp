@@ -89,18 +89,7 @@ TEST_CASE("vertical MSD: a random walk with a common drift gives back its diffus
 }
 
 TEST_CASE("free segregation: the released spring stops acting and the large grains rise", "[dem][free_segregation]") {
-  ShearCellSpec spec;
-  spec.bed.size_ratio = 2.0;
-  spec.bed.length = spec.bed.width = 5.0 * spec.bed.d_l;
-  spec.bed.depth = 6.0 * spec.bed.d_l;
-  spec.numerics.skin = 0.1 * spec.bed.d_l;
-  spec.effects = Effects::from_names(effect_names());
-  spec.spring_kappa = 10.0;
-  spec.release_spring_at_shear = true;
-  spec.settle_time = 0.3;
-  spec.shear_time = 1.5;
-  spec.average_start = 1.0;
-  spec.snapshot_interval = 0.0;
+  const ShearCellSpec spec = small_released_bed(true);
   ShearCell cell(spec);
   cell.prepare();
   const std::int64_t prepared = cell.system().counters().restoring_spring;
