@@ -163,12 +163,18 @@ std::vector<TransportPoint> group_replicas(const std::vector<TransportRun>& runs
     std::size_t nb = first.z.size();
     for (const TransportRun* r : rs) nb = std::min(nb, r->z.size());
     for (std::size_t b = 0; b < nb; ++b) {
-      std::vector<double> zb, db, kb;
+      std::vector<double> zb, db, kb, dl, ds;
       for (const TransportRun* r : rs) {
         zb.push_back(r->z[b]);
         db.push_back(r->D_z[b]);
         kb.push_back(r->K_z[b]);
+        dl.push_back(r->D_z_large[b]);
+        ds.push_back(r->D_z_small[b]);
       }
+      p.D_z_large.push_back(mean_of(dl));
+      p.D_z_large_se.push_back(se_of(dl));
+      p.D_z_small.push_back(mean_of(ds));
+      p.D_z_small_se.push_back(se_of(ds));
       p.z.push_back(mean_of(zb));
       p.D_z.push_back(mean_of(db));
       p.D_z_se.push_back(se_of(db));
@@ -260,6 +266,10 @@ void write_transport_h5(const std::filesystem::path& file, const std::vector<Tra
     w.write(g + "/D_se", pts[k].D_z_se, "m^2/s");
     w.write(g + "/K", pts[k].K_z, "m/s");
     w.write(g + "/K_se", pts[k].K_z_se, "m/s");
+    w.write(g + "/D_large", pts[k].D_z_large, "m^2/s");
+    w.write(g + "/D_large_se", pts[k].D_z_large_se, "m^2/s");
+    w.write(g + "/D_small", pts[k].D_z_small, "m^2/s");
+    w.write(g + "/D_small_se", pts[k].D_z_small_se, "m^2/s");
   }
   w.attribute("/points", "error_definition",
               std::string("standard error of the mean over the independent beds (replicas) of each setting"));

@@ -54,6 +54,7 @@ struct TransportPoint {
   double D_scaled = 0.0, D_scaled_se = 0.0;  // D_all / (gammadot d_bar^2), d_bar = c_l d_l + c_s d_s
   double block_se_over_replica_se = 0.0;     // a run's own drift error against the replicas' (per bed)
   std::vector<double> z, D_z, D_z_se, K_z, K_z_se;  // per depth bin
+  std::vector<double> D_z_large, D_z_large_se, D_z_small, D_z_small_se;  // per depth bin and species
   double F_hat_l = 0.0, F_hat_l_se = 0.0;
 };
 // Groups by (nominal c_l, alpha, gammadot); a group of one bed has no error and is refused

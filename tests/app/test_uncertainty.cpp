@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <sstream>
 
 #include "app/closure_setup.hpp"
 #include "app/continuum_setup.hpp"
@@ -348,4 +349,69 @@ TEST_CASE("segregate: the shipped DEM profiles give back the shipped ranking; a 
   CHECK(bad.status == 2);
   CHECK_THAT(bad.output, Catch::Contains("dem.restoring_spring.acts"));
   CHECK_FALSE(fs::exists(dir / "bad"));
+}
+
+TEST_CASE("measured drag: its coefficients carry their covariance into the band, CVODES agrees with difference "
+          "quotients, and a zero covariance gives a zero band from that source",
+          "[continuum][uncertainty][drag]") {
+  // Fails if the drag's coefficients are not rebuilt into the operator from the parameter vector
+  // (zero sensitivities), or if its covariance is dropped or misplaced in the parameter set.
+  namespace fs = std::filesystem;
+  const std::string shipped = std::string(SEGFLOW_SOURCE_DIR) + "/calibrate/data/transport_R2/drag.toml";
+  auto shear_cell = [](const std::string& drag_file) {
+    io::SceneOptions opt;
+    opt.scene_path = std::string(SEGFLOW_SOURCE_DIR) + "/cases/shear_layer_1d.toml";
+    opt.overrides = {"closure.models=[\"tanh\"]", "continuum.solver.cells_z=40", "continuum.solver.mode=\"transient\"",
+                     "continuum.solver.end_time=5.0", "continuum.solver.outputs=5", "continuum.drag=\"measured\"",
+                     "continuum.drag_file=\"" + drag_file + "\"", "continuum.top_pressure=471", "continuum.depth=0.0335"};
+    const io::Scene scene = io::load_scene(opt);
+    const app::ClosureSetup cs = app::closures_from_scene(scene, kClosure);
+    Case c{app::continuum_from_scene(scene), {}, cs.closures.front()};
+    c.model = app::uncertain_model(c.setup, c.closure, {});  // the drag's errors only
+    return c;
+  };
+  Case c = shear_cell(shipped);
+  c.setup.numerics.rtol = 1e-9;
+  c.setup.numerics.atol = 1e-12;
+  const ParameterSet& P = c.model.parameters;
+  REQUIRE(P.names == std::vector<std::string>{"c_d[1]", "c_d[c_l]", "c_d[c_l^2]", "c_d[I]"});
+  const Operator m = c.model.factory(P.values);
+  const ParameterPerturbations pert(c.model.factory, P);
+  RunPlan plan = c.setup.plan;
+  plan.sensitivities = &pert;
+  const Trajectory tr = integrate(m, c.setup.numerics, c0_of(m, c), plan);
+  for (std::size_t i : {std::size_t{0}, std::size_t{1}}) {
+    INFO(P.names[i]);
+    const double d = 0.01 * P.sigma(i);
+    std::vector<double> p = P.values;
+    p[i] += d;
+    const Trajectory up = integrate(c.model.factory(p), c.setup.numerics, c0_of(m, c), c.setup.plan);
+    p[i] = P.values[i] - d;
+    const Trajectory down = integrate(c.model.factory(p), c.setup.numerics, c0_of(m, c), c.setup.plan);
+    const std::size_t t = tr.fields.size() - 1;
+    std::vector<double> dq(up.fields[t].size()), err(dq.size());
+    for (std::size_t k = 0; k < dq.size(); ++k) {
+      dq[k] = (up.fields[t][k] - down.fields[t][k]) / (2.0 * d);
+      err[k] = tr.sensitivities[t][i][k] - dq[k];
+    }
+    CHECK(max_abs_of(dq) > 1e-3);
+    CHECK(max_abs_of(err) <= 2e-3 * max_abs_of(dq));
+  }
+  CHECK(max_abs_of(standard_deviation(tr.sensitivities.back(), P)) > 1e-3);
+  // the same closure with a zero covariance: the parameters are there, their band is zero
+  const fs::path dir = segflow::testing::fresh_dir("drag_zero_cov");
+  std::ifstream in(shipped);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()), out;
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);)
+    out += (line.rfind("covariance", 0) == 0 ? "covariance = [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]" : line) + "\n";
+  std::ofstream((dir / "drag.toml").string()) << out;
+  Case z = shear_cell((dir / "drag.toml").string());
+  REQUIRE(z.model.parameters.size() == 4);
+  const Operator mz = z.model.factory(z.model.parameters.values);
+  const ParameterPerturbations pz(z.model.factory, z.model.parameters);
+  RunPlan pl = z.setup.plan;
+  pl.sensitivities = &pz;
+  const Trajectory tz = integrate(mz, z.setup.numerics, c0_of(mz, z), pl);
+  CHECK(max_abs_of(standard_deviation(tz.sensitivities.back(), z.model.parameters)) == 0.0);
 }
