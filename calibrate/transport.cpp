@@ -81,8 +81,11 @@ TransportRun reduce_transport_run(const DemRunFile& f) {
                                              r.window_start, r.window_end, 0);
     r.K_z.push_back(d.w_l / r.alpha);
   }
-  if (r.K > 0.0 && r.pressure > 0.0)
-    r.c_d = closures::stokes_drag_c_d(r.K, r.density, r.gravity, r.d_l, r.shear_rate, r.pressure, r.inertial_number);
+  // a drift against the drive (noise over a drive too weak for the window) has no drag to give
+  if (!(r.K > 0.0) || !(r.pressure > 0.0))
+    throw io::SceneError(f.path + ": the species did not part along the drive (K = " + std::to_string(r.K) +
+                         " m/s): a stronger drive or a longer window is needed");
+  r.c_d = closures::stokes_drag_c_d(r.K, r.density, r.gravity, r.d_l, r.shear_rate, r.pressure, r.inertial_number);
   // the diffusivity in z, whole bed and per bin of one large diameter
   const double tau_min = kMsdStrainMin / r.shear_rate, tau_max = kMsdStrainMax / r.shear_rate;
   if (s.time[1] - s.time[0] > 0.5 * (tau_max - tau_min))
