@@ -61,12 +61,24 @@ TEST_CASE("sum rule c_l F_l + c_s F_s = 1 to 1e-12 for every model, c in [0,1], 
 }
 
 TEST_CASE("intruder limits at c_i -> 0 and monodisperse limits at c_i -> 1", "[closures]") {
-  for (double R : size_ratios())
-    for (const Closure& cl : every_closure(R)) {
-      const IntruderLimits lim = cl.limits();
+  // Each model's limits derived by hand from its formula (physics.md 2), not from limits(): fails
+  // if a model's F_l(0) or F_s(1) is not what its own definition gives there.
+  for (double R : size_ratios()) {
+    const IntruderLimits in = limits_for(R);
+    const double B = in.F_l0 - 1.0;
+    // tanh and the matched quadratic keep the limits they are built from; linear: 1 + B and 1 - B;
+    // size-weighted: d_l/d_s and d_s/d_l; volume-weighted: their cubes; monodisperse: 1
+    const std::vector<IntruderLimits> expected = {in, {1.0 + B, 1.0 - B}, in, {R, 1.0 / R}, {R * R * R, 1.0 / (R * R * R)},
+                                                  {1.0, 1.0}};
+    const std::vector<Closure> all = every_closure(R);
+    REQUIRE(all.size() == expected.size());
+    for (std::size_t m = 0; m < all.size(); ++m) {
+      const Closure& cl = all[m];
+      const IntruderLimits lim = expected[m];
       INFO(cl.name() << " R=" << R);
-      CHECK(cl.F_l(0.0) == Approx(lim.F_l0).epsilon(1e-14));
-      CHECK(cl.F_s(1.0) == Approx(lim.F_s0).epsilon(1e-14));
+      CHECK(cl.F_l(0.0) == Approx(lim.F_l0).epsilon(1e-12));
+      CHECK(cl.F_s(1.0) == Approx(lim.F_s0).epsilon(1e-12));
+      CHECK(cl.limits().F_l0 == Approx(lim.F_l0).epsilon(1e-12));
       CHECK(cl.F_l(1.0) == 1.0);
       CHECK(cl.F_s(0.0) == 1.0);
       // Continuity into the end points: the limits are approached, not jumped to.
@@ -75,6 +87,7 @@ TEST_CASE("intruder limits at c_i -> 0 and monodisperse limits at c_i -> 1", "[c
       CHECK(std::fabs(cl.F_l(1.0 - 1e-9) - 1.0) < 1e-6);
       CHECK(std::fabs(cl.F_s(1e-9) - 1.0) < 1e-6);
     }
+  }
 }
 
 TEST_CASE("each model's own intruder limits", "[closures]") {

@@ -81,9 +81,22 @@ TEST_CASE("Engquist-Osher flux: consistent, monotone, exact split for every clos
       INFO(cl.name() << " c=" << a);
       CHECK(f.flux(a, a) == Approx(cl.G(a)).margin(1e-14));            // consistency
       CHECK(f.G_plus(a) + f.G_minus(a) == Approx(cl.G(a)).margin(1e-14));
-      CHECK(f.dflux_dlower(a) >= 0.0);                                   // monotone in the lower state
-      CHECK(f.dflux_dupper(a) <= 0.0);                                   // and in the upper state
     }
+    // Monotone: the flux itself never falls as the lower state rises, nor rises with the upper state
+    // (difference quotients of flux(a, b), independent of dflux_*; fails for a central flux such as
+    // (G(a) + G(b)) / 2, whose quotient in b is G'(b)/2 > 0 where G rises). And dflux_* are those
+    // quotients' limits.
+    const double h = 1e-7;
+    for (int i = 0; i <= 40; ++i)
+      for (int j = 0; j <= 40; ++j) {
+        const double a = i / 40.0 * (1.0 - h), b = j / 40.0 * (1.0 - h);
+        INFO(cl.name() << " a=" << a << " b=" << b);
+        const double qa = (f.flux(a + h, b) - f.flux(a, b)) / h, qb = (f.flux(a, b + h) - f.flux(a, b)) / h;
+        CHECK(qa >= -1e-7);
+        CHECK(qb <= 1e-7);
+        CHECK(f.dflux_dlower(a + 0.5 * h) == Approx(qa).margin(1e-5 * (1.0 + std::fabs(qa))));
+        CHECK(f.dflux_dupper(b + 0.5 * h) == Approx(qb).margin(1e-5 * (1.0 + std::fabs(qb))));
+      }
   }
   // A quadratic with a sign change in G has an interior minimum and maximum: both are found.
   const SegregationFlux q(Closure::quadratic(-0.2, 1.0));
@@ -237,18 +250,29 @@ TEST_CASE("with positivity constraints c >= 0 holds exactly, at a small cost in 
   CHECK(tr.mass_drift <= 1e-8);              // its constraint corrections move mass by ~atol
 }
 
-TEST_CASE("mu(I) drag: the formula of physics.md 4 at a hand-computed point", "[continuum]") {
+TEST_CASE("mu(I) drag: its scaling at fixed I, its quasi-static limit, and the measured form through the same path",
+          "[continuum]") {
+  // Checked against what the Stokes-like drag must do rather than retyped: fails if K does not
+  // scale as gammadot / p at fixed I (a wrong power of p in I or in the viscosity), if the
+  // quasi-static limit is not rho g d^2 / (6 c_d(0) mu_s p) per unit shear rate, or if the
+  // measured drag does not reduce to the borrowed one for the borrowed c_d.
   FlowSpec s;
   s.d_l = 4e-3;
   s.size_ratio = 2.0;
   s.c_mean = 0.5;
   s.density = 2500.0;
-  // d_bar = 3 mm; p = 500 Pa; gammadot = 20 1/s  =>  I = 20 * 3e-3 / sqrt(500 / 2500) = 0.134164
-  const double I = 20.0 * 3e-3 / std::sqrt(0.2);
-  const double mu = 0.364 + (0.772 - 0.364) / (0.434 / I + 1.0);
-  const double cd = 2.0 - 7.0 * std::exp(-5.2) + 0.57 * I * 2.0;
-  CHECK(mu_I_drag(s, 20.0, 500.0) == Approx(2500.0 * 9.81 * 16e-6 * 20.0 / (6.0 * cd * mu * 500.0)).epsilon(1e-12));
+  // fixed I: gammadot x 2 and p x 4 leave I unchanged, so K = rho g d^2 gammadot / (6 c_d mu p) halves
+  CHECK(mu_I_drag(s, 40.0, 2000.0) == Approx(0.5 * mu_I_drag(s, 20.0, 500.0)).epsilon(1e-12));
+  // I -> 0: mu -> mu_s = 0.364 and c_d -> 2 - 7 exp(-2.6 R) (Duan et al. 2025)
+  const double gd = 1e-7, p = 500.0;
+  const double quasi_static = 2500.0 * 9.81 * 16e-6 / (6.0 * (2.0 - 7.0 * std::exp(-5.2)) * 0.364 * p);
+  CHECK(mu_I_drag(s, gd, p) / gd == Approx(quasi_static).epsilon(1e-6));
   CHECK(mu_I_drag(s, 0.0, 500.0) == 0.0);
+  // the measured drag with the borrowed c_d(I) = 2 - 7 e^{-2.6 R} + 0.57 R I gives the borrowed K
+  FlowSpec m = s;
+  m.drag = Drag::measured;
+  m.measured_drag = {{closures::DragTerm::one, closures::DragTerm::I}, {2.0 - 7.0 * std::exp(-5.2), 0.57 * 2.0}, {}};
+  for (double pp : {100.0, 500.0, 5000.0}) CHECK(mu_I_drag(m, 20.0, pp) == Approx(mu_I_drag(s, 20.0, pp)).epsilon(1e-12));
   // Pressure floored at one large-grain layer: finite at a free surface.
   CHECK(std::isfinite(mu_I_drag(s, 20.0, 0.0)));
   CHECK(mu_I_drag(s, 20.0, 0.0) == mu_I_drag(s, 20.0, 2500.0 * 0.6 * 9.81 * 4e-3));
