@@ -193,6 +193,7 @@ void write_fields(const fs::path& h5, const io::Scene& scene, const Operator& m,
   w.attribute("/solver", "method", s.traj.method);  // newton: /fields/time holds 0 and the pseudo time
   w.attribute("/solver", "mass_drift", s.traj.mass_drift);
   w.attribute("/solver", "flux_imbalance", s.traj.flux_imbalance);
+  w.attribute("/solver", "closed_domain", std::int64_t{m.closed_domain() ? 1 : 0});  // which of the two balances applies
   w.attribute("/solver", "wall_seconds", s.traj.wall_seconds);
   w.attribute("/solver", "sundials_statistics", st.table);
   w.commit();

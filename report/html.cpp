@@ -208,13 +208,16 @@ void section_continuum(std::ostringstream& o, const PageInputs& p) {
     figures_of(o, p, "continuum", "segindex_" + std::to_string(k));
     o << "<table><tr><th>closure</th><th>final segregation index</th><th>final time [s]</th><th>steady</th>"
          "<th>max |Δc| vs " << html_escape(cc.reference) << "</th><th>mean |Δc|</th><th>steps</th><th>RHS evaluations</th>"
-         "<th>mass drift</th><th>wall time [s]</th></tr>\n";
+         "<th>mass balance</th><th></th><th>wall time [s]</th></tr>\n";
     for (const auto& r : cc.rows)
       o << "<tr>" << cell(r.closure) << src_cell(r.final_index, r.file, "/series/segregation_index[-1]")
         << src_cell(r.final_time, r.file, "/fields/time[-1]") << cell(r.steady ? "yes" : "no")
         << cell(num(r.max_diff, "%.3f"), true) << cell(num(r.mean_abs_diff, "%.3f"), true)
         << cell(std::to_string(r.steps), true) << cell(std::to_string(r.rhs_evals), true)
-        << src_cell(r.mass_drift, r.file, "/solver@mass_drift", "%.1e")
+        // a closed domain keeps its mass (relative drift); an open one balances its boundary fluxes
+        << cell(r.open_domain ? "open: net boundary flux / inflow" : "closed: relative mass drift")
+        << src_cell(r.open_domain ? r.flux_imbalance : r.mass_drift, r.file,
+                    r.open_domain ? "/solver@flux_imbalance" : "/solver@mass_drift", "%.1e")
         << src_cell(r.wall_seconds, r.file, "/solver@wall_seconds", "%.3g") << "</tr>\n";
     o << "</table>\n";
     band_table(o, cc);

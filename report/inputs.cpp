@@ -127,6 +127,10 @@ Fields read_fields(const io::H5Reader& r, const std::string& file) {
   require_same_length(file, "/series", f.series_time.size(), f.segregation_index);
   f.wall_seconds = r.attribute_double("/solver", "wall_seconds");
   f.mass_drift = r.attribute_double("/solver", "mass_drift");
+  if (r.has_attribute("/solver", "flux_imbalance")) f.flux_imbalance = r.attribute_double("/solver", "flux_imbalance");
+  // files written before closed_domain was recorded: an open domain is one with a boundary flux
+  f.open_domain = r.has_attribute("/solver", "closed_domain") ? r.attribute_int("/solver", "closed_domain") == 0
+                                                               : f.flux_imbalance > 0.0;
   f.steps = r.attribute_int("/solver", "steps");
   f.rhs_evals = r.attribute_int("/solver", "rhs_evals_implicit") + r.attribute_int("/solver", "rhs_evals_explicit");
   f.steady = r.attribute_int("/solver", "steady");

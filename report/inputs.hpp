@@ -48,6 +48,10 @@ struct Fields {
   std::vector<double> series_time, segregation_index;
   std::vector<std::int64_t> active;               // /fields/active [x][z] (empty: every cell)
   double wall_seconds = 0.0, mass_drift = 0.0;
+  // an open domain (inflow, outflow) has no mass drift to report: its balance is the net boundary
+  // flux against the inflow at the end (/solver@flux_imbalance)
+  bool open_domain = false;
+  double flux_imbalance = 0.0;
   std::int64_t steps = 0, rhs_evals = 0, steady = 0;
   // the uncertainty band (solve with a closure file that has errors): one sigma of c per output
   // [t][x][z] and of the segregation index per output; empty when the run has none

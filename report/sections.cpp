@@ -199,6 +199,8 @@ ContinuumComparison make_comparison(const std::string& name, std::vector<const F
     r.final_time = f->time.back();
     r.wall_seconds = f->wall_seconds;
     r.mass_drift = f->mass_drift;
+    r.open_domain = f->open_domain;
+    r.flux_imbalance = f->flux_imbalance;
     r.steps = f->steps;
     r.rhs_evals = f->rhs_evals;
     r.steady = f->steady;

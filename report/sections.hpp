@@ -65,6 +65,8 @@ struct ContinuumComparison {
   struct Row {
     std::string closure, file;
     double final_index, final_time, max_diff, mean_abs_diff, wall_seconds, mass_drift;
+    bool open_domain;
+    double flux_imbalance;
     std::int64_t steps, rhs_evals, steady;
   };
   std::vector<Row> rows;

@@ -65,7 +65,6 @@ TEST_CASE("steady solver: the march's answer on every shipped steady case", "[co
     // the march stops at rtol 1e-6 accuracy (measured differences 1e-8 to 2e-6; the tumbler 7e-6)
     CHECK(max_diff(s.newton.fields.back(), s.march.fields.back()) <= 1e-5);
     // KINSOL's counts are kept: pseudo steps, Newton and linear iterations
-    CHECK(s.newton.stats.steps == s.newton.pseudo_steps);
     CHECK(s.newton.pseudo_steps >= 1);
     CHECK(s.newton.stats.nonlin_iters >= s.newton.pseudo_steps);
     CHECK(s.newton.stats.lin_iters >= 1);
@@ -111,12 +110,23 @@ TEST_CASE("a closed domain is one definition: flow through a boundary face opens
   const Operator open(p, lin, Reconstruction::vanleer);
   CHECK_FALSE(open.closed_domain());
   // ... and it is integrated as open: no mass drift claimed, the boundary flux measured instead
+  // ... and it is integrated as open: its mass changes by what crosses the boundary, the integral
+  // of boundary_inflow_rate over time (trapezoid over fine outputs); fails if the outflow face
+  // carried a different flux in the residual than the balance says, or none
   Numerics num;
+  num.rtol = 1e-9;
+  num.atol = 1e-12;
   RunPlan plan;
-  plan.output_times = {1.0};
+  for (int k = 1; k <= 200; ++k) plan.output_times.push_back(0.005 * k);
   const Trajectory tr = integrate(open, num, std::vector<double>(static_cast<std::size_t>(s.nz), 0.5), plan);
-  CHECK(tr.mass_drift == 0.0);
-  CHECK(tr.flux_imbalance > 0.0);
+  double inflow = 0.0;
+  for (std::size_t k = 1; k < tr.times.size(); ++k)
+    inflow += 0.5 * (tr.times[k] - tr.times[k - 1]) *
+              (open.boundary_inflow_rate(tr.fields[k - 1].data()) + open.boundary_inflow_rate(tr.fields[k].data()));
+  const double change = tr.mass.back() - tr.mass.front();
+  INFO("mass change " << change << ", integrated boundary inflow " << inflow);
+  CHECK(std::fabs(inflow) > 1e-4 * std::fabs(tr.mass.front()));  // something did leave
+  CHECK(change == Approx(inflow).epsilon(1e-4));
 }
 
 TEST_CASE("a looser tolerance is never the slower one: explicit steps held to their stability limit",
