@@ -17,6 +17,7 @@
 #include "calibrate/sweep.hpp"
 #include "calibrate/replicas.hpp"
 #include "closures/closure.hpp"
+#include "closures/fit.hpp"
 #include "io/closure_io.hpp"
 #include "io/h5.hpp"
 #include "tests/support.hpp"
@@ -79,6 +80,32 @@ TEST_CASE("calibrate --fit-only on synthetic point files recovers the closure", 
   const double el = r.attribute_double("/fits/R2/tanh_large", "F_l0_error"), es = r.attribute_double("/fits/R2/tanh_large", "F_s0_error");
   CHECK(std::fabs(lim.F_l0 - 1.3) < 3.0 * el);
   CHECK(std::fabs(lim.F_s0 - 0.4) < 3.0 * es);
+  // ... and the errors are the right size, not merely large enough to pass the two checks above:
+  // the scatter of the limits over refits of 300 independent noisy data sets of the same design
+  // (Monte Carlo) is what a stated error must match (within a factor of two: the stated one comes
+  // from one data set's residuals and the pooled error scale)
+  {
+    std::vector<double> fl, fs;
+    std::normal_distribution<double> n01(0.0, 0.01);
+    for (int k = 0; k < 300; ++k) {
+      std::vector<closures::ForcePoint> q;
+      for (const auto& p : pts) q.push_back({closures::Species::large, p.c_l, truth.F_l(p.c_l) + n01(rng), 0.01});
+      const closures::FitResult f = closures::fit_closure(closures::Model::tanh, q, closures::FitSpecies::large);
+      fl.push_back(f.values[0]);
+      fs.push_back(f.values[1]);
+    }
+    auto sd = [](const std::vector<double>& v) {
+      double m = 0.0, s2 = 0.0;
+      for (double x : v) m += x / static_cast<double>(v.size());
+      for (double x : v) s2 += (x - m) * (x - m);
+      return std::sqrt(s2 / static_cast<double>(v.size() - 1));
+    };
+    INFO("stated " << el << ", " << es << "; Monte Carlo " << sd(fl) << ", " << sd(fs));
+    CHECK(el < 2.0 * sd(fl));
+    CHECK(el > 0.5 * sd(fl));
+    CHECK(es < 2.0 * sd(fs));
+    CHECK(es > 0.5 * sd(fs));
+  }
   // the covariance the report's c_crit errors need: its diagonal is the errors squared, and the
   // tanh limits are correlated (both set the transition), so the off-diagonal is not zero
   std::vector<std::size_t> dims;
