@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 #include "closures/intruder.hpp"
 #include "continuum/exact.hpp"
@@ -338,4 +339,73 @@ TEST_CASE("a concentration-dependent drag: the weighted flux splits exactly, and
   INFO("errors " << errs[0] << " " << errs[1] << " " << errs[2]);
   CHECK(std::log(errs[1] / errs[2]) / std::log(2.0) > 1.7);
   CHECK(errs[2] < 1e-3);
+}
+
+namespace {
+struct DenseSink : JacobianSink {
+  int n;
+  std::vector<double> a;
+  explicit DenseSink(int size) : n(size), a(static_cast<std::size_t>(size) * static_cast<std::size_t>(size), 0.0) {}
+  void add(int row, int col, double value) override { a[static_cast<std::size_t>(row) * n + col] += value; }
+};
+}  // namespace
+
+TEST_CASE("analytic Jacobians equal difference quotients of the right-hand side, term by term, in 1D and 2D",
+          "[continuum][jacobian]") {
+  // With the unreconstructed (upwind) scheme the analytic Jacobian is exact: fails if a term's
+  // Jacobian misses a face, a boundary, the drag weight or a sign (continuum.solver.jacobian =
+  // "analytic" would then slow Newton down or mislead the steady solver's linear solve).
+  const auto lim = closures::builtin_intruder_limits(2.0);
+  const Closure cl = Closure::tanh(lim.F_l0, lim.F_s0);
+  std::vector<std::pair<std::string, Physics>> cases;
+  {
+    FlowSpec s;  // the shear layer with the measured drag's concentration weight
+    s.kinematics = Kinematics::shear_layer;
+    s.nz = 30;
+    s.drag = Drag::measured;
+    s.top_pressure = 471.0;
+    s.measured_drag = {{closures::DragTerm::one, closures::DragTerm::c_l, closures::DragTerm::I}, {3.0, -2.0, 8.0}, {}};
+    cases.emplace_back("shear layer, measured drag", build_physics(s, cl));
+  }
+  for (Kinematics k : {Kinematics::chute_2d, Kinematics::heap_2d}) {
+    FlowSpec s;
+    s.kinematics = k;
+    s.terms = {Term::advection, Term::segregation, Term::diffusion};
+    s.nx = 10;
+    s.nz = 8;
+    s.depth = k == Kinematics::heap_2d ? 0.02 : 0.03;
+    s.length = 0.3;
+    cases.emplace_back(kinematics_name(k), build_physics(s, cl));
+  }
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(0.05, 0.95);
+  for (const auto& [name, phys] : cases) {
+    const Operator m(phys, cl, Reconstruction::upwind);
+    const int n = m.size();
+    std::vector<double> c(static_cast<std::size_t>(n));
+    for (double& v : c) v = u(rng);
+    for (Term t : m.listed_terms()) {
+      INFO(name << ", term " << static_cast<int>(t));
+      DenseSink J(n);
+      m.jacobian(c.data(), J, {t});
+      double scale = 0.0, worst = 0.0;
+      for (double v : J.a) scale = std::max(scale, std::fabs(v));
+      REQUIRE(scale > 0.0);
+      const double h = 1e-6;
+      std::vector<double> up(static_cast<std::size_t>(n)), down(static_cast<std::size_t>(n));
+      for (int j = 0; j < n; ++j) {
+        std::vector<double> cp = c, cm = c;
+        cp[static_cast<std::size_t>(j)] += h;
+        cm[static_cast<std::size_t>(j)] -= h;
+        m.rhs(cp.data(), up.data(), {t});
+        m.rhs(cm.data(), down.data(), {t});
+        for (int i = 0; i < n; ++i) {
+          const double dq = (up[static_cast<std::size_t>(i)] - down[static_cast<std::size_t>(i)]) / (2.0 * h);
+          worst = std::max(worst, std::fabs(dq - J.a[static_cast<std::size_t>(i) * n + j]));
+        }
+      }
+      INFO("max |J - difference quotient| = " << worst << " of max |J| = " << scale);
+      CHECK(worst <= 1e-6 * scale);
+    }
+  }
 }
