@@ -17,6 +17,10 @@ packages=(cmake g++ make pkg-config git libsundials-dev libsuitesparse-dev libei
           python3-matplotlib python3-h5py python3-numpy  # the report's figures (/usr/bin/python3)
           openmpi-bin libopenmpi-dev)                     # mpirun sweeps (segflow calibrate)
 
+# The test suite's browser check of the report (tests/browser/check_report.py) needs headless
+# Chromium: installed for `test` only (about 350 MB; measured 29 s to install here).
+[ "$mode" = "test" ] && packages+=(chromium)
+
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -70,8 +70,8 @@ else()
 endif()
 
 # The report in a real browser (headless Chromium): figures load and fit, tables present, no
-# sideways scrolling at 500 px. Skipped (exit 77, counted as skipped) where Chromium is missing,
-# as in CI, which does not install it.
+# sideways scrolling at 500 px. Skipped (exit 77, counted as skipped) where Chromium is missing;
+# `scripts/setup.sh test` (CI) installs it.
 if(SEGFLOW_PYTHON)
   add_test(NAME report_in_browser
            COMMAND ${SEGFLOW_PYTHON} ${PROJECT_SOURCE_DIR}/tests/browser/check_report.py --segflow $<TARGET_FILE:segflow>

@@ -15,8 +15,8 @@ the page, which Chromium's --dump-dom prints. The screenshots are checked for co
 that renders blank or without any colour, i.e. without its plots, fails).
 
 Exit status: 0 every check passed; 1 a check failed; 77 Chromium is missing (prints "SKIPPED: ...",
-which CTest reports as skipped). Needs Chromium (Debian: chromium); not installed by CI, where
-this check is reported as skipped."""
+which CTest reports as skipped). Needs Chromium (Debian: chromium), which `scripts/setup.sh test`
+installs, so the check runs in CI."""
 import argparse
 import json
 import os

@@ -8,22 +8,41 @@ report's HDF5 inputs (`report`, figures off). Mutations: truncation, wrong types
 numbers, unknown keys, duplicated tables and keys, deleted and repeated lines, random bytes, empty files.
 
 Counted as failures: a crash (a signal, or a sanitizer report), a hang (over --timeout seconds), an exit
-other than 0 (ran) or 2 (bad input, reported), and files left behind by an exit 2. A failing mutant is
-printed and kept under --keep so it can become a regression test. Seeded: the same --seed gives the
-same mutants. Standard library only (runs with any python3).
+other than 0 (ran) or 2 (bad input, reported), files left behind by an exit 2, and bad output from an
+exit 0: every HDF5 file the run wrote is opened (h5py, where Debian's python3 has it) and must hold no
+NaN or Inf in any float dataset, and concentrations (/fields/c, c_l profiles) within [0, 1] to 1e-6.
+The DEM scene mutants that pass their dry run are also run for real on a tiny bed for a few
+hundred steps (the mutated material, flow and effects reach the integrator): a NaN position or a
+particle outside the walls in its snapshots fails. A failing mutant is printed and kept under --keep so
+it can become a regression test. Seeded: the same --seed gives the same mutants.
 """
 import argparse
 import glob
 import os
 import random
+import re
 import shutil
 import subprocess
 import sys
 import tempfile
 import time
 
+try:  # the output checks need h5py and numpy (Debian's python3-h5py); without them they are skipped, said once
+    import h5py
+    import numpy as np
+except ImportError:
+    h5py = None
+
 # Continuum runs get a small budget so a valid mutant finishes in a fraction of a second; the
 # mutated file's own values still reach the scene validation (`scene check`) unchanged.
+# The real DEM runs: the mutant's own material, flow and effects on a 4 x 3 x 3 d_l bed for about 400
+# steps; run only where the dry run plans at most DEM_MAX_STEPS steps of at most DEM_MAX_PARTICLES.
+DEM_TINY = ["--set", "dem.box.length=4", "--set", "dem.box.width=3", "--set", "dem.box.depth=3",
+            "--set", "dem.run.settle_time=0.0015", "--set", "dem.run.shear_time=0.0015",
+            "--set", "dem.run.average_start=0.0005", "--set", "dem.run.sample_interval=0.00025",
+            "--set", "dem.run.block_time=0.0005", "--set", "dem.run.snapshot_interval=0.0005",
+            "--set", "dem.run.core_margin=0.5", "--set", "dem.checkpoint_interval=0", "--threads", "1"]
+DEM_MAX_STEPS, DEM_MAX_PARTICLES = 2000, 1500
 SOLVE_BUDGET = ["--set", "continuum.solver.cells_z=12", "--set", "continuum.solver.cells_x=6",
                 "--set", "continuum.solver.mode=transient", "--set", "continuum.solver.end_time=0.01",
                 "--set", "continuum.solver.outputs=1", "--set", "continuum.solver.integrator=bdf",
@@ -138,7 +157,8 @@ class Fuzzer:
         self.work = tempfile.mkdtemp(prefix="segflow_fuzz_")
         self.cases = os.path.join(self.work, "cases")
         shutil.copytree(os.path.join(self.root, "cases"), self.cases)
-        self.counts = {"runs": 0, "crash": 0, "hang": 0, "bad exit": 0, "left files": 0}
+        self.counts = {"runs": 0, "crash": 0, "hang": 0, "bad exit": 0, "left files": 0, "bad output": 0}
+        self.dem_real = 0
         self.kinds = {}
         self.failures = []
 
@@ -159,6 +179,47 @@ class Fuzzer:
             return self.fail("left files", label, mutant_file, what, cmd, "exit 2 left %s" % os.listdir(out_dir))
         if p.returncode == 2 and err.strip() == "":
             return self.fail("bad exit", label, mutant_file, what, cmd, "exit 2 without a message")
+        if p.returncode == 0 and out_dir and os.path.isdir(out_dir):
+            why = self.bad_output(out_dir)
+            if why:
+                return self.fail("bad output", label, mutant_file, what, cmd, why)
+        return p
+
+    def bad_output(self, out_dir):
+        """Why the HDF5 files a successful run wrote are not fit to read, or None."""
+        if h5py is None:
+            self.counts["outputs unchecked"] = self.counts.get("outputs unchecked", 0) + 1
+            return None
+        for path in glob.glob(os.path.join(out_dir, "**", "*.h5"), recursive=True):
+            if os.path.basename(path) == "report_data.h5":
+                continue  # the report's hand-over to its plotting script: NaN there means "no value", shown as "-"
+            problems = []
+
+            def visit(name, obj):
+                if not isinstance(obj, h5py.Dataset) or obj.dtype.kind != "f" or obj.size == 0:
+                    return
+                v = obj[()]
+                if not np.all(np.isfinite(v)):
+                    problems.append("%s: NaN or Inf in /%s" % (os.path.basename(path), name))
+                leaf = name.split("/")[-1]
+                if (name == "fields/c" or leaf in ("c_l", "c_l_profile")) and (v.min() < -1e-6 or v.max() > 1 + 1e-6):
+                    problems.append("%s: /%s outside [0, 1] (%g to %g)" % (os.path.basename(path), name, v.min(), v.max()))
+
+            try:
+                with h5py.File(path, "r") as f:
+                    f.visititems(visit)
+                    if "particles/large/position/value" in f and "series/lid_height" in f:
+                        lid = float(np.max(f["series/lid_height"][()])) if f["series/lid_height"].size else np.inf
+                        for sp in ("large", "small"):
+                            z = f["particles/%s/position/value" % sp][()][..., 2]
+                            if z.size and (z.min() < -1e-3 or z.max() > lid + 1e-3):
+                                problems.append("%s: a %s particle outside the walls (z %g to %g, lid %g)" %
+                                                (os.path.basename(path), sp, z.min(), z.max(), lid))
+            except OSError as e:
+                problems.append("%s: unreadable (%s)" % (os.path.basename(path), e))
+            if problems:
+                return "; ".join(problems[:5])
+        return None
 
     def fail(self, kind, label, mutant_file, what, cmd, detail):
         self.counts[kind] += 1
@@ -186,10 +247,29 @@ class Fuzzer:
             self.run(["calibrate", f, "--dry-run", "-o", out], out, name, f, what)
         elif "[dem]" in text or "shear_cell" in name:
             self.run(["dem", f, "--dry-run", "-o", out], out, name, f, what)
+            self.dem_for_real(f, out, name, what)
         elif n % 2:
             self.run(["closure", "table", f, "-q", "-o", out], out, name, f, what)
         else:
             self.run(["solve", f, "-o", out] + SOLVE_BUDGET, out, name, f, what)
+
+    def dem_for_real(self, f, out, name, what):
+        """The mutant on the tiny bed: planned first (dry run), run when small enough."""
+        env = dict(os.environ, OMP_NUM_THREADS="1")
+        plan = subprocess.run([self.segflow, "dem", f, "--dry-run"] + DEM_TINY, cwd=self.cases, env=env,
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, timeout=self.args.timeout)
+        if plan.returncode != 0:
+            return  # refused (exit 2 for this mutant is checked by the dry run above)
+        text = plan.stdout.decode("utf-8", "replace")
+        steps = re.search(r"([0-9.e+]+) steps", text)
+        particles = re.search(r"N_l ~ (\d+)\s+N_s ~ (\d+)", text)
+        if not steps or not particles:
+            return
+        if float(steps.group(1)) > DEM_MAX_STEPS or int(particles.group(1)) + int(particles.group(2)) > DEM_MAX_PARTICLES:
+            return
+        self.dem_real += 1
+        shutil.rmtree(out, ignore_errors=True)
+        self.run(["dem", f, "-o", out] + DEM_TINY, out, name + " (run)", f, what)
 
     def closure_mutant(self, n, rng, seed_file):
         mutant, what = mutate_text(open(seed_file, encoding="utf-8").read(), rng)
@@ -252,12 +332,15 @@ class Fuzzer:
             sys.stderr.write("\n")
         for f in self.failures:
             print(f)
-        bad = sum(v for k, v in self.counts.items() if k != "runs")
-        print("segflow fuzz: seed %d, %d mutants (%s), %d runs in %.0f s: %d crashes, %d hangs, %d bad exits, "
-              "%d left files" % (self.args.seed, self.args.mutants,
-                                 ", ".join("%d %s" % (v, k) for k, v in sorted(self.kinds.items())),
-                                 self.counts["runs"], time.time() - start, self.counts["crash"], self.counts["hang"],
-                                 self.counts["bad exit"], self.counts["left files"]))
+        bad = sum(v for k, v in self.counts.items() if k not in ("runs", "outputs unchecked"))
+        print("segflow fuzz: seed %d, %d mutants (%s), %d runs (%d DEM runs for real) in %.0f s: %d crashes, %d hangs, "
+              "%d bad exits, %d left files, %d bad outputs" % (
+                  self.args.seed, self.args.mutants, ", ".join("%d %s" % (v, k) for k, v in sorted(self.kinds.items())),
+                  self.counts["runs"], self.dem_real, time.time() - start, self.counts["crash"], self.counts["hang"],
+                  self.counts["bad exit"], self.counts["left files"], self.counts["bad output"]))
+        if self.counts.get("outputs unchecked"):
+            print("segflow fuzz: SKIPPED the output checks of %d runs (no h5py/numpy in this python)" %
+                  self.counts["outputs unchecked"])
         shutil.rmtree(self.work, ignore_errors=True)
         return 1 if bad else 0
 
