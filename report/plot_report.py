@@ -39,7 +39,37 @@ def strings(ds):
     return [s(v) for v in ds[()]]
 
 
+def overlapping_text(fig):
+    """Pairs of text boxes of different axes that overlap once drawn (titles, axis labels, tick
+    labels, colour-bar labels): a figure whose labels collide cannot be read."""
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    boxes = []
+    for i, ax in enumerate(fig.axes):
+        if not ax.get_visible():
+            continue
+        texts = [ax.title, ax.xaxis.label, ax.yaxis.label]
+        # only the tick labels drawn: matplotlib keeps labels for ticks just outside the view
+        for axis, (lo, hi) in ((ax.xaxis, sorted(ax.get_xlim())), (ax.yaxis, sorted(ax.get_ylim()))):
+            span = (hi - lo) * 1e-9
+            for tick in axis.get_major_ticks():
+                if lo - span <= tick.get_loc() <= hi + span and tick.label1.get_visible():
+                    texts.append(tick.label1)
+        for t in texts:
+            if t.get_visible() and t.get_text().strip():
+                boxes.append((i, t.get_text(), t.get_window_extent(renderer)))
+    clashes = []
+    for a in range(len(boxes)):
+        for b in range(a + 1, len(boxes)):
+            if boxes[a][0] != boxes[b][0] and boxes[a][2].overlaps(boxes[b][2]):
+                clashes.append("%r / %r" % (boxes[a][1], boxes[b][1]))
+    return clashes
+
+
 def save(fig, out_dir, name):
+    clashes = overlapping_text(fig)
+    if clashes:
+        sys.stderr.write("OVERLAP in fig_%s: %s\n" % (name, "; ".join(clashes[:5])))
     final = os.path.join(out_dir, "fig_%s.png" % name)
     tmp = os.path.join(out_dir, ".fig_%s.tmp.png" % name)
     fig.savefig(tmp, bbox_inches="tight")
@@ -47,10 +77,10 @@ def save(fig, out_dir, name):
     os.replace(tmp, final)
 
 
-def grid(n, max_cols=3, height=3.6):
+def grid(n, max_cols=3, height=3.6, constrained=False):
     cols = min(n, max_cols)
     rows = (n + cols - 1) // cols
-    fig, axes = plt.subplots(rows, cols, figsize=(WIDTH, height * rows), squeeze=False)
+    fig, axes = plt.subplots(rows, cols, figsize=(WIDTH, height * rows), squeeze=False, constrained_layout=constrained)
     flat = axes.ravel()
     for ax in flat[n:]:
         ax.set_visible(False)
@@ -334,7 +364,9 @@ def fig_continuum(h, out, name):
     runs = runs_of(g)
     ref = s(g.attrs["reference"])
     two_d = bool(g.attrs["two_d"])
-    fig, axes = grid(len(runs) + 1, max_cols=4, height=3.4)
+    # 2D maps share a colour bar: constrained layout makes room for it (tight_layout let its label
+    # run into the profile panel's axis label)
+    fig, axes = grid(len(runs) + 1, max_cols=4, height=3.4, constrained=two_d)
     ref_c = g["runs"][ref]["c"][()]
     if not two_d:
         for ax, (m, r) in zip(axes, runs):
@@ -371,7 +403,8 @@ def fig_continuum(h, out, name):
             im = ax.pcolormesh(x, z * 1e3, final, cmap="cividis", vmin=0, vmax=1, shading="auto")
             ax.set_title("%s, %s" % (m, "steady" if closed else "t = %.3g s" % r["time"][()][-1]))
             ax.set_xlabel("x [m]")
-            ax.set_ylabel("z [mm]")
+            if ax is axes[0]:
+                ax.set_ylabel("z [mm]")
             if closed:
                 ax.set_aspect(1e-3)
         fig.colorbar(im, ax=list(axes[:-1]), label="$c_l$ [–]", shrink=0.8)
@@ -382,7 +415,7 @@ def fig_continuum(h, out, name):
             ax.plot(c[-1, col, :], z * 1e3, color=MODEL_COLOUR.get(m, "k"), ls=MODEL_STYLE.get(m, "-"), lw=1.6, label=m)
             if "band_sigma" in r:
                 band(ax, c[-1, col, :], r["band_sigma"][()][-1, col, :], z * 1e3, MODEL_COLOUR.get(m, "k"), vertical=True)
-        ax.set_xlabel("$c_l$ on the drum's vertical diameter [–]" if closed else "$c_l$ at the outlet column [–]")
+        ax.set_xlabel("$c_l$, vertical diameter [–]" if closed else "$c_l$, outlet column [–]")
         ax.set_ylabel("z [mm]")
         ax.set_title("final profile through the centre" if closed else "final profile at the last x")
         ax.legend(fontsize=7)

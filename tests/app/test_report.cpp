@@ -103,6 +103,10 @@ TEST_CASE("report from the fixtures: real figures, existing links, numbers equal
   REQUIRE(run("report " + kFixtures.string() + " -o " + rep.string()) == 0);
   const std::string html = slurp(rep / "index.html");
   REQUIRE(!html.empty());
+  // no two labels of a figure collide once drawn (the plotting script measures every title, axis
+  // and tick label and colour-bar label; tight_layout let the tumbler's colour-bar label run into
+  // the profile panel's axis label)
+  CHECK(slurp(rep / "plot_log.txt").find("OVERLAP") == std::string::npos);
 
   // every link points at a file in the report folder, and every figure is a whole PNG of page size
   std::vector<std::string> refs = captures(html, "src=\"([^\"]+)\"");
@@ -122,9 +126,9 @@ TEST_CASE("report from the fixtures: real figures, existing links, numbers equal
       ++figures;
     }
   }
-  // forces, partition, flux, c_crit, continuum profiles, segregation index, DEM cost, DEM cost
-  // study, continuum cost
-  CHECK(figures == 9);
+  // forces, partition, flux, c_crit, continuum profiles and segregation index of the chute and of
+  // the tumbler, DEM cost, DEM cost study, continuum cost
+  CHECK(figures == 11);
   CHECK(html.find("was not drawn") == std::string::npos);
 
   // numbers in the tables equal the numbers in the inputs

@@ -9,11 +9,15 @@ segflow=${1:?path to the segflow executable}
 cal=${2:-results/calibrate_R2_quick}
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../../.." && pwd)
-rm -rf "$here/chute_1d" "$here/bench_continuum"
+rm -rf "$here/chute_1d" "$here/bench_continuum" "$here/tumbler_2d"
 cp "$cal/calibration.h5" "$here/calibration.h5"
 "$segflow" solve "$root/cases/chute_1d.toml" --models tanh linear quadratic size volume monodisperse \
   --set continuum.solver.cells_z=40 --set continuum.solver.outputs=8 -o "$here/chute_1d"
 rm -f "$here"/chute_1d/*.xdmf "$here"/chute_1d/*.csv
+# a 2D field with a colour bar beside a profile panel (the layout whose labels once collided)
+"$segflow" solve "$root/cases/tumbler_2d.toml" --models tanh linear --set continuum.solver.cells_x=40 \
+  --set continuum.solver.cells_z=20 -o "$here/tumbler_2d"
+rm -f "$here"/tumbler_2d/*.xdmf "$here"/tumbler_2d/*.csv
 "$segflow" bench continuum --quick --scenes shear_layer_h20 -o "$here/bench_continuum"
 rm -f "$here"/bench_continuum/*.csv
 # a DEM cost study on the tiny test scene (seconds): two of its rows fail (a box too narrow for
