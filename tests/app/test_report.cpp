@@ -159,6 +159,29 @@ TEST_CASE("report from the fixtures: real figures, existing links, numbers equal
   CHECK(from_bench >= 1);            // the Pareto front
   CHECK(from_study >= 13 * 6);       // every row of the cost study
   CHECK(checked == from_calibration + from_fields + from_bench + from_study);
+
+  // ... and a column means what its header says, recomputed here from the inputs themselves rather
+  // than from the HDF5 location the report declares (fails for a mislabelled column, e.g. the first
+  // output's index under "final segregation index"): the chute's final index from its final
+  // profile, sqrt(<(c - <c>)^2> / (<c> (1 - <c>))) over the cells
+  std::size_t recomputed = 0;
+  const std::regex index_cell("data-h5-file=\"([^\"]+/chute_1d/fields_[a-z]+\\.h5)\" "
+                              "data-h5=\"/series/segregation_index\\[-1\\]\" data-value=\"([^\"]+)\"");
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), index_cell); it != std::sregex_iterator(); ++it) {
+    const segflow::io::H5Reader r((*it)[1].str());
+    std::vector<std::size_t> dims;
+    const std::vector<double> c = r.doubles("/fields/c", &dims);
+    REQUIRE(dims.size() == 3);
+    const std::size_t n = dims[1] * dims[2], last = (dims[0] - 1) * n;
+    double m = 0.0, v = 0.0;
+    for (std::size_t k = 0; k < n; ++k) m += c[last + k] / static_cast<double>(n);
+    for (std::size_t k = 0; k < n; ++k) v += (c[last + k] - m) * (c[last + k] - m) / static_cast<double>(n);
+    const double S = m > 0.0 && m < 1.0 ? std::sqrt(v / (m * (1.0 - m))) : 0.0;
+    INFO((*it)[1].str());
+    CHECK(std::strtod((*it)[2].str().c_str(), nullptr) == Approx(S).epsilon(1e-9).margin(1e-12));
+    ++recomputed;
+  }
+  CHECK(recomputed >= 6);  // every closure of the chute
   CHECK(html.find("run failed") != std::string::npos);  // the study's refused settings are shown as such
 }
 

@@ -114,22 +114,17 @@ void forces_agree(const Factory& make) {
   // ~1e-17 m, hence an absolute margin next to the relative one.
   CHECK(dev.spring().delta == Approx(cpu.spring().delta).epsilon(1e-12).margin(1e-15));
   // The step's scalar state, advanced by the one step driver on both: the lid (height, velocity,
-  // x travel), the spring's forces, the clock, the counters. Each body effect and the walls
-  // visited every particle once per evaluation on both; the device's full list holds each pair
-  // twice, so its contact loop examined exactly twice the CPU's half-list entries.
+  // x travel), the spring's forces, the clock. Of the counters only the list's means something on
+  // the engine's side (it books n visits per listed effect from the flags, and the steps are the
+  // System's own): the device's full list holds each pair twice, so its contact loop examined
+  // exactly twice the CPU's half-list entries; fails if the device list misses or repeats pairs.
   CHECK(dev.lid_z() == Approx(cpu.lid_z()).epsilon(1e-14));
   CHECK(dev.lid_vz() == Approx(cpu.lid_vz()).epsilon(1e-9).margin(1e-12));
   CHECK(dev.lid_travel() == Approx(cpu.lid_travel()).epsilon(1e-14));
   CHECK(dev.spring().large == Approx(cpu.spring().large).epsilon(1e-9).margin(1e-15));
   CHECK(dev.time() == cpu.time());
   const Counters &a = cpu.counters(), &b = dev.counters();
-  const auto n = static_cast<std::int64_t>(cpu.particles().size());
-  CHECK(a.steps == b.steps);
-  CHECK(a.gravity - c0.gravity == n);  // the step's one evaluation
-  CHECK(b.gravity - d0c.gravity == n);
-  CHECK(b.walls - d0c.walls == a.walls - c0.walls);
-  CHECK(b.shear_stabilizer - d0c.shear_stabilizer == a.shear_stabilizer - c0.shear_stabilizer);
-  CHECK(b.restoring_spring - d0c.restoring_spring == a.restoring_spring - c0.restoring_spring);
+  CHECK(a.contacts - c0.contacts > 0);
   CHECK(b.contacts - d0c.contacts == 2 * (a.contacts - c0.contacts));
   CHECK(b.neighbor_builds - d0c.neighbor_builds == a.neighbor_builds - c0.neighbor_builds);
 }

@@ -142,8 +142,10 @@ TEST_CASE("absent effects apply no force: gravity alone is -m g on every particl
 }
 
 TEST_CASE("each effect counts what its own loop visited: an absent effect's loop never runs", "[dem][effects]") {
-  // The counters are incremented inside each effect's loop (system.cpp), not by the step driver
-  // from the scene's flags: a loop that ran for an absent effect, or skipped a listed one, shows here.
+  // On the CPU the counters are incremented inside each effect's loop (system.cpp), not by the step
+  // driver from the scene's flags: a loop that ran for an absent effect, or skipped a listed one,
+  // shows here. (The CUDA engine's fused kernel books n visits per listed effect from the flags, so
+  // this holds for the CPU backend only; the engine's tests compare forces, not these counts.)
   // Expected counts are built from what this test sees: particles per force evaluation (the
   // constructor's, then one per step) and the neighbour-list entries each evaluation walked.
   BedSpec b;
