@@ -36,6 +36,7 @@ System packing() {
   s.bed.seed = 7;
   s.numerics.skin = 0.1 * s.bed.d_l;
   s.effects = Effects::from_names(effect_names());
+  s.physics.drive_alpha = 0.5;  // every effect acts, the species drive too (once shearing)
   System sys = make_system(s);
   sys.run(2000);
   sys.set_shearing(true);
