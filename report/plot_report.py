@@ -63,6 +63,15 @@ def overlapping_text(fig):
         for b in range(a + 1, len(boxes)):
             if boxes[a][0] != boxes[b][0] and boxes[a][2].overlaps(boxes[b][2]):
                 clashes.append("%r / %r" % (boxes[a][1], boxes[b][1]))
+    # a legend that spills over another panel hides that panel's data
+    for i, ax in enumerate(fig.axes):
+        leg = ax.get_legend()
+        if leg is None or not ax.get_visible():
+            continue
+        extent = leg.get_window_extent(renderer)
+        for j, other in enumerate(fig.axes):
+            if j != i and other.get_visible() and extent.overlaps(other.get_window_extent(renderer)):
+                clashes.append("the legend of panel %d / panel %d" % (i, j))
     return clashes
 
 
@@ -145,7 +154,8 @@ def fig_partition(h, out, name):
         c = p["c"][()]
         for m in strings(p["model_order"]):
             g = p["models"][m]
-            ax.plot(c, g["f_l"][()], color=MODEL_COLOUR[m], ls=MODEL_STYLE[m], lw=1.8, label=s(g.attrs["label"]))
+            # the model's name only: its fitted parameters are in the forces figure and the tables
+            ax.plot(c, g["f_l"][()], color=MODEL_COLOUR[m], ls=MODEL_STYLE[m], lw=1.8, label=m)
         pt = points_of(p)
         if len(pt["c_l"]):
             ax.errorbar(pt["c_l"], pt["c_l"] * pt["F_l"], yerr=pt["c_l"] * pt["sigma_l"], fmt="o", color="k",
@@ -155,7 +165,9 @@ def fig_partition(h, out, name):
         ax.set_xlabel("large-species concentration $c_l$ [–]")
         ax.set_ylabel("large-species pressure fraction $f_l$ [–]")
         ax.set_title("R = %g" % p.attrs["R"])
-        ax.legend(loc="upper left", fontsize=8)
+        # the lower right is empty (f_l >= c_l for every partition but none): one legend there
+        if ax is axes[0]:
+            ax.legend(loc="lower right", fontsize=7)
     fig.tight_layout()
     save(fig, out, name)
 
