@@ -22,8 +22,9 @@ void register_calibrate_commands(CLI::App& app, int& status) {
                   "depth +-30 %, gammadot x0.5, x2), box (larger area, deeper beds: sigma from replicas vs cost) or\n"
                   "spring (its stiffness x1/4 ... x2: F_hat, <Delta>, relaxation) or level (tangential model, one stiffness,\n"
                   "bumpy walls, spread, box length and width, gammadot: what sets the level of F_hat) or stabilizer\n"
-                  "(its gain x1/4 ... x16 and the mass-scaled form); the mixture: calibrate.study_concentration")
-      ->check(CLI::IsMember({"cost", "independence", "box", "spring", "level", "stabilizer"}));
+                  "(its gain x1/4 ... x16 and the mass-scaled form) or stabilizer_limit (both forms weakened tenfold,\n"
+                  "each extrapolated to no stabilizer); the mixture: calibrate.study_concentration")
+      ->check(CLI::IsMember({"cost", "independence", "box", "spring", "level", "stabilizer", "stabilizer_limit"}));
   cmd->callback([&status] { status = run_guarded([] { return calibrate::run_calibration(o); }); });
 }
 

@@ -6,11 +6,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "calibrate/calibration.hpp"
@@ -149,7 +151,9 @@ void write_points_csv(const fs::path& file, const io::Scene& scene, const std::v
 
 void write_calibration(const fs::path& dir, const io::Scene& scene, const std::vector<SweepPoint>& pts,
                        const std::vector<std::optional<PointResult>>& runs, const std::vector<MeasuredPoint>& measured,
-                       const std::map<double, std::vector<FitResult>>& fits) {
+                       const std::map<double, std::vector<FitResult>>& fits,
+                       const std::map<double, std::vector<HeldOutScatter>>& held_out,
+                       const std::map<double, SplitFitCoverage>& split_cov) {
   io::H5Writer w(dir / "calibration.h5");
   io::write_provenance(w, scene.resolved_toml(), io::command_line());
   // /runs: every DEM run as it came out (one bed each)
@@ -292,7 +296,73 @@ void write_calibration(const fs::path& dir, const io::Scene& scene, const std::v
       w.write(g + "/covariance", f.covariance, "1", {f.values.size(), f.values.size()});
     }
   }
+  for (const auto& [Rv, rows] : held_out) {
+    char gname[64];
+    std::snprintf(gname, sizeof gname, "/coverage/R%g", Rv);
+    const std::string g = gname;
+    std::vector<double> cs, z2, lo, hi;
+    std::vector<std::int64_t> beds;
+    for (const HeldOutScatter& h : rows) {
+      cs.push_back(h.c_l);
+      beds.push_back(static_cast<std::int64_t>(h.beds));
+      z2.push_back(h.mean_z2);
+      lo.push_back(h.lo);
+      hi.push_back(h.hi);
+    }
+    w.write(g + "/c_l", cs, "1");
+    w.write(g + "/beds", beds, "1");
+    w.write(g + "/mean_z2_l", z2, "1");
+    w.write(g + "/range_lo", lo, "1");
+    w.write(g + "/range_hi", hi, "1");
+    w.attribute(g, "definition",
+                std::string("each bed held out of the error model in turn: z = (F_j - mean of the others) / "
+                            "sqrt(sigma_bed^2 + sigma_mean^2) with the pooled scale estimated without it; mean_z2 ~ "
+                            "F(n - 1, nu of the other mixtures) where the model is right, range_lo/hi its central 95 % "
+                            "(calibrate/coverage.hpp)"));
+  }
+  for (const auto& [Rv, cov] : split_cov) {
+    char gname[64];
+    std::snprintf(gname, sizeof gname, "/coverage/R%g", Rv);
+    if (held_out.count(Rv) == 0) w.group(gname);
+    for (std::size_t k = 0; k < cov.names.size(); ++k) {
+      w.attribute(gname, "split_rms_z_" + cov.names[k], cov.rms_z[k]);
+      w.attribute(gname, "split_share_beyond_2_" + cov.names[k], cov.share_beyond_2[k]);
+    }
+    w.attribute(gname, "splits", static_cast<std::int64_t>(cov.splits));
+  }
   w.commit();
+}
+
+// The fit's errors against disjoint halves of the beds, where every mixture has four or more.
+std::optional<SplitFitCoverage> report_split_coverage(const std::vector<MixtureBeds>& beds) {
+  if (beds.size() < 3 || std::any_of(beds.begin(), beds.end(), [](const MixtureBeds& b) { return b.F.size() < 4; }))
+    return std::nullopt;
+  const SplitFitCoverage cov = split_fit_coverage(beds, Model::tanh, 400, 1);
+  if (cov.splits == 0) return std::nullopt;
+  std::printf("    tanh fit errors against disjoint halves of the beds (%d random splits, each half calibrated on its\n"
+              "    own; rms z of the halves' difference over their combined stated error is ~1 where the errors are right):\n     ",
+              cov.splits);
+  for (std::size_t k = 0; k < cov.names.size(); ++k)
+    std::printf(" %s: rms z = %.2f (|z| > 2 in %.1f %%)", cov.names[k].c_str(), cov.rms_z[k], 100.0 * cov.share_beyond_2[k]);
+  std::printf("\n");
+  return cov;
+}
+
+// The point errors of one fit against the beds held out of them (calibrate/coverage.hpp).
+std::vector<HeldOutScatter> report_held_out(const std::vector<MeasuredPoint>& list,
+                                            std::optional<SplitFitCoverage>& split) {
+  std::vector<MixtureBeds> beds;
+  for (const MeasuredPoint& m : list)
+    if (m.usable() && m.large.n > 0) beds.push_back(m.beds_l);
+  const std::vector<HeldOutScatter> rows = held_out_scatter(beds);
+  split = report_split_coverage(beds);
+  if (rows.empty()) return rows;
+  std::printf("    point errors against held-out beds (each bed left out of the error model in turn; mean z^2 is 1\n"
+              "    where sigma is right and stays inside the range shown 95 %% of the time):\n");
+  for (const HeldOutScatter& h : rows)
+    std::printf("      c_l = %.3f  %zu beds  mean z^2 = %5.2f  [%.2f, %.2f]%s\n", h.c_l, h.beds, h.mean_z2, h.lo, h.hi,
+                h.within() ? "" : (h.mean_z2 > h.hi ? "  ABOVE: sigma too small here" : "  BELOW: sigma too large here"));
+  return rows;
 }
 
 // The stationarity of each fit's runs, judged together (calibrate/stationarity.hpp).
@@ -449,6 +519,8 @@ int run_calibration(const CalibrationRequest& o) {
   }
 
   std::map<double, std::vector<FitResult>> fits;
+  std::map<double, std::vector<HeldOutScatter>> held_out;
+  std::map<double, SplitFitCoverage> split_cov;
   fs::create_directories(dir);
   bool wrote_closure = false;
   for (const auto& [R, list] : by_R) {
@@ -512,6 +584,9 @@ int run_calibration(const CalibrationRequest& o) {
                     "(direct estimates of F_l0, F_s0 where c_i < c_i,crit)\n",
                     lo->c_l, lo->large.mean, lo->large.sigma, hi->c_l, hi->small.mean, hi->small.sigma);
     }
+    std::optional<SplitFitCoverage> split;
+    if (auto rows = report_held_out(list, split); !rows.empty()) held_out[R] = std::move(rows);
+    if (split) split_cov[R] = *split;
     if (R <= closures::builtin_model_max_R) {
       const auto b = closures::builtin_intruder_limits(R);
       const auto bc = closures::tanh_critical(b);
@@ -533,7 +608,7 @@ int run_calibration(const CalibrationRequest& o) {
       }
     }
   }
-  write_calibration(dir, scene, pts, runs, measured, fits);
+  write_calibration(dir, scene, pts, runs, measured, fits, held_out, split_cov);
   std::printf("\nresults: %s\n", (dir / "calibration.h5").string().c_str());
   if (wrote_closure) std::printf("         %s (R = %g)\n", (dir / "closure.toml").string().c_str(), by_R.begin()->first);
   else std::printf("  WARNING: no closure could be fitted, so no closure.toml was written\n");

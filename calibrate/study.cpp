@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "calibrate/extrapolation.hpp"
 #include "calibrate/replicas.hpp"
 #include "calibrate/sweep.hpp"
 #include "dem/measure.hpp"
@@ -44,6 +45,8 @@ struct Row {
   double se_autocorr = NAN, se_replica = NAN, scatter = NAN;  // calibrate/replicas.hpp
   double delta_mean = NAN, delta_tau = NAN;                    // <Delta>/d_l, Delta's tau_int [s]
   double particles = NAN;
+  double core_slope = NAN;  // the core's du/dz over the imposed shear rate, mean over the replicas (1: no lag)
+  ReplicaStats stats;       // of the replicas used
   std::size_t used = 0;   // replicas that passed their quality checks (the row's statistics are theirs)
   bool quality_ok = false;  // every replica finished and passed
   bool failed = false;  // a DEM run did not finish (see its log.txt)
@@ -174,6 +177,71 @@ std::vector<Variant> stabilizer_variants(const io::Scene& s) {
   return v;
 }
 
+// The stabilizer taken toward zero, in both forms, by its pull on a nominal large sphere (the
+// value of each row, N s/m): the gain K_s at 1, 1/2, 1/4 and 1/10 of the scene's, and the
+// mass-scaled form with tau_s = m_l / K_s (to three figures, as cases/calibrate_R_sweep.toml) at
+// 1, 2 and 10 times that. Each form is extrapolated to zero pull (calibrate/extrapolation.hpp);
+// both must reach the same limit, where no stabilizer acts.
+std::vector<Variant> stabilizer_limit_variants(const io::Scene& s) {
+  if (s.has("dem.shear_stabilizer.relaxation_time"))
+    throw s.error("dem.shear_stabilizer.relaxation_time", "--study stabilizer_limit starts from a scene with a gain");
+  const double Ks = s.real("dem.shear_stabilizer.gain");
+  const double pi = 3.14159265358979323846, d_l = s.real("dem.material.d_l");
+  const double m_l = s.real("dem.material.density") * pi * d_l * d_l * d_l / 6.0;
+  auto g3 = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3g", v);
+    return std::string(b);
+  };
+  const double tau0 = std::stod(g3(m_l / Ks));
+  std::vector<Variant> v;
+  for (double f : {1.0, 0.5, 0.25, 0.1})
+    v.push_back({"gain", "K_s = " + g6(Ks * f) + " N s/m, every particle", Ks * f,
+                 f == 1.0 ? std::vector<std::string>{} : std::vector<std::string>{"dem.shear_stabilizer.gain=" + g6(Ks * f)},
+                 f == 1.0});
+  for (double f : {1.0, 2.0, 10.0})
+    v.push_back({"mass-scaled", "tau_s = " + g6(tau0 * f * 1e3) + " ms (m_l / tau_s = " + g6(m_l / (tau0 * f)) + ")",
+                 m_l / (tau0 * f), {"dem.shear_stabilizer.relaxation_time=" + g3(tau0 * f)}, false});
+  return v;
+}
+
+// Each form's rows taken to zero pull, with the pooled error scale of all the study's rows as
+// their weights (calibrate/replicas.hpp; a row's own three replicas give too uncertain a weight).
+struct FormLimit {
+  std::string form;
+  ZeroLimit limit;
+  std::size_t rows = 0;
+};
+
+// A row's sigma with the error scale pooled over every row of the study.
+double pooled_sigma(const std::vector<Row>& rows, const Row& r) {
+  std::vector<const ReplicaStats*> all;
+  for (const Row& q : rows)
+    if (!q.failed) all.push_back(&q.stats);
+  ReplicaStats st = r.stats;
+  apply_pooled_scale(st, pooled_error_scale(all));
+  return st.sigma;
+}
+
+std::vector<FormLimit> form_limits(const std::vector<Row>& rows) {
+  std::vector<FormLimit> out;
+  for (const char* form : {"gain", "mass-scaled"}) {
+    std::vector<double> x, y, sig;
+    for (const Row& r : rows)
+      if (r.v.dimension == form && !r.failed && std::isfinite(r.F)) {
+        x.push_back(r.v.value);
+        y.push_back(r.F);
+        sig.push_back(pooled_sigma(rows, r));
+      }
+    try {
+      out.push_back({form, extrapolate_to_zero(x, y, sig), x.size()});
+    } catch (const std::invalid_argument& e) {
+      std::printf("  %s form: no limit (%s)\n", form, e.what());
+    }
+  }
+  return out;
+}
+
 // The runs of one setting: its replicas (calibrate.replicas seeds) at c_l = 0.5.
 std::vector<SweepPoint> points_for(const io::SceneOptions& base, const std::vector<std::string>& sets, const fs::path& dir) {
   io::SceneOptions o = base;
@@ -213,13 +281,13 @@ dem::SeriesStats window_stats(const fs::path& h5, double start, double window, d
 }
 
 void write_tables(const fs::path& dir, const std::string& kind, const std::vector<Row>& rows,
-                  const std::vector<SweepPoint>& pts, const io::Scene& scene) {
+                  const std::vector<SweepPoint>& pts, const io::Scene& scene, const std::vector<FormLimit>& limits) {
   std::ostringstream csv;
   csv << "dimension,setting,value,reference,F_hat_l,sigma,sigma_autocorr,sigma_replica,replica_std,replicas,"
          "replicas_used,bias,bias_error,wall_seconds_per_run,cost_for_sigma_0.05,particles,delta_mean_over_d_l,"
-         "delta_tau_int,inertial_number,quality_ok,failed,runs\n";
+         "delta_tau_int,inertial_number,core_slope_over_shear_rate,quality_ok,failed,runs\n";
   std::vector<std::string> dim, set, point;
-  std::vector<double> val, F, se, sa, sr, sc, blk, bias, be, wall, cost, np, dm, dt, I;
+  std::vector<double> val, F, se, sa, sr, sc, blk, bias, be, wall, cost, np, dm, dt, I, slope;
   std::vector<std::int64_t> ref, ok, failed, nrep, nused;
   for (const Row& r : rows) {
     std::string names;
@@ -228,6 +296,7 @@ void write_tables(const fs::path& dir, const std::string& kind, const std::vecto
         << g6(r.se) << "," << g6(r.se_autocorr) << "," << g6(r.se_replica) << "," << g6(r.scatter) << "," << r.runs.size()
         << "," << r.used << "," << g6(r.bias) << "," << g6(r.bias_err) << "," << g6(r.wall) << "," << g6(r.cost_for_005)
         << "," << g6(r.particles) << "," << g6(r.delta_mean) << "," << g6(r.delta_tau) << "," << g6(r.I) << ","
+        << g6(r.core_slope) << ","
         << r.quality_ok << "," << r.failed << "," << names << "\n";
     dim.push_back(r.v.dimension);
     set.push_back(r.v.setting);
@@ -247,6 +316,7 @@ void write_tables(const fs::path& dir, const std::string& kind, const std::vecto
     dm.push_back(r.delta_mean);
     dt.push_back(r.delta_tau);
     I.push_back(r.I);
+    slope.push_back(r.core_slope);
     ref.push_back(r.v.reference);
     ok.push_back(r.quality_ok);
     failed.push_back(r.failed);
@@ -277,6 +347,20 @@ void write_tables(const fs::path& dir, const std::string& kind, const std::vecto
   w.write("/study/delta_mean_over_d_l", dm, "1");
   w.write("/study/delta_tau_int", dt, "s");
   w.write("/study/inertial_number", I, "1");
+  w.write("/study/core_slope_over_shear_rate", slope, "1");
+  for (const FormLimit& f : limits) {
+    const std::string g = "/study/limit_" + f.form;
+    w.group(g);
+    w.attribute(g, "F_hat_l", f.limit.limit);
+    w.attribute(g, "F_hat_l_error", f.limit.limit_error);
+    w.attribute(g, "slope", f.limit.slope);
+    w.attribute(g, "slope_error", f.limit.slope_error);
+    w.attribute(g, "chi2", f.limit.chi2);
+    w.attribute(g, "dof", static_cast<std::int64_t>(f.limit.dof));
+    w.attribute(g, "p_value", f.limit.p_value);
+    w.attribute(g, "meaning", std::string("weighted line F_hat_l = limit + slope x (pull on a nominal large sphere, N s/m) "
+                                          "through this form's rows, errors pooled over the study (calibrate/extrapolation.hpp)"));
+  }
   w.write("/study/quality_ok", ok, "1");
   w.write("/study/failed", failed, "1");
   w.attribute("/study", "kind", kind);
@@ -288,8 +372,9 @@ void write_tables(const fs::path& dir, const std::string& kind, const std::vecto
 
 int run_study(const std::string& kind, const io::SceneOptions& opt, std::int64_t jobs) {
   if (kind != "cost" && kind != "independence" && kind != "box" && kind != "spring" && kind != "level" &&
-      kind != "stabilizer")
-    throw std::invalid_argument("--study " + kind + ": allowed are cost, independence, box, spring, level, stabilizer");
+      kind != "stabilizer" && kind != "stabilizer_limit")
+    throw std::invalid_argument("--study " + kind +
+                                ": allowed are cost, independence, box, spring, level, stabilizer, stabilizer_limit");
   if (opt.scene_path.empty()) throw std::invalid_argument("segflow calibrate --study needs a scene file");
   const io::Scene scene = io::load_scene(opt);
   const fs::path dir = io::output_dir(opt, scene) / ("study_" + kind);
@@ -298,6 +383,7 @@ int run_study(const std::string& kind, const io::SceneOptions& opt, std::int64_t
                                         : kind == "box"          ? box_variants(scene)
                                         : kind == "level"        ? level_variants(scene)
                                         : kind == "stabilizer"   ? stabilizer_variants(scene)
+                                        : kind == "stabilizer_limit" ? stabilizer_limit_variants(scene)
                                                                  : spring_variants(scene);
 
   // distinct runs (variants that change nothing share the scene's own runs)
@@ -332,6 +418,7 @@ int run_study(const std::string& kind, const io::SceneOptions& opt, std::int64_t
   struct RunValues {
     bool ok = false;
     double F = NAN, se = NAN, block = NAN, wall = NAN, I = NAN, delta_mean = NAN, delta_tau = NAN, particles = NAN;
+    double core_slope = NAN;
   };
   for (Row& r : rows) {
     std::vector<RunValues> got;
@@ -369,6 +456,7 @@ int run_study(const std::string& kind, const io::SceneOptions& opt, std::int64_t
       try {
         const io::H5Reader h(point_result_file(pts[k]));
         v.particles = static_cast<double>(h.attribute_int("/results", "n_large") + h.attribute_int("/results", "n_small"));
+        v.core_slope = h.attribute_double("/quality", "core_slope_over_shear_rate");
       } catch (const io::H5Error&) {
       }
       got.push_back(v);
@@ -380,9 +468,10 @@ int run_study(const std::string& kind, const io::SceneOptions& opt, std::int64_t
     r.used = static_cast<std::size_t>(std::count_if(got.begin(), got.end(), [](const RunValues& v) { return v.ok; }));
     r.quality_ok = !got.empty() && r.used == got.size() && !r.failed;
     const bool passed_only = r.used >= std::min<std::size_t>(2, r.runs.size()) && r.used > 0;
-    std::vector<double> F, se, blk, wall, I, dm, dtau, np;
+    std::vector<double> F, se, blk, wall, I, dm, dtau, np, slope;
     for (const RunValues& v : got) {
       if (passed_only && !v.ok) continue;
+      slope.push_back(v.core_slope);
       F.push_back(v.F);
       se.push_back(v.se);
       blk.push_back(v.block);
@@ -402,6 +491,7 @@ int run_study(const std::string& kind, const io::SceneOptions& opt, std::int64_t
       return x.empty() ? NAN : m / static_cast<double>(x.size());
     };
     const ReplicaStats st = combine_replicas(F, se);
+    r.stats = st;
     r.F = st.mean;
     r.se = st.sigma;
     r.se_autocorr = st.se_autocorr;
@@ -413,6 +503,7 @@ int run_study(const std::string& kind, const io::SceneOptions& opt, std::int64_t
     r.delta_mean = mean(dm);
     r.delta_tau = mean(dtau);
     r.particles = mean(np);
+    r.core_slope = mean(slope);
     const double own = std::max(st.replica_backed() ? st.scatter : 0.0, st.se_autocorr * std::sqrt(double(st.n)));
     r.cost_for_005 = r.wall * (own / 0.05) * (own / 0.05);
   }
@@ -428,14 +519,27 @@ int run_study(const std::string& kind, const io::SceneOptions& opt, std::int64_t
     if (&r == ref) r.bias = r.bias_err = 0.0;
   }
 
-  std::printf("\n  %-20s %-34s %8s %7s %8s %8s %6s %8s %7s %8s %9s %7s\n", "dimension", "setting", "F_hat_l", "+- sig",
-              "autocorr", "replicas", "used", "bias", "+-", "wall s", "s @ 0.05", "Delta");
+  const std::vector<FormLimit> limits = kind == "stabilizer_limit" ? form_limits(rows) : std::vector<FormLimit>{};
+
+  std::printf("\n  %-20s %-34s %8s %7s %8s %8s %6s %8s %7s %8s %9s %7s %6s\n", "dimension", "setting", "F_hat_l", "+- sig",
+              "autocorr", "replicas", "used", "bias", "+-", "wall s", "s @ 0.05", "Delta", "slope");
   for (const Row& r : rows)
-    std::printf("  %-20s %-34s %8.4f %7.4f %8.4f %8.4f %3zu/%-2zu %8.4f %7.4f %8.0f %9.0f %7.4f%s%s\n", r.v.dimension.c_str(),
+    std::printf("  %-20s %-34s %8.4f %7.4f %8.4f %8.4f %3zu/%-2zu %8.4f %7.4f %8.0f %9.0f %7.4f %6.3f%s%s\n", r.v.dimension.c_str(),
                 r.v.setting.c_str(), r.F, r.se, r.se_autocorr, r.se_replica, r.used, r.runs.size(), r.bias, r.bias_err, r.wall,
-                r.cost_for_005, r.delta_mean, r.v.reference ? "  (reference)" : "",
+                r.cost_for_005, r.delta_mean, r.core_slope, r.v.reference ? "  (reference)" : "",
                 r.failed ? "  RUN FAILED (see its log.txt)" : r.quality_ok ? "" : "  some replicas FAIL quality checks");
-  write_tables(dir, kind, rows, pts, scene);
+  for (const FormLimit& f : limits) {
+    std::printf("\n  %s form, %zu settings: F_hat_l(pull -> 0) = %.4f +- %.4f (slope %.3g +- %.2g per N s/m, chi2 = %.2f on %d "
+                "dof, p = %.2g)\n", f.form.c_str(), f.rows, f.limit.limit, f.limit.limit_error, f.limit.slope,
+                f.limit.slope_error, f.limit.chi2, f.limit.dof, f.limit.p_value);
+    for (const Row& r : rows)
+      if (r.v.dimension == f.form && !r.failed)
+        std::printf("    %-34s  %+.2f sigma from the limit\n", r.v.setting.c_str(), f.limit.z_from_limit(r.F, pooled_sigma(rows, r)));
+  }
+  if (limits.size() == 2)
+    std::printf("  the two forms' limits differ by %.2f combined sigma (both reach the no-stabilizer limit where they agree)\n",
+                (limits[0].limit.limit - limits[1].limit.limit) / std::hypot(limits[0].limit.limit_error, limits[1].limit.limit_error));
+  write_tables(dir, kind, rows, pts, scene, limits);
   std::printf("\nresults: %s\n         %s\n", (dir / ("study_" + kind + ".h5")).string().c_str(),
               (dir / ("study_" + kind + ".csv")).string().c_str());
   return 0;

@@ -220,8 +220,14 @@ std::vector<MeasuredPoint> measured_points(const std::vector<SweepPoint>& pts,
     // a species absent from the bed (c_l = 0 or 1) has no force to average
     const bool has_l = m.c_l > 0.0 && std::all_of(Fl.begin(), Fl.end(), [](double v) { return std::isfinite(v); });
     const bool has_s = m.c_l < 1.0 && std::all_of(Fs.begin(), Fs.end(), [](double v) { return std::isfinite(v); });
-    if (has_l) m.large = combine_replicas(Fl, sl);
-    if (has_s) m.small = combine_replicas(Fs, ss);
+    if (has_l) {
+      m.large = combine_replicas(Fl, sl);
+      m.beds_l = {m.c_l, Fl, sl};
+    }
+    if (has_s) {
+      m.small = combine_replicas(Fs, ss);
+      m.beds_s = {m.c_l, Fs, ss};
+    }
   }
   // one error scale per fit: the usable mixtures of one size ratio and shear rate
   std::map<std::pair<double, double>, std::pair<std::vector<const ReplicaStats*>, std::vector<const ReplicaStats*>>> fit;

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "calibrate/coverage.hpp"
 #include "calibrate/replicas.hpp"
 #include "calibrate/stationarity.hpp"
 #include "closures/fit.hpp"
@@ -77,6 +78,7 @@ struct MeasuredPoint {
   double inertial_number = NAN, solid_fraction = NAN, sum_rule_residual = 0.0;
   std::vector<std::size_t> run_index;    // into the sweep's runs, in replica order
   PooledScale scale_l, scale_s;          // the pooled error scales its sigmas carry
+  MixtureBeds beds_l, beds_s;            // the runs used: their means and own errors
   bool usable() const { return runs_used > 0; }
 };
 

@@ -91,20 +91,50 @@ double regularized_beta(double x, double a, double b) {
   return 1.0 - front * beta_fraction(1.0 - x, b, a) / b;
 }
 
-double chi2_upper_tail(double chi2, int dof) {
-  if (dof < 1) throw std::invalid_argument("chi2_upper_tail needs dof >= 1, got " + std::to_string(dof));
+double chi2_upper_tail(double chi2, double dof) {
+  if (!(dof > 0.0)) throw std::invalid_argument("chi2_upper_tail needs dof > 0, got " + std::to_string(dof));
   if (!(chi2 >= 0.0)) throw std::invalid_argument("chi2_upper_tail needs chi2 >= 0");
   return regularized_gamma_q(0.5 * dof, 0.5 * chi2);
 }
 
-double student_t_cdf(double t, int dof) {
-  if (dof < 1) throw std::invalid_argument("student_t_cdf needs dof >= 1, got " + std::to_string(dof));
+double chi2_quantile(double p, double dof) {
+  if (!(p > 0.0 && p < 1.0)) throw std::invalid_argument("chi2_quantile needs 0 < p < 1");
+  // bracket, then bisect the monotone cdf 1 - Q
+  double lo = 0.0, hi = std::max(1.0, dof);
+  while (1.0 - chi2_upper_tail(hi, dof) < p) hi *= 2.0;
+  for (int k = 0; k < 200 && hi - lo > 1e-14 * hi; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (1.0 - chi2_upper_tail(mid, dof) < p ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+double f_cdf(double x, double d1, double d2) {
+  if (!(d1 > 0.0 && d2 > 0.0)) throw std::invalid_argument("f_cdf needs d1, d2 > 0");
+  if (!(x > 0.0)) return 0.0;
+  return regularized_beta(d1 * x / (d1 * x + d2), 0.5 * d1, 0.5 * d2);
+}
+
+double f_quantile(double p, double d1, double d2) {
+  if (!(p > 0.0 && p < 1.0)) throw std::invalid_argument("f_quantile needs 0 < p < 1");
+  double lo = 0.0, hi = 1.0;
+  while (f_cdf(hi, d1, d2) < p) hi *= 2.0;
+  for (int k = 0; k < 200 && hi - lo > 1e-14 * hi; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (f_cdf(mid, d1, d2) < p ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+double student_t_cdf(double t, double dof) {
+  if (!(dof > 0.0)) throw std::invalid_argument("student_t_cdf needs dof > 0, got " + std::to_string(dof));
+  if (std::isinf(dof)) return 0.5 * std::erfc(-t / std::sqrt(2.0));
   const double v = dof;
   const double tail = 0.5 * regularized_beta(v / (v + t * t), 0.5 * v, 0.5);  // P(T > |t|)
   return t >= 0.0 ? 1.0 - tail : tail;
 }
 
-double student_t_quantile(double p, int dof) {
+double student_t_quantile(double p, double dof) {
   if (!(p > 0.0 && p < 1.0)) throw std::invalid_argument("student_t_quantile needs 0 < p < 1");
   if (p < 0.5) return -student_t_quantile(1.0 - p, dof);
   // bracket, then bisect: the cdf is monotone, and 200 halvings reach double precision

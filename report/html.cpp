@@ -108,6 +108,56 @@ void study_table(std::ostringstream& o, const Study& st, const std::string& titl
   o << "</table>\n";
 }
 
+// Calibrations of one size ratio set side by side (a rerun beside the shipped dataset, or two
+// disjoint sets of beds): each tanh fit's limits and critical concentrations, and every later row's
+// difference from the first in combined standard errors, z = (a - b) / sqrt(sigma_a^2 + sigma_b^2).
+void fit_agreement_table(std::ostringstream& o, const Inputs& in) {
+  struct Row {
+    const Calibration* cal;
+    const Calibration::Fit* fit;
+    double v[4], e[4];
+  };
+  std::map<double, std::vector<Row>> by_R;
+  for (const Calibration& cal : in.calibrations)
+    for (const Calibration::Fit& f : cal.fits) {
+      if (f.model != "tanh" || f.species != "large" || f.values.size() != 2 || f.covariance.size() != 4) continue;
+      Row r{&cal, &f, {}, {}};
+      const closures::IntruderLimits lim{f.values[0], f.values[1]};
+      try {
+        const auto cc = closures::tanh_critical(lim);
+        const auto ce = closures::tanh_critical_sigma(lim, f.covariance[0], f.covariance[1], f.covariance[3]);
+        r.v[2] = cc.c_l;
+        r.e[2] = ce.c_l;
+        r.v[3] = cc.c_s;
+        r.e[3] = ce.c_s;
+      } catch (const std::domain_error&) {
+        continue;
+      }
+      r.v[0] = f.values[0];
+      r.e[0] = f.errors[0];
+      r.v[1] = f.values[1];
+      r.e[1] = f.errors[1];
+      by_R[f.R].push_back(r);
+    }
+  for (const auto& [R, rows] : by_R) {
+    if (rows.size() < 2) continue;
+    o << "<h3>R = " << num(R) << ": calibrations side by side</h3>\n<table><tr><th>dataset</th><th>F_l0</th><th>F_s0</th>"
+         "<th>c_l,crit</th><th>c_s,crit</th><th>z vs the first row (F_l0, F_s0, c_l,crit, c_s,crit)</th></tr>\n";
+    for (const Row& r : rows) {
+      o << "<tr>" << cell(r.cal->file);
+      for (int k = 0; k < 4; ++k) o << cell(pm(r.v[k], r.e[k]), true);
+      std::string z;
+      if (&r != &rows.front())
+        for (int k = 0; k < 4; ++k)
+          z += (k ? ", " : "") + num((r.v[k] - rows.front().v[k]) / std::hypot(r.e[k], rows.front().e[k]), "%+.1f");
+      o << (z.empty() ? cell("(reference)") : cell(z, true)) << "</tr>\n";
+    }
+    o << "</table>\n<p>z is the difference over the combined stated error: two calibrations of the same scene on "
+         "disjoint beds agree within |z| ≤ 2 in 95 % of reruns where the errors are right (calibrate's split-half "
+         "check in calibration.h5 /coverage measures that for a set of six or more beds per mixture).</p>\n";
+  }
+}
+
 void section_forces(std::ostringstream& o, const PageInputs& p) {
   const ReportData& d = *p.data;
   o << "<h2 id=\"forces\">1. Segregation forces F̂ vs concentration</h2>\n";
@@ -126,12 +176,13 @@ void section_forces(std::ostringstream& o, const PageInputs& p) {
       if (replicas)
         o << "<p>σ_l is the larger of the runs' own (autocorrelation) error and the replicas' scatter (Student-t "
              "scaled to 68 % coverage); both are shown. A point of one run has only its own estimate.</p>\n";
-      o << "<table><tr><th>c_l</th><th>F̂_l</th><th>σ_l</th>"
+      o << "<table><tr><th>dataset</th><th>c_l</th><th>F̂_l</th><th>σ_l</th>"
         << (replicas ? "<th>σ_l autocorr.</th><th>σ_l replicas</th><th>runs used</th>" : "")
         << "<th>block std_l</th><th>F̂_s</th><th>σ_s</th><th>wall time [s]</th><th>quality</th></tr>\n";
       for (const MeasuredPoint& mp : pan.points) {
         const std::string i = "[" + std::to_string(mp.index) + "]";
-        o << "<tr>" << src_cell(mp.c_l, mp.file, "/points/c_l" + i) << src_cell(mp.F_l, mp.file, "/points/F_hat_l" + i)
+        o << "<tr>" << cell(mp.file) << src_cell(mp.c_l, mp.file, "/points/c_l" + i)
+          << src_cell(mp.F_l, mp.file, "/points/F_hat_l" + i)
           << src_cell(mp.sigma_l, mp.file, "/points/sigma_l" + i);
         if (replicas)
           o << src_cell(mp.sigma_autocorr_l, mp.file, "/points/sigma_autocorr_l" + i)
@@ -164,8 +215,10 @@ void section_forces(std::ostringstream& o, const PageInputs& p) {
         o << "</tr>\n";
       }
     }
+  if (any) o << "</table>\n";
+  fit_agreement_table(o, *p.inputs);
   if (any)
-    o << "</table>\n<p>The virtual spring is internal (N_l F_res,l + N_s F_res,s = 0 at every sample), so the "
+    o << "<p>The virtual spring is internal (N_l F_res,l + N_s F_res,s = 0 at every sample), so the "
          "small-species force of a run is a linear transform of its large-species force: fits to small-species "
          "data repeat the large-species fit, and the figure uses the large-species fits.</p>\n";
   for (const Study& st : p.inputs->studies)

@@ -5,7 +5,7 @@ add_library(segflow_test_main OBJECT test_main.cpp)
 target_link_libraries(segflow_test_main PUBLIC Catch2::Catch2)
 
 add_executable(segflow_tests
-  closures/test_closures.cpp closures/test_fit.cpp closures/test_statistics.cpp closures/test_drag.cpp calibrate/test_replicas.cpp calibrate/test_stationarity.cpp
+  closures/test_closures.cpp closures/test_fit.cpp closures/test_statistics.cpp closures/test_drag.cpp calibrate/test_replicas.cpp calibrate/test_coverage.cpp calibrate/test_extrapolation.cpp calibrate/test_stationarity.cpp
   io/test_scene.cpp io/test_h5.cpp io/test_closure_io.cpp io/test_drag_io.cpp
   app/test_cli.cpp app/test_transport.cpp app/test_calibrate.cpp app/test_report.cpp app/test_steady_solver.cpp app/test_uncertainty.cpp)
 target_link_libraries(segflow_tests PRIVATE segflow_test_main segflow_app segflow_calibrate segflow_dem segflow_io segflow_closures Catch2::Catch2)

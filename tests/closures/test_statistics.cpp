@@ -60,3 +60,23 @@ TEST_CASE("mean +- t s/sqrt(n) covers the true mean 68.3 % of the time (Monte Ca
     CHECK(covered_plain / double(trials) < 0.66);
   }
 }
+
+TEST_CASE("chi^2 quantiles and the t distribution at any positive dof", "[statistics]") {
+  CHECK(chi2_quantile(0.95, 1) == Approx(3.841459).epsilon(1e-6));
+  CHECK(chi2_quantile(0.975, 5) == Approx(12.832502).epsilon(1e-6));
+  CHECK(chi2_quantile(0.025, 5) == Approx(0.831212).epsilon(1e-6));
+  CHECK(chi2_quantile(0.5, 2) == Approx(2.0 * std::log(2.0)).epsilon(1e-10));  // exp(-x/2) = 1/2
+  // F: tabulated 97.5 % points, F(2, 2) = x / (1 + x) in closed form, and the chi^2 limit d2 -> inf
+  CHECK(f_quantile(0.975, 2, 20) == Approx(4.4613).epsilon(1e-4));
+  CHECK(f_quantile(0.975, 5, 10) == Approx(4.2361).epsilon(1e-4));
+  for (double x : {0.1, 1.0, 7.0}) CHECK(f_cdf(x, 2, 2) == Approx(x / (1.0 + x)).epsilon(1e-12));
+  CHECK(f_quantile(0.9, 3, 1e7) == Approx(chi2_quantile(0.9, 3) / 3.0).epsilon(1e-5));
+  // infinite dof: the normal distribution; between whole dof, t quantiles fall between theirs
+  const double p1 = 0.5 * (1.0 + one_sigma_coverage());
+  CHECK(student_t_quantile(p1, INFINITY) == Approx(1.0).epsilon(1e-10));
+  CHECK(student_t_cdf(1.0, INFINITY) == Approx(p1).epsilon(1e-12));
+  const double t2 = student_t_quantile(p1, 2.0), t25 = student_t_quantile(p1, 2.5), t3 = student_t_quantile(p1, 3.0);
+  CHECK(t25 < t2);
+  CHECK(t25 > t3);
+  CHECK_THROWS_AS(student_t_cdf(1.0, 0.0), std::invalid_argument);
+}

@@ -1,0 +1,72 @@
+// Whether the point errors cover what new beds show, checked on beds held out of the estimate.
+//
+// Each bed j of each mixture is held out in turn; the error model (calibrate/replicas.hpp) is
+// estimated from everything else (the mixture's other beds and every other mixture of the fit),
+// and the held-out bed is compared with what that model predicts for it:
+//   z_j = (x_j - mean_-j) / sqrt(sigma_bed,j^2 + sigma_mean,-j^2)
+//   sigma_bed,j = k_-j se_j                                  (one bed: its own error times the scale)
+//   sigma_mean,-j = k_-j sqrt(sum_{i != j} se_i^2) / (n - 1)  (the other beds' mean)
+// with k_-j the pooled scale estimated without bed j. Where the model is right, the mean of
+// z_j^2 over a mixture's n beds is the ratio of its replicas' variance to the pooled one (for equal
+// se_j: x_j - mean_-j = n/(n-1) (x_j - mean), so the z_j share the replicas' sum of squares), an F
+// variable with n - 1 and nu_other = sum over the other mixtures of (n_q - 1) degrees of freedom;
+// its central 95 % range is what a correct model stays inside. (Summed over every mixture the
+// check would restate the pooling itself: it is made mixture by mixture.)
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "closures/fit.hpp"
+
+namespace segflow::calibrate {
+
+// The beds of one mixture that passed their checks: each run's mean and its own error.
+struct MixtureBeds {
+  double c_l = 0.0;
+  std::vector<double> F, se;
+};
+
+struct HeldOutScatter {
+  double c_l = 0.0;
+  std::size_t beds = 0;
+  double mean_z2 = 0.0;     // held-out mean square z over the mixture's beds
+  double lo = 0.0, hi = 0.0;  // central 95 % range of F(n - 1, nu_other)
+  bool within() const { return mean_z2 >= lo && mean_z2 <= hi; }
+};
+
+// One row per mixture with two or more beds (others are left out). Throws std::invalid_argument
+// for a mixture whose F and se differ in length or hold non-finite values.
+std::vector<HeldOutScatter> held_out_scatter(const std::vector<MixtureBeds>& mixtures);
+
+
+// The fit's stated errors against disjoint halves of the same beds. Every mixture's beds are
+// split at random into two halves (sizes floor(n/2) and the rest); each half is calibrated on its
+// own (its own pooled error scale, its own fit), and the two fits' difference over their combined
+// stated error,
+//   z = (p_A - p_B) / sqrt(sigma_A^2 + sigma_B^2),
+// is N(0, 1) for every parameter where the stated errors are right. The splits share beds, so
+// they are not independent draws: rms z is a measure of coverage (~1 when right, above 1 when the
+// stated errors are too small), not a test with a known spread. A split whose fit fails is skipped.
+struct SplitFitCoverage {
+  std::vector<std::string> names;       // the model's parameters
+  std::vector<double> rms_z;            // per parameter, over the splits
+  std::vector<double> share_beyond_2;   // share of splits with |z| > 2 (0.046 when right)
+  int splits = 0;                       // splits whose two fits succeeded
+};
+// Needs every mixture to have at least four beds (two per half). Throws std::invalid_argument
+// otherwise, or for fewer than one split.
+SplitFitCoverage split_fit_coverage(const std::vector<MixtureBeds>& mixtures, closures::Model model, int splits,
+                                    std::uint64_t seed);
+
+// The two halves' fit of one given split (half_a[p][j]: bed j of mixture p is in half A).
+struct HalfFits {
+  closures::FitResult a, b;
+  std::vector<double> z;  // per parameter
+};
+HalfFits fit_halves(const std::vector<MixtureBeds>& mixtures, const std::vector<std::vector<bool>>& half_a,
+                    closures::Model model);
+
+}  // namespace segflow::calibrate
