@@ -8,7 +8,9 @@
 //   eta_n = -2 m_eff ln(e) / t_c                                                 [N s/m]
 //   F_n   = k_n delta - eta_n v_n          along n (from b to a), no clamp        [N]
 //           delta = r_a + r_b - |x_a - x_b| > 0, v_n = (v_a - v_b) . n (> 0: separating)
-//   k_t   = 2/7 k_n, eta_t = eta_n / 2     (LAMMPS gran/hooke/history defaults)
+//   k_t   = 2/7 k_n, eta_t = eta_n / 2     (LAMMPS gran/hooke/history defaults; both ratios are
+//                                          scene keys, the other common choices being k_t = k_n/2
+//                                          and no tangential dashpot)
 //   F_t   = -k_t xi - eta_t v_t,  |F_t| <= mu |F_n|;  when sliding
 //           xi = -(F_t,capped + eta_t v_t) / k_t
 //   or, with no tangential spring (the "viscous" model, LAMMPS gran/hooke without history):
@@ -54,8 +56,8 @@ namespace segflow::dem {
 struct ContactLaw {
   double a_n = 0.0;   // k_n / m_eff = (pi^2 + ln^2 e)/t_c^2        [1/s^2]
   double b_n = 0.0;   // eta_n / m_eff = -2 ln(e)/t_c                [1/s]
-  double a_t = 0.0;   // k_t / m_eff = 2/7 a_n                       [1/s^2]
-  double b_t = 0.0;   // eta_t / m_eff = b_n / 2                     [1/s]
+  double a_t = 0.0;   // k_t / m_eff = (k_t/k_n) a_n, 2/7 by default  [1/s^2]
+  double b_t = 0.0;   // eta_t / m_eff = (eta_t/eta_n) b_n, 1/2 by default [1/s]
   double inv_a_t = 0.0;
   double mu = 0.0;    // Coulomb friction coefficient                [-]
   double m_ref = 0.0; // one stiffness for every pair: k_n = m_ref a_n; 0: one t_c  [kg]
@@ -66,15 +68,17 @@ struct ContactLaw {
 // tangential_spring = false: the viscous model (k_t = 0). The history xi then carries no force
 // (a_t = 0, and 1/a_t is taken as 0 so a sliding contact resets it to 0 instead of dividing by 0).
 // stiffness_mass > 0: one stiffness for every pair, k_n = stiffness_mass a_n (see above).
+// stiffness_ratio = k_t/k_n, damping_ratio = eta_t/eta_n.
 inline ContactLaw contact_law(double t_c, double e, double mu, double dt, bool tangential_spring = true,
-                              double stiffness_mass = 0.0) {
+                              double stiffness_mass = 0.0, double stiffness_ratio = 2.0 / 7.0,
+                              double damping_ratio = 0.5) {
   const double pi = 3.14159265358979323846;
   const double le = std::log(e);
   ContactLaw law;
   law.a_n = (pi * pi + le * le) / (t_c * t_c);
   law.b_n = -2.0 * le / t_c;
-  law.a_t = tangential_spring ? 2.0 / 7.0 * law.a_n : 0.0;
-  law.b_t = 0.5 * law.b_n;
+  law.a_t = tangential_spring ? stiffness_ratio * law.a_n : 0.0;
+  law.b_t = damping_ratio * law.b_n;
   law.inv_a_t = tangential_spring ? 1.0 / law.a_t : 0.0;
   law.mu = mu;
   law.m_ref = stiffness_mass;

@@ -35,6 +35,11 @@ ShearCellSpec shear_cell_spec(const io::Scene& sc) {
   s.physics.friction = sc.real("dem.material.friction");
   s.physics.tangential_spring = sc.string("dem.material.tangential") == "spring";
   s.physics.one_stiffness = sc.string("dem.material.pair_stiffness") == "same_stiffness";
+  // absent keys leave the LAMMPS defaults (and every earlier scene's resolved text) as they were
+  if (sc.has("dem.material.tangential_stiffness_ratio"))
+    s.physics.tangential_stiffness_ratio = sc.real("dem.material.tangential_stiffness_ratio");
+  if (sc.has("dem.material.tangential_damping_ratio"))
+    s.physics.tangential_damping_ratio = sc.real("dem.material.tangential_damping_ratio");
   s.physics.gravity = sc.real("dem.flow.gravity");
   s.physics.shear_rate = sc.real("dem.flow.shear_rate");
   if (sc.has("dem.shear_stabilizer.relaxation_time")) {

@@ -34,6 +34,8 @@ struct Physics {
   double restitution = 0.2;        // e                                        [-]
   double friction = 0.5;           // mu (particle-particle and particle-wall) [-]
   bool tangential_spring = true;   // Cundall-Strack spring with history; false: viscous only
+  double tangential_stiffness_ratio = 2.0 / 7.0;  // k_t / k_n of that spring          [-]
+  double tangential_damping_ratio = 0.5;          // eta_t / eta_n (0: no tangential dashpot) [-]
   bool one_stiffness = false;      // one k_n for every pair (t_c is the smallest pair's); false: one t_c
   double gravity = 9.81;           // g, along -z                              [m/s^2]
   double shear_rate = 10.0;        // gammadot while shearing                  [1/s]

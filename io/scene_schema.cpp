@@ -227,6 +227,10 @@ const Schema& scene_schema() {
       choice("dem.material.tangential", "tangential contact force: Cundall-Strack spring with history (k_t = 2/7 k_n) "
              "and dashpot, or the dashpot alone (viscous; contacts slide, never stick); both Coulomb-capped",
              "spring", {"spring", "viscous"}),
+      optional(real("dem.material.tangential_stiffness_ratio", "", "k_t / k_n of the tangential spring (absent: 2/7, "
+                    "LAMMPS gran/hooke/history's; 1/2 is the other common choice)", std::nullopt, 0.0, 1.0, true)),
+      optional(real("dem.material.tangential_damping_ratio", "", "eta_t / eta_n of the tangential dashpot (absent: "
+                    "1/2, LAMMPS's; 0: no tangential dashpot)", std::nullopt, 0.0, 1.0)),
       choice("dem.material.pair_stiffness", "normal stiffness of a pair: k_n proportional to m_eff, so every pair "
              "collides in t_c (same_collision_time), or one k_n for every pair, that of the lightest sphere pair "
              "colliding in t_c (same_stiffness; heavier pairs collide in t_c sqrt(m_eff / m_ref))",

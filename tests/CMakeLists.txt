@@ -28,7 +28,7 @@ catch_discover_tests(segflow_continuum_tests)
 add_executable(segflow_dem_tests
   dem/test_contact.cpp dem/test_integrator.cpp dem/test_neighbor.cpp dem/test_effects.cpp dem/test_physics.cpp
   dem/test_checkpoint.cpp dem/test_statistics.cpp dem/test_backend.cpp dem/test_bumpy.cpp dem/test_free_segregation.cpp dem/test_transport.cpp)
-target_link_libraries(segflow_dem_tests PRIVATE segflow_test_main segflow_dem segflow_dem_checkpoint segflow_dem_gpu segflow_io Catch2::Catch2)
+target_link_libraries(segflow_dem_tests PRIVATE segflow_test_main segflow_dem segflow_dem_scene segflow_dem_checkpoint segflow_dem_gpu segflow_io Catch2::Catch2)
 target_include_directories(segflow_dem_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(segflow_dem_tests PRIVATE
   SEGFLOW_BIN="$<TARGET_FILE:segflow>" SEGFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -301,3 +301,24 @@ TEST_CASE("one stiffness: the reference pair feels the one-t_c force, and a slid
   const Vec3 ft2 = c2.force - dot(c2.force, n) * n;
   CHECK(norm(ft2 - ft1) <= 1e-10 * norm(ft1));
 }
+
+TEST_CASE("tangential law's unstated parts: k_t/k_n and eta_t/eta_n set the stuck contact's spring and dashpot",
+          "[dem][contact]") {
+  const double t_c = 1.5e-4, e = 0.2, dt = t_c / 20;
+  const ContactLaw D = contact_law(t_c, e, 0.5, dt), H = contact_law(t_c, e, 0.5, dt, true, 0.0, 0.5, 0.0);
+  CHECK(D.a_t == Approx(2.0 / 7.0 * D.a_n));
+  CHECK(D.b_t == Approx(0.5 * D.b_n));
+  // a sphere pressed on a flat wall with a stretched history and a slow slip: with k_t = k_n/2 and
+  // no tangential dashpot the force is the spring's alone, -k_t xi (after the slip's increment)
+  const double r = 0.002, m = 3.35e-5, delta = 2e-6;
+  const Vec3 rv{0.0, 0.0, r - delta};
+  const ContactVelocity still{Vec3{0.0, 0.0, 0.0}, Vec3{0.0, 0.0, 0.0}};
+  const ContactVelocity slip{Vec3{1e-5, 0.0, 0.0}, Vec3{0.0, 0.0, 0.0}};
+  Vec3 xi_h{1e-7, 0.0, 0.0}, xi_d{1e-7, 0.0, 0.0};
+  const ContactResult h = contact_force(H, rv, r - delta, r, 0.0, slip, slip, Vec3{0.0, 0.0, 0.0}, m, xi_h, true);
+  CHECK(h.force.x == Approx(-m * 0.5 * H.a_n * xi_h.x).epsilon(1e-9));
+  // the default law at rest: the spring alone too, but stiffer by 2/7 against 1/2
+  const ContactResult d = contact_force(D, rv, r - delta, r, 0.0, still, still, Vec3{0.0, 0.0, 0.0}, m, xi_d, true);
+  CHECK(d.force.x == Approx(-m * 2.0 / 7.0 * D.a_n * xi_d.x).epsilon(1e-9));
+  CHECK(std::fabs(h.force.x) < 0.5 * h.f_n);
+}

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "dem/scene_spec.hpp"
 #include "dem/shear_cell.hpp"
 #include "dem/system.hpp"
 #include "io/scene.hpp"
@@ -350,4 +351,26 @@ TEST_CASE("mass-scaled stabilizer: every particle relaxes to the imposed profile
   CHECK_THROWS_AS(load_scene_text("[mixture]\nsize_ratio = 2.0\n[dem.shear_stabilizer]\nrelaxation_time = 0.002\ngain = 0.1\n",
                                   "t.toml", scene_schema()),
                   SceneError);
+}
+
+TEST_CASE("the tangential ratios reach the contact law; absent, they leave the resolved scene as before", "[dem][effects][scene]") {
+  using namespace segflow::io;
+  const std::string base = "[mixture]\nsize_ratio = 2.0\n";
+  const Scene plain = load_scene_text(base, "t.toml", scene_schema());
+  CHECK_FALSE(plain.has("dem.material.tangential_stiffness_ratio"));
+  CHECK(plain.resolved_toml().find("tangential_stiffness_ratio") == std::string::npos);  // point hashes unchanged
+  const auto d = segflow::dem::shear_cell_spec(plain);
+  CHECK(d.physics.tangential_stiffness_ratio == Approx(2.0 / 7.0));
+  CHECK(d.physics.tangential_damping_ratio == Approx(0.5));
+  const Scene set = load_scene_text(base + "[dem.material]\ntangential_stiffness_ratio = 0.5\ntangential_damping_ratio = 0.0\n",
+                                    "t.toml", scene_schema());
+  const auto s = segflow::dem::shear_cell_spec(set);
+  CHECK(s.physics.tangential_stiffness_ratio == 0.5);
+  CHECK(s.physics.tangential_damping_ratio == 0.0);
+  try {
+    load_scene_text(base + "[dem.material]\ntangential_stiffness_ratio = 1.5\n", "t.toml", scene_schema());
+    FAIL("k_t/k_n = 1.5 was accepted");
+  } catch (const SceneError& e) {
+    CHECK_THAT(e.what(), Catch::Contains("dem.material.tangential_stiffness_ratio") && Catch::Contains("t.toml"));
+  }
 }
