@@ -153,7 +153,8 @@ void write_calibration(const fs::path& dir, const io::Scene& scene, const std::v
                        const std::vector<std::optional<PointResult>>& runs, const std::vector<MeasuredPoint>& measured,
                        const std::map<double, std::vector<FitResult>>& fits,
                        const std::map<double, std::vector<HeldOutScatter>>& held_out,
-                       const std::map<double, SplitFitCoverage>& split_cov) {
+                       const std::map<double, SplitFitCoverage>& split_cov,
+                       const std::map<double, SplitFitCoverage>& split_null) {
   io::H5Writer w(dir / "calibration.h5");
   io::write_provenance(w, scene.resolved_toml(), io::command_line());
   // /runs: every DEM run as it came out (one bed each)
@@ -329,33 +330,51 @@ void write_calibration(const fs::path& dir, const io::Scene& scene, const std::v
       w.attribute(gname, "split_share_beyond_2_" + cov.names[k], cov.share_beyond_2[k]);
     }
     w.attribute(gname, "splits", static_cast<std::int64_t>(cov.splits));
+    if (const auto it = split_null.find(Rv); it != split_null.end())
+      for (std::size_t k = 0; k < it->second.names.size(); ++k)
+      {
+        w.attribute(gname, "split_rms_z_if_right_" + it->second.names[k], it->second.rms_z[k]);
+        w.attribute(gname, "split_rms_z_if_right_spread_" + it->second.names[k], it->second.rms_z_spread[k]);
+      }
   }
   w.commit();
 }
 
-// The fit's errors against disjoint halves of the beds, where every mixture has four or more.
-std::optional<SplitFitCoverage> report_split_coverage(const std::vector<MixtureBeds>& beds) {
-  if (beds.size() < 3 || std::any_of(beds.begin(), beds.end(), [](const MixtureBeds& b) { return b.F.size() < 4; }))
+// The fit's errors against disjoint halves of the beds, where every mixture has four or more,
+// beside what the same procedure gives on synthetic pools drawn from the fit and its error scale.
+std::optional<SplitFitCoverage> report_split_coverage(const std::vector<MixtureBeds>& beds, const FitResult* fit,
+                                                      double k, SplitFitCoverage* null_out) {
+  if (!fit || beds.size() < 3 || std::any_of(beds.begin(), beds.end(), [](const MixtureBeds& b) { return b.F.size() < 4; }))
     return std::nullopt;
   const SplitFitCoverage cov = split_fit_coverage(beds, Model::tanh, 400, 1);
   if (cov.splits == 0) return std::nullopt;
+  *null_out = split_fit_null(beds, Model::tanh, fit->closure, k, 40, 50, 2);
   std::printf("    tanh fit errors against disjoint halves of the beds (%d random splits, each half calibrated on its\n"
               "    own; rms z of the halves' difference over their combined stated error is ~1 where the errors are right):\n     ",
               cov.splits);
-  for (std::size_t k = 0; k < cov.names.size(); ++k)
-    std::printf(" %s: rms z = %.2f (|z| > 2 in %.1f %%)", cov.names[k].c_str(), cov.rms_z[k], 100.0 * cov.share_beyond_2[k]);
+  for (std::size_t q = 0; q < cov.names.size(); ++q)
+    std::printf(" %s: rms z = %.2f (|z| > 2 in %.1f %%)", cov.names[q].c_str(), cov.rms_z[q], 100.0 * cov.share_beyond_2[q]);
+  std::printf("\n      the same splits of %d synthetic pools drawn from this fit with k = %.2f (the errors right by "
+              "construction):\n     ", 40, k);
+  for (std::size_t q = 0; q < null_out->names.size(); ++q)
+    std::printf(" %s: rms z = %.2f, +- %.2f between pools (|z| > 2 in %.1f %%)", null_out->names[q].c_str(),
+                null_out->rms_z[q], null_out->rms_z_spread[q], 100.0 * null_out->share_beyond_2[q]);
   std::printf("\n");
   return cov;
 }
 
 // The point errors of one fit against the beds held out of them (calibrate/coverage.hpp).
-std::vector<HeldOutScatter> report_held_out(const std::vector<MeasuredPoint>& list,
-                                            std::optional<SplitFitCoverage>& split) {
+std::vector<HeldOutScatter> report_held_out(const std::vector<MeasuredPoint>& list, const FitResult* fit,
+                                            std::optional<SplitFitCoverage>& split, SplitFitCoverage& null_cov) {
   std::vector<MixtureBeds> beds;
+  double k = 1.0;
   for (const MeasuredPoint& m : list)
-    if (m.usable() && m.large.n > 0) beds.push_back(m.beds_l);
+    if (m.usable() && m.large.n > 0) {
+      beds.push_back(m.beds_l);
+      if (m.scale_l.dof > 0) k = m.scale_l.k;
+    }
   const std::vector<HeldOutScatter> rows = held_out_scatter(beds);
-  split = report_split_coverage(beds);
+  split = report_split_coverage(beds, fit, k, &null_cov);
   if (rows.empty()) return rows;
   std::printf("    point errors against held-out beds (each bed left out of the error model in turn; mean z^2 is 1\n"
               "    where sigma is right and stays inside the range shown 95 %% of the time):\n");
@@ -520,7 +539,7 @@ int run_calibration(const CalibrationRequest& o) {
 
   std::map<double, std::vector<FitResult>> fits;
   std::map<double, std::vector<HeldOutScatter>> held_out;
-  std::map<double, SplitFitCoverage> split_cov;
+  std::map<double, SplitFitCoverage> split_cov, split_null;
   fs::create_directories(dir);
   bool wrote_closure = false;
   for (const auto& [R, list] : by_R) {
@@ -585,8 +604,15 @@ int run_calibration(const CalibrationRequest& o) {
                     lo->c_l, lo->large.mean, lo->large.sigma, hi->c_l, hi->small.mean, hi->small.sigma);
     }
     std::optional<SplitFitCoverage> split;
-    if (auto rows = report_held_out(list, split); !rows.empty()) held_out[R] = std::move(rows);
-    if (split) split_cov[R] = *split;
+    SplitFitCoverage null_cov;
+    const FitResult* tanh_fit = nullptr;
+    for (const FitResult& f : fits[R])
+      if (f.closure.model() == Model::tanh && f.species == FitSpecies::large) tanh_fit = &f;
+    if (auto rows = report_held_out(list, tanh_fit, split, null_cov); !rows.empty()) held_out[R] = std::move(rows);
+    if (split) {
+      split_cov[R] = *split;
+      split_null[R] = null_cov;
+    }
     if (R <= closures::builtin_model_max_R) {
       const auto b = closures::builtin_intruder_limits(R);
       const auto bc = closures::tanh_critical(b);
@@ -608,7 +634,7 @@ int run_calibration(const CalibrationRequest& o) {
       }
     }
   }
-  write_calibration(dir, scene, pts, runs, measured, fits, held_out, split_cov);
+  write_calibration(dir, scene, pts, runs, measured, fits, held_out, split_cov, split_null);
   std::printf("\nresults: %s\n", (dir / "calibration.h5").string().c_str());
   if (wrote_closure) std::printf("         %s (R = %g)\n", (dir / "closure.toml").string().c_str(), by_R.begin()->first);
   else std::printf("  WARNING: no closure could be fitted, so no closure.toml was written\n");

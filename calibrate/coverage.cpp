@@ -155,4 +155,42 @@ SplitFitCoverage split_fit_coverage(const std::vector<MixtureBeds>& mixtures, cl
   return out;
 }
 
+SplitFitCoverage split_fit_null(const std::vector<MixtureBeds>& mixtures, closures::Model model,
+                                const closures::Closure& truth, double k, int sims, int splits, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  SplitFitCoverage out;
+  std::vector<double> sum_z2, beyond, sum_r, sum_r2;
+  int pools = 0;
+  for (int t = 0; t < sims; ++t) {
+    std::vector<MixtureBeds> synthetic = mixtures;
+    for (MixtureBeds& m : synthetic)
+      for (std::size_t j = 0; j < m.F.size(); ++j) m.F[j] = truth.F_l(m.c_l) + k * m.se[j] * n01(rng);
+    const SplitFitCoverage c = split_fit_coverage(synthetic, model, splits, rng());
+    if (c.splits == 0) continue;
+    if (out.names.empty()) {
+      out.names = c.names;
+      sum_z2.assign(c.rms_z.size(), 0.0);
+      beyond.assign(c.rms_z.size(), 0.0);
+      sum_r.assign(c.rms_z.size(), 0.0);
+      sum_r2.assign(c.rms_z.size(), 0.0);
+    }
+    for (std::size_t q = 0; q < c.rms_z.size(); ++q) {
+      sum_z2[q] += c.rms_z[q] * c.rms_z[q] * c.splits;
+      beyond[q] += c.share_beyond_2[q] * c.splits;
+      sum_r[q] += c.rms_z[q];
+      sum_r2[q] += c.rms_z[q] * c.rms_z[q];
+    }
+    out.splits += c.splits;
+    ++pools;
+  }
+  for (std::size_t q = 0; q < sum_z2.size(); ++q) {
+    out.rms_z.push_back(std::sqrt(sum_z2[q] / out.splits));
+    out.share_beyond_2.push_back(beyond[q] / out.splits);
+    const double m = sum_r[q] / pools;
+    out.rms_z_spread.push_back(pools > 1 ? std::sqrt(std::max(0.0, (sum_r2[q] - pools * m * m) / (pools - 1))) : NAN);
+  }
+  return out;
+}
+
 }  // namespace segflow::calibrate

@@ -55,11 +55,20 @@ struct SplitFitCoverage {
   std::vector<double> rms_z;            // per parameter, over the splits
   std::vector<double> share_beyond_2;   // share of splits with |z| > 2 (0.046 when right)
   int splits = 0;                       // splits whose two fits succeeded
+  std::vector<double> rms_z_spread;     // split_fit_null: the std of rms z between synthetic pools
 };
 // Needs every mixture to have at least four beds (two per half). Throws std::invalid_argument
 // otherwise, or for fewer than one split.
 SplitFitCoverage split_fit_coverage(const std::vector<MixtureBeds>& mixtures, closures::Model model, int splits,
                                     std::uint64_t seed);
+
+// What split_fit_coverage gives where the error model is right, for these mixtures: `sims`
+// synthetic pools with the same concentrations, beds and own errors, each bed drawn as
+// truth.F_l(c) + k se_j N(0, 1) (k: the pooled scale the measured pool found), each split as
+// above. The procedure's own rms z is not exactly 1 (the Birge factor and the Student-t factor
+// inflate the stated errors, a few-bed k is noisy): the measured rms z is read against this.
+SplitFitCoverage split_fit_null(const std::vector<MixtureBeds>& mixtures, closures::Model model,
+                                const closures::Closure& truth, double k, int sims, int splits, std::uint64_t seed);
 
 // The two halves' fit of one given split (half_a[p][j]: bed j of mixture p is in half A).
 struct HalfFits {
