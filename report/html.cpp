@@ -108,6 +108,44 @@ void study_table(std::ostringstream& o, const Study& st, const std::string& titl
   o << "</table>\n";
 }
 
+// The DEM settings a calibration's points share: its scene's [mixture] and [dem...] tables without
+// the keys a sweep varies (seed, c_l, size ratio, shear rate), help comments dropped. Two
+// calibrations measure the same thing when these agree.
+std::vector<std::string> dem_settings(const std::string& scene) {
+  std::istringstream in(scene);
+  std::vector<std::string> out;
+  std::string line, table;
+  for (bool keep = false; std::getline(in, line);) {
+    if (!line.empty() && line[0] == '[') {
+      table = line;
+      keep = line == "[mixture]" || line.rfind("[dem", 0) == 0;
+      continue;
+    }
+    line = line.substr(0, line.find("  # "));
+    const std::string key = line.substr(0, line.find(" ="));
+    if (!keep || line.empty() || key == "seed" || key == "c_l" || key == "size_ratio" || key == "shear_rate") continue;
+    out.push_back(table + " " + line);
+  }
+  return out;
+}
+
+// The first setting in which b's scene differs from a's ("" when they agree or a scene is unknown).
+std::string first_difference(const Inputs& in, const std::string& a, const std::string& b) {
+  const std::string* sa = nullptr;
+  const std::string* sb = nullptr;
+  for (const Provenance& p : in.provenance) {
+    if (p.file == a) sa = &p.scene;
+    if (p.file == b) sb = &p.scene;
+  }
+  if (!sa || !sb || sa->empty() || sb->empty()) return "";
+  const auto x = dem_settings(*sa), y = dem_settings(*sb);
+  for (std::size_t k = 0; k < std::max(x.size(), y.size()); ++k) {
+    if (k >= x.size()) return y[k];
+    if (k >= y.size() || x[k] != y[k]) return k < y.size() ? y[k] : x[k];
+  }
+  return "";
+}
+
 // Calibrations of one size ratio set side by side (a rerun beside the shipped dataset, or two
 // disjoint sets of beds): each tanh fit's limits and critical concentrations, and every later row's
 // difference from the first in combined standard errors, z = (a - b) / sqrt(sigma_a^2 + sigma_b^2).
@@ -147,12 +185,15 @@ void fit_agreement_table(std::ostringstream& o, const Inputs& in) {
       o << "<tr>" << cell(r.cal->file);
       for (int k = 0; k < 4; ++k) o << cell(pm(r.v[k], r.e[k]), true);
       std::string z;
-      if (&r != &rows.front())
+      const std::string differs = &r == &rows.front() ? "" : first_difference(in, rows.front().cal->file, r.cal->file);
+      if (!differs.empty()) z = "another scene (" + differs + ")";
+      else if (&r != &rows.front())
         for (int k = 0; k < 4; ++k)
           z += (k ? ", " : "") + num((r.v[k] - rows.front().v[k]) / std::hypot(r.e[k], rows.front().e[k]), "%+.1f");
       o << (z.empty() ? cell("(reference)") : cell(z, true)) << "</tr>\n";
     }
-    o << "</table>\n<p>z is the difference over the combined stated error: two calibrations of the same scene on "
+    o << "</table>\n<p>z is the difference over the combined stated error (shown where the DEM settings match the "
+         "first row's but for seeds and the swept keys): two calibrations of the same scene on "
          "disjoint beds agree within |z| ≤ 2 in 95 % of reruns where the errors are right (calibrate's split-half "
          "check in calibration.h5 /coverage measures that for a set of six or more beds per mixture).</p>\n";
   }
