@@ -149,6 +149,13 @@ void write_points_csv(const fs::path& file, const io::Scene& scene, const std::v
   io::write_text_atomic(file, o.str());
 }
 
+// The group of one size ratio under root, e.g. /fits/R2.
+std::string per_R(const char* root, double R) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%s/R%g", root, R);
+  return b;
+}
+
 void write_calibration(const fs::path& dir, const io::Scene& scene, const std::vector<SweepPoint>& pts,
                        const std::vector<std::optional<PointResult>>& runs, const std::vector<MeasuredPoint>& measured,
                        const std::map<double, std::vector<FitResult>>& fits,
@@ -279,10 +286,9 @@ void write_calibration(const fs::path& dir, const io::Scene& scene, const std::v
                           "freedom, calibrate/replicas.hpp); sigma_replica = t_{n-1}(0.8413) std/sqrt(n) of this "
                           "mixture's run means alone (shown, not used: a weight from one or two degrees of freedom moves the fit)"));
   for (const auto& [Rv, list] : fits) {
-    char gname[64];
-    std::snprintf(gname, sizeof gname, "/fits/R%g", Rv);
+    const std::string gname = per_R("/fits", Rv);
     for (const FitResult& f : list) {
-      const std::string g = std::string(gname) + "/" + f.closure.name() + "_" + closures::fit_species_name(f.species);
+      const std::string g = gname + "/" + f.closure.name() + "_" + closures::fit_species_name(f.species);
       w.group(g);
       for (std::size_t j = 0; j < f.values.size(); ++j) {
         w.attribute(g, f.names[j], f.values[j]);
@@ -298,9 +304,7 @@ void write_calibration(const fs::path& dir, const io::Scene& scene, const std::v
     }
   }
   for (const auto& [Rv, rows] : held_out) {
-    char gname[64];
-    std::snprintf(gname, sizeof gname, "/coverage/R%g", Rv);
-    const std::string g = gname;
+    const std::string g = per_R("/coverage", Rv);
     std::vector<double> cs, z2, lo, hi;
     std::vector<std::int64_t> beds;
     for (const HeldOutScatter& h : rows) {
@@ -322,8 +326,7 @@ void write_calibration(const fs::path& dir, const io::Scene& scene, const std::v
                             "(calibrate/coverage.hpp)"));
   }
   for (const auto& [Rv, cov] : split_cov) {
-    char gname[64];
-    std::snprintf(gname, sizeof gname, "/coverage/R%g", Rv);
+    const std::string gname = per_R("/coverage", Rv);
     if (held_out.count(Rv) == 0) w.group(gname);
     for (std::size_t k = 0; k < cov.names.size(); ++k) {
       w.attribute(gname, "split_rms_z_" + cov.names[k], cov.rms_z[k]);

@@ -158,17 +158,30 @@ std::vector<Variant> level_variants(const io::Scene& s) {
 // The stabilizer's strength and form: one gain for every particle (the paper's form) from 1/4 to
 // 16 times the scene's, and the mass-scaled form F_x = -(m_k / tau_s)(u - gammadot z) with tau_s
 // the relaxation time the scene's gain gives a nominal large sphere, and 4x and 16x shorter.
-std::vector<Variant> stabilizer_variants(const io::Scene& s) {
+// The scene's gain K_s and the mass of a nominal large sphere, for the stabilizer studies (which
+// start from a gain).
+struct StabilizerBase {
+  double K_s = 0.0, m_l = 0.0;
+};
+StabilizerBase stabilizer_base(const io::Scene& s, const std::string& kind) {
   if (s.has("dem.shear_stabilizer.relaxation_time"))
-    throw s.error("dem.shear_stabilizer.relaxation_time", "--study stabilizer starts from a scene with a gain");
-  const double Ks = s.real("dem.shear_stabilizer.gain");
+    throw s.error("dem.shear_stabilizer.relaxation_time", "--study " + kind + " starts from a scene with a gain");
   const double pi = 3.14159265358979323846, d_l = s.real("dem.material.d_l");
-  const double m_l = s.real("dem.material.density") * pi * d_l * d_l * d_l / 6.0;
-  std::vector<Variant> v;
-  for (double f : {0.25, 0.5, 1.0, 2.0, 4.0, 16.0})
+  return {s.real("dem.shear_stabilizer.gain"), s.real("dem.material.density") * pi * d_l * d_l * d_l / 6.0};
+}
+
+// The gain form at the given multiples of the scene's K_s (1: the scene itself, the reference).
+void add_gain_rows(std::vector<Variant>& v, double Ks, std::initializer_list<double> factors) {
+  for (double f : factors)
     v.push_back({"gain", "K_s = " + g6(Ks * f) + " N s/m, every particle", Ks * f,
                  f == 1.0 ? std::vector<std::string>{} : std::vector<std::string>{"dem.shear_stabilizer.gain=" + g6(Ks * f)},
                  f == 1.0});
+}
+
+std::vector<Variant> stabilizer_variants(const io::Scene& s) {
+  const auto [Ks, m_l] = stabilizer_base(s, "stabilizer");
+  std::vector<Variant> v;
+  add_gain_rows(v, Ks, {0.25, 0.5, 1.0, 2.0, 4.0, 16.0});
   for (double f : {1.0, 4.0, 16.0}) {
     const double tau = m_l / (Ks * f);
     v.push_back({"mass-scaled", "tau_s = " + g6(tau * 1e3) + " ms (K_s x " + g6(f) + " on a large sphere)", tau,
@@ -183,11 +196,7 @@ std::vector<Variant> stabilizer_variants(const io::Scene& s) {
 // 1, 2 and 10 times that. Each form is extrapolated to zero pull (calibrate/extrapolation.hpp);
 // both must reach the same limit, where no stabilizer acts.
 std::vector<Variant> stabilizer_limit_variants(const io::Scene& s) {
-  if (s.has("dem.shear_stabilizer.relaxation_time"))
-    throw s.error("dem.shear_stabilizer.relaxation_time", "--study stabilizer_limit starts from a scene with a gain");
-  const double Ks = s.real("dem.shear_stabilizer.gain");
-  const double pi = 3.14159265358979323846, d_l = s.real("dem.material.d_l");
-  const double m_l = s.real("dem.material.density") * pi * d_l * d_l * d_l / 6.0;
+  const auto [Ks, m_l] = stabilizer_base(s, "stabilizer_limit");
   auto g3 = [](double v) {
     char b[32];
     std::snprintf(b, sizeof b, "%.3g", v);
@@ -195,10 +204,7 @@ std::vector<Variant> stabilizer_limit_variants(const io::Scene& s) {
   };
   const double tau0 = std::stod(g3(m_l / Ks));
   std::vector<Variant> v;
-  for (double f : {1.0, 0.5, 0.25, 0.1})
-    v.push_back({"gain", "K_s = " + g6(Ks * f) + " N s/m, every particle", Ks * f,
-                 f == 1.0 ? std::vector<std::string>{} : std::vector<std::string>{"dem.shear_stabilizer.gain=" + g6(Ks * f)},
-                 f == 1.0});
+  add_gain_rows(v, Ks, {1.0, 0.5, 0.25, 0.1});
   for (double f : {1.0, 2.0, 10.0})
     v.push_back({"mass-scaled", "tau_s = " + g6(tau0 * f * 1e3) + " ms (m_l / tau_s = " + g6(m_l / (tau0 * f)) + ")",
                  m_l / (tau0 * f), {"dem.shear_stabilizer.relaxation_time=" + g3(tau0 * f)}, false});
