@@ -5,7 +5,7 @@
 #include <iostream>
 #include <sstream>
 
-#include "app/closure_setup.hpp"
+#include "io/closure_setup.hpp"
 #include "app/commands.hpp"
 #include "closures/fit.hpp"
 #include "closures/intruder.hpp"
@@ -47,7 +47,7 @@ double flux_peak(const std::vector<double>& c, const std::vector<double>& G) {
   return c[best];
 }
 
-void print_table(const ClosureSetup& s, const std::vector<double>& c, const std::vector<TableColumns>& cols) {
+void print_table(const io::ClosureSetup& s, const std::vector<double>& c, const std::vector<TableColumns>& cols) {
   std::printf("segflow closure table: size ratio R = %.4g\n", s.R);
   std::printf("  intruder limits  F_l0 = %.4f  F_s0 = %.4f   from %s\n", s.limits.F_l0, s.limits.F_s0,
               s.limits_source.c_str());
@@ -81,7 +81,7 @@ void print_table(const ClosureSetup& s, const std::vector<double>& c, const std:
 
 int closure_table(const SceneOptions& opt, const std::string& closure_file, bool quiet) {
   const io::Scene scene = load_scene(opt);
-  const ClosureSetup s = closures_from_scene(scene, closure_file);
+  const io::ClosureSetup s = io::closures_from_scene(scene, closure_file);
   const auto n = static_cast<std::size_t>(scene.integer("closure.points"));
   std::vector<double> c(n);
   for (std::size_t i = 0; i < n; ++i) c[i] = static_cast<double>(i) / static_cast<double>(n - 1);

@@ -11,19 +11,15 @@
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
-#include <memory>
-#include <sstream>
 
 #include "app/commands.hpp"
-#include "app/progress.hpp"
+#include "calibrate/dem_run_file.hpp"
+#include "io/progress.hpp"
 #include "dem/checkpoint.hpp"
 #include "dem/cuda/backend.hpp"
 #include "dem/scene_spec.hpp"
 #include "dem/shear_cell.hpp"
-#include "io/atomic_file.hpp"
-#include "io/h5.hpp"
 #include "io/scene_schema.hpp"
-#include "io/xdmf.hpp"
 
 namespace segflow::app {
 
@@ -35,188 +31,6 @@ std::string fmt_g(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%g", v);
   return b;
-}
-
-// The scene text a run's physics depends on: the [mixture] and [dem...] tables of the resolved
-// scene, without comments and without the keys that only say how the run is executed
-// (checkpoint interval, device). A checkpoint is resumed only under the same identity.
-std::string run_identity(const io::Scene& scene) {
-  std::istringstream in(scene.resolved_toml());
-  std::ostringstream out;
-  std::string line, table;
-  while (std::getline(in, line)) {
-    if (!line.empty() && line[0] == '[') table = line;
-    if (!(table == "[mixture]" || table.rfind("[dem", 0) == 0)) continue;
-    const auto c = line.find("  # ");
-    if (c != std::string::npos) line.erase(c);
-    if (table == "[dem]" && (line.rfind("checkpoint_interval =", 0) == 0 || line.rfind("device =", 0) == 0)) continue;
-    out << line << "\n";
-  }
-  return out.str();
-}
-
-// The DEM's progress callback (phase, simulated time, end time) on the shared progress line,
-// with steps/s and particle-steps/s since this process started the phase.
-class DemProgress {
- public:
-  DemProgress(std::size_t particles, double dt) : n_(static_cast<double>(particles)), dt_(dt) {}
-  void operator()(const char* phase, double t, double t_end) {
-    if (!line_ && finished_ == phase) return;  // the closing call after a line already finished
-    if (!line_ || phase_ != phase) {
-      if (line_) line_->finish(detail(t_end, t_end));
-      phase_ = phase;
-      line_ = std::make_unique<ProgressLine>(std::string("dem ") + phase);
-      t0_ = t;
-    }
-    const double frac = t_end > t0_ ? (t - t0_) / (t_end - t0_) : 1.0;
-    if (t >= t_end) {
-      line_->finish(detail(t, t_end));
-      line_.reset();
-      finished_ = phase_;
-      phase_.clear();
-    } else {
-      line_->update(frac, detail(t, t_end));
-    }
-  }
-
- private:
-  std::string detail(double t, double t_end) const {
-    const double wall = line_->elapsed();
-    const double rate = wall > 0 ? (t - t0_) / dt_ / wall : 0.0;
-    char b[160];
-    std::snprintf(b, sizeof b, "t = %7.3f / %.3f s   %8.0f steps/s   %6.2f M particle-steps/s", t, t_end, rate,
-                  rate * n_ / 1e6);
-    return b;
-  }
-  double n_, dt_;
-  std::unique_ptr<ProgressLine> line_;
-  std::string phase_, finished_;
-  double t0_ = 0.0;
-};
-
-std::string xdmf_text(const std::string& h5_name, const dem::ShearCellResult& r) {
-  std::ostringstream o;
-  o << "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf Version=\"3.0\">\n <Domain>\n";
-  const std::size_t T = r.snapshots.size();
-  for (const char* sp : {"large", "small"}) {
-    const bool large = std::string(sp) == "large";
-    const std::size_t N = large ? r.n_large : r.n_small;
-    if (N == 0 || T == 0) continue;
-    o << "  <Grid Name=\"" << sp << "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-    for (std::size_t t = 0; t < T; ++t) {
-      o << "   <Grid Name=\"" << sp << "_" << t << "\" GridType=\"Uniform\">\n"
-        << "    <Time Value=\"" << r.snapshots[t].time << "\"/>\n"
-        << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << N << "\"/>\n"
-        << "    <Geometry GeometryType=\"XYZ\">\n"
-        << io::xdmf_time_slice(h5_name, std::string("/particles/") + sp + "/position/value", t, T, {N, 3}, "     ")
-        << "    </Geometry>\n"
-        << "    <Attribute Name=\"diameter\" AttributeType=\"Scalar\" Center=\"Node\">\n"
-        << "     <DataItem Dimensions=\"" << N << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h5_name
-        << ":/particles/" << sp << "/diameter</DataItem>\n    </Attribute>\n   </Grid>\n";
-    }
-    o << "  </Grid>\n";
-  }
-  o << " </Domain>\n</Xdmf>\n";
-  return o.str();
-}
-
-void write_results(const fs::path& h5, const fs::path& xdmf, const io::Scene& scene, dem::ShearCell& cell,
-                   const dem::ShearCellResult& r, double wall_seconds) {
-  const dem::System& sys = cell.system();
-  io::H5Writer w(h5);
-  io::write_provenance(w, scene.resolved_toml(), command_line());
-  w.write("/series/time", r.t, "s");
-  w.write("/series/F_res_l", r.F_res_l, "N");
-  w.write("/series/F_res_s", r.F_res_s, "N");
-  w.write("/series/F_hat_l", r.F_hat_l_series, "1");
-  w.write("/series/F_hat_s", r.F_hat_s_series, "1");
-  w.write("/series/delta", r.delta, "m");
-  w.write("/series/lid_height", r.lid_height, "m");
-  w.write("/series/kinetic_energy", r.kinetic_energy, "J");
-  w.attribute("/series", "time_origin", std::string("shear onset"));
-  if (!r.z.empty()) {
-    w.write("/profiles/z", r.z, "m");
-    w.write("/profiles/u", r.u, "m/s");
-    w.write("/profiles/solid_fraction", r.phi, "1");
-    w.write("/profiles/c_l", r.c_l_profile, "1");
-    w.write("/profiles/pressure", r.pressure, "Pa");
-    w.attribute("/profiles", "pressure_definition",
-                std::string("sigma_zz from the vertical momentum balance: lid force plus the weight minus the "
-                            "restoring force of the particles above, per area"));
-    w.attribute("/profiles", "binning", std::string("particle centres; solid fraction = centre-binned volume"));
-  }
-  // Snapshots in id order per species (H5MD-like), with the diameters.
-  const dem::Particles& p = sys.particles();
-  std::vector<double> dl(r.n_large), ds(r.n_small);
-  {
-    std::vector<std::size_t> idx(p.size());
-    for (std::size_t q = 0; q < p.size(); ++q) idx[static_cast<std::size_t>(p.id[q])] = q;
-    std::size_t il = 0, is = 0;
-    for (std::size_t q : idx) (p.species[q] == dem::kLarge ? dl[il++] : ds[is++]) = 2.0 * p.radius[q];
-  }
-  std::vector<double> times;
-  for (const auto& s : r.snapshots) times.push_back(s.time);
-  for (const char* sp : {"large", "small"}) {
-    const bool large = std::string(sp) == "large";
-    const std::size_t N = large ? r.n_large : r.n_small;
-    const std::string g = std::string("/particles/") + sp;
-    w.write(g + "/diameter", large ? dl : ds, "m");
-    if (r.snapshots.empty() || N == 0) continue;
-    std::vector<double> all;
-    for (const auto& s : r.snapshots) {
-      const auto& v = large ? s.large : s.small;
-      all.insert(all.end(), v.begin(), v.end());
-    }
-    w.write(g + "/position/value", all, "m", {r.snapshots.size(), N, 3});
-    w.write(g + "/position/time", times, "s");
-  }
-  w.group("/results");
-  auto A = [&](const char* name, double v) { w.attribute("/results", name, v); };
-  A("c_l", r.c_l);
-  A("F_hat_l", r.F_hat_l);
-  A("F_hat_s", r.F_hat_s);
-  A("F_hat_l_se", r.F_hat_l_se);
-  A("F_hat_s_se", r.F_hat_s_se);
-  A("F_hat_l_block_std", r.F_hat_l_block);
-  A("F_hat_s_block_std", r.F_hat_s_block);
-  A("tau_int_l_samples", r.stats_l.tau_int);
-  A("tau_int_s_samples", r.stats_s.tau_int);
-  A("sum_rule_residual", r.sum_rule_residual);
-  A("inertial_number", r.inertial_number);
-  A("core_pressure", r.core_pressure);
-  A("solid_fraction", r.solid_fraction);
-  A("lid_height_mean", r.lid_mean);
-  A("lid_height_std", r.lid_std);
-  A("contacts_per_particle", r.contacts_per_particle);
-  // the spring as it ran: K_r in N/m and as kappa = K_r d_l / (M g), whichever the scene gave
-  A("restoring_stiffness", sys.physics().K_r);
-  if (sys.physics().gravity > 0.0)
-    A("restoring_kappa", sys.physics().K_r * cell.spec().bed.d_l / (sys.total_mass() * sys.physics().gravity));
-  A("delta_mean_over_d_l", r.stats_delta.mean / cell.spec().bed.d_l);
-  A("delta_tau_int_seconds", r.stats_delta.tau_int * cell.spec().sample_interval);  // the spring's relaxation
-  A("neighbor_builds", static_cast<double>(sys.counters().neighbor_builds));
-  A("wall_seconds", wall_seconds);
-  // the whole run's wall time (preparation, sampling and output included), not stepping alone
-  // as in `segflow bench dem`
-  A("wall_ns_per_particle_step", 1e9 * wall_seconds /
-                                (static_cast<double>(sys.counters().steps) * static_cast<double>(p.size())));
-  w.attribute("/results", "n_large", static_cast<std::int64_t>(r.n_large));
-  w.attribute("/results", "n_small", static_cast<std::int64_t>(r.n_small));
-  w.attribute("/results", "threads", static_cast<std::int64_t>(sys.threads()));
-  w.attribute("/results", "device", std::string(sys.accelerated() ? "gpu" : "cpu"));
-  w.group("/quality");
-  auto Q = [&](const char* name, bool ok) { w.attribute("/quality", name, static_cast<std::int64_t>(ok ? 1 : 0)); };
-  w.attribute("/quality", "core_slope_over_shear_rate", r.quality.core_slope);
-  w.attribute("/quality", "core_r2", r.quality.core_r2);
-  w.attribute("/quality", "delta_at_window_start", r.quality.delta_at_start);
-  w.attribute("/quality", "lid_fluctuation", r.quality.lid_fluctuation);
-  Q("slope_ok", r.quality.slope_ok);
-  Q("delta_ok", r.quality.delta_ok);
-  Q("stationary_ok", r.quality.stationary_ok);
-  Q("lid_ok", r.quality.lid_ok);
-  Q("all_ok", r.quality.all_ok());
-  w.commit();
-  io::write_text_atomic(xdmf, xdmf_text(h5.filename().string(), r));
 }
 
 struct DemOptions {
@@ -241,7 +55,7 @@ int run_dem(const SceneOptions& opt, const DemOptions& dopt) {
       throw std::invalid_argument(std::string(dopt.device.empty() ? "dem.device = \"gpu\"" : "--device gpu") + ": " +
                                   st.detail);
   }
-  const std::string identity = run_identity(scene);
+  const std::string identity = dem::run_physics_text(scene.resolved_toml());
   if (dopt.resume && !fs::exists(ckpt))
     throw std::invalid_argument("--resume: no checkpoint " + ckpt.string() +
                                 " (one is written every dem.checkpoint_interval seconds of wall time; this scene "
@@ -286,10 +100,16 @@ int run_dem(const SceneOptions& opt, const DemOptions& dopt) {
               cell.bed().c_l, b.c_l, sys.n_large(), sys.n_small(), sys.particles().size());
   std::printf("  material   d_l = %.4g m  d_s = %.4g m  spread +-%.0f%%  rho = %.0f kg/m^3\n", b.d_l,
               b.d_l / b.size_ratio, 100 * b.spread, b.density);
+  char tangential[96];
+  if (ph.tangential_spring)
+    std::snprintf(tangential, sizeof tangential, "k_t/k_n = %.4g  eta_t/eta_n = %.4g", ph.tangential_stiffness_ratio,
+                  ph.tangential_damping_ratio);
+  else
+    std::snprintf(tangential, sizeof tangential, "viscous tangential (k_t = 0)");
   std::printf("  contacts   t_c = %.3g s%s  e = %.3g  mu = %.3g  %s  dt = t_c/%d = %.3g s  skin = %.3g m\n",
               ph.collision_time, ph.one_stiffness ? " (lightest pair; one k_n for every pair)" : " (every pair)",
               ph.restitution, ph.friction,
-              ph.tangential_spring ? "k_t/k_n = 2/7" : "viscous tangential (k_t = 0)", sys.numerics().steps_per_collision, sys.dt(),
+              tangential, sys.numerics().steps_per_collision, sys.dt(),
               sys.numerics().skin);
   std::printf("  box        L = %.4g m  W = %.4g m  depth ~ %.4g m   P_wall = %.4g Pa (H_w = %.3g m, phi = %.3g)\n",
               b.length, b.width, b.depth, ph.P_wall, spec.overburden_depth, spec.overburden_solid_fraction);
@@ -346,7 +166,7 @@ int run_dem(const SceneOptions& opt, const DemOptions& dopt) {
     last_save = std::chrono::steady_clock::now();
   };
 
-  DemProgress progress(sys.particles().size(), sys.dt());
+  io::PhaseProgress progress("dem ", sys.particles().size(), sys.dt());
   if (cell.phase() == dem::Phase::prepare) {
     cell.prepare(std::ref(progress), hook);
     std::printf("  prepared: Delta = %+.3g d_l, lid at %.4g m\n", sys.spring().delta / b.d_l, sys.lid_z());
@@ -357,7 +177,7 @@ int run_dem(const SceneOptions& opt, const DemOptions& dopt) {
 
   fs::create_directories(dir);
   const fs::path h5 = dir / "dem_run.h5", xdmf = dir / "dem_run.xdmf";
-  write_results(h5, xdmf, scene, cell, r, wall);
+  calibrate::write_dem_run(h5, xdmf, scene.resolved_toml(), command_line(), cell, r, wall);
   fs::remove(ckpt);  // the results supersede it
 
   const auto& q = r.quality;

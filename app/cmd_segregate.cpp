@@ -1,7 +1,7 @@
 // `segflow segregate RUNS... --closure closure.toml [-o DIR]`: the command line of the free-
 // segregation test (validate/free_segregation_test.hpp).
 #include "app/commands.hpp"
-#include "app/progress.hpp"
+#include "io/progress.hpp"
 #include "validate/free_segregation_test.hpp"
 
 #include <memory>
@@ -34,12 +34,12 @@ void register_segregate_commands(CLI::App& app, int& status) {
   cmd->callback([&status] {
     status = run_guarded([] {
       // one progress line per stage of the test, on a terminal rewritten in place
-      std::unique_ptr<ProgressLine> line;
+      std::unique_ptr<io::ProgressLine> line;
       std::string stage;
       return validate::run_free_segregation_test(q, [&](const char* s, double f, const std::string& detail, bool done) {
         if (!line || stage != s) {
           stage = s;
-          line = std::make_unique<ProgressLine>(std::string("  ") + s);
+          line = std::make_unique<io::ProgressLine>(std::string("  ") + s);
         }
         if (done) line->finish(detail);
         else line->update(f, detail);

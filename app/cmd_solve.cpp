@@ -3,19 +3,16 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <optional>
-#include <random>
 #include <sstream>
 
-#include "app/closure_setup.hpp"
 #include "app/commands.hpp"
-#include "app/continuum_setup.hpp"
-#include "app/progress.hpp"
+#include "continuum/fields_file.hpp"
 #include "continuum/flows.hpp"
-#include "continuum/integrate.hpp"
+#include "continuum/prediction.hpp"
+#include "continuum/scene_setup.hpp"
 #include "io/atomic_file.hpp"
-#include "io/h5.hpp"
-#include "io/xdmf.hpp"
+#include "io/closure_setup.hpp"
+#include "io/progress.hpp"
 
 namespace segflow::app {
 
@@ -24,201 +21,14 @@ using namespace continuum;
 
 namespace {
 
-// The uncertainty band of one closure's prediction (continuum/sensitivity.hpp).
-struct Band {
-  ParameterSet parameters;
-  std::vector<std::vector<double>> sigma;   // one standard deviation of c per output
-  std::vector<double> index_sigma;          // of the segregation index per output
-  std::vector<double> index_gradient;       // dS_final/dp_i
-  double index_final = 0.0;                 // S of the final field
-  // Monte Carlo check (--monte-carlo N): the ensemble's standard deviation of the final field and
-  // of its segregation index, from the draws that ran
-  int draws = 0, rejected = 0;
-  std::vector<double> mc_sigma;
-  double mc_index_sigma = 0.0, mc_index_mean = 0.0;
-};
-
-struct Solved {
-  std::string model;
-  Trajectory traj;
-  std::vector<double> index;  // segregation index per output (1D) or of the final field per column (2D)
-  double outflow_index = 0.0; // 2D: of the stream leaving the domain (deposit for the heap)
-  std::optional<Band> band;
-};
-
-// The scalar the report follows: the 1D profile's segregation index, or in 2D that of the outflow
-// (open domains) or of the whole domain (closed: the tumbler).
-double scene_index(const Operator& m, const std::vector<double>& c) {
-  const Grid& g = m.physics().grid;
-  if (g.nx == 1) return segregation_index(c.data(), g.nz);
-  return m.closed_domain() ? domain_segregation_index(m.physics(), c) : outflow_segregation_index(m.physics(), c);
-}
-
-// Draws p ~ N(p_hat, Sigma), solves each, and returns the ensemble's standard deviations of the final field and index.
-// Draws the model refuses (F_l0 < 1, say) are redrawn and counted.
-void monte_carlo(Band& band, const UncertainModel& um, const Numerics& num, const RunPlan& plan,
-                 const std::vector<double>& c0, int draws, std::uint64_t seed) {
-  const ParameterSampler sampler(band.parameters);
-  std::mt19937_64 rng(seed);
-  RunPlan quiet = plan;
-  quiet.sensitivities = nullptr;
-  std::vector<double> sum, sum2;
-  double s_sum = 0.0, s_sum2 = 0.0;
-  ProgressLine line("  monte carlo");
-  while (band.draws < draws) {
-    const std::vector<double> p = sampler.draw(rng);
-    std::optional<Operator> op;
-    try {
-      op.emplace(um.factory(p));
-    } catch (const std::invalid_argument&) {
-      if (++band.rejected > 10 * draws) throw std::runtime_error("monte carlo: the model refuses most draws of its covariance");
-      continue;
-    }
-    const Trajectory t = integrate(*op, num, c0, quiet);
-    const std::vector<double>& c = t.fields.back();
-    if (sum.empty()) sum.assign(c.size(), 0.0), sum2.assign(c.size(), 0.0);
-    for (std::size_t k = 0; k < c.size(); ++k) sum[k] += c[k], sum2[k] += c[k] * c[k];
-    const double S = scene_index(*op, c);
-    s_sum += S;
-    s_sum2 += S * S;
-    ++band.draws;
-    line.update(static_cast<double>(band.draws) / draws, std::to_string(band.draws) + " / " + std::to_string(draws) + " draws");
-  }
-  line.finish(std::to_string(band.draws) + " draws, " + std::to_string(band.rejected) + " redrawn");
-  const double n = band.draws;
-  for (std::size_t k = 0; k < sum.size(); ++k)
-    band.mc_sigma.push_back(std::sqrt(std::max(0.0, (sum2[k] - sum[k] * sum[k] / n) / (n - 1.0))));
-  band.mc_index_mean = s_sum / n;
-  band.mc_index_sigma = std::sqrt(std::max(0.0, (s_sum2 - s_sum * s_sum / n) / (n - 1.0)));
-}
-
-std::vector<double> node_coordinates(const Grid& g) {
-  // 1D columns are drawn one layer-depth wide so ParaView shows a readable strip.
-  const double width = g.nx == 1 ? g.depth : g.length;
-  std::vector<double> xz;
-  for (int i = 0; i <= g.nx; ++i)
-    for (int j = 0; j <= g.nz; ++j) {
-      xz.push_back(width * i / g.nx);
-      xz.push_back(g.zf(j));
-    }
-  return xz;
-}
-
-void write_fields(const fs::path& h5, const io::Scene& scene, const Operator& m, const closures::Closure& cl,
-                  const Solved& s, const ContinuumSetup& setup) {
-  const Grid& g = m.physics().grid;
-  const std::size_t nx = static_cast<std::size_t>(g.nx), nz = static_cast<std::size_t>(g.nz);
-  const std::size_t T = s.traj.times.size();
-  io::H5Writer w(h5);
-  io::write_provenance(w, scene.resolved_toml(), command_line());
-  std::vector<double> xc, zc, xf, zf;
-  for (int i = 0; i < g.nx; ++i) xc.push_back(g.xc(i));
-  for (int i = 0; i <= g.nx; ++i) xf.push_back(g.xf(i));
-  for (int j = 0; j < g.nz; ++j) zc.push_back(g.zc(j));
-  for (int j = 0; j <= g.nz; ++j) zf.push_back(g.zf(j));
-  w.write("/grid/x", xc, "m");
-  w.write("/grid/z", zc, "m");
-  w.write("/grid/x_faces", xf, "m");
-  w.write("/grid/z_faces", zf, "m");
-  w.write("/grid/nodes", node_coordinates(g), "m", {(nx + 1) * (nz + 1), 2});
-  std::vector<double> all;
-  for (const auto& f : s.traj.fields) all.insert(all.end(), f.begin(), f.end());
-  w.write("/fields/c", all, "1", {T, nx, nz});
-  w.write("/fields/time", s.traj.times, "s");
-  w.write("/fields/u", m.physics().u_cell, "m/s", {nx, nz});
-  w.write("/fields/shear_rate", m.physics().shear_rate, "1/s", {nx, nz});
-  if (!m.physics().active.empty()) {  // cells outside the domain (the tumbler's corners)
-    std::vector<std::int64_t> act(m.physics().active.begin(), m.physics().active.end());
-    w.write("/fields/active", act, "1", {nx, nz});
-  }
-  w.write("/series/time", s.traj.times, "s");
-  w.write("/series/mass", s.traj.mass, g.nx == 1 ? "m" : "m^2");
-  w.write("/series/residual", s.traj.residual, "1/s");
-  if (g.nx == 1) {
-    w.write("/series/segregation_index", s.index, "1");
-  } else {
-    // 2D: of the outflow (open domains) or of the whole domain (closed: the tumbler), per output
-    std::vector<double> series;
-    for (const auto& f : s.traj.fields)
-      series.push_back(m.closed_domain() ? domain_segregation_index(m.physics(), f) : outflow_segregation_index(m.physics(), f));
-    w.write("/series/segregation_index", series, "1");
-    w.write("/profiles/x", xc, "m");
-    w.write("/profiles/segregation_index", s.index, "1");
-    w.attribute("/profiles/segregation_index", "outflow_segregation_index", s.outflow_index);
-  }
-  if (s.band) {
-    const Band& b = *s.band;
-    const std::size_t np = b.parameters.size();
-    std::vector<double> sig, sens;
-    for (const auto& f : b.sigma) sig.insert(sig.end(), f.begin(), f.end());
-    for (const auto& f : s.traj.sensitivities.back()) sens.insert(sens.end(), f.begin(), f.end());
-    w.write("/bands/sigma", sig, "1", {T, nx, nz});
-    w.attribute("/bands/sigma", "definition", std::string("first-order standard deviation of c from the parameters' "
-                                                          "covariance: sqrt(s^T Sigma s), s = dc/dp (CVODES)"));
-    w.write("/bands/parameters", b.parameters.names);
-    w.write("/bands/values", b.parameters.values, "1");
-    w.write("/bands/covariance", b.parameters.covariance, "1", {np, np});
-    w.write("/bands/sensitivity", sens, "1", {np, nx, nz});
-    w.attribute("/bands/sensitivity", "definition", std::string("dc/dp_i of the final field, per parameter"));
-    w.write("/bands/index_gradient", b.index_gradient, "1");
-    w.write("/series/segregation_index_sigma", b.index_sigma, "1");
-    if (b.draws > 0) {
-      w.write("/bands/monte_carlo_sigma", b.mc_sigma, "1", {nx, nz});
-      w.attribute("/bands/monte_carlo_sigma", "draws", std::int64_t{b.draws});
-      w.attribute("/bands/monte_carlo_sigma", "redrawn", std::int64_t{b.rejected});
-      w.attribute("/bands/monte_carlo_sigma", "index_sigma", b.mc_index_sigma);
-      w.attribute("/bands/monte_carlo_sigma", "index_mean", b.mc_index_mean);
-    }
-  }
-  w.group("/closure");
-  w.attribute("/closure", "model", std::string(cl.name()));
-  for (const auto& [k, v] : cl.parameters()) w.attribute("/closure", k, v);
-  w.attribute("/closure", "F_l0", cl.limits().F_l0);
-  w.attribute("/closure", "F_s0", cl.limits().F_s0);
-  w.group("/solver");
-  const SolverStats& st = s.traj.stats;
-  w.attribute("/solver", "integrator", std::string(integrator_name(setup.numerics.integrator)));
-  w.attribute("/solver", "reconstruction", std::string(reconstruction_name(setup.numerics.reconstruction)));
-  w.attribute("/solver", "rtol", setup.numerics.rtol);
-  w.attribute("/solver", "atol", setup.numerics.atol);
-  w.attribute("/solver", "steps", std::int64_t{st.steps});
-  w.attribute("/solver", "rhs_evals_explicit", std::int64_t{st.rhs_explicit});
-  w.attribute("/solver", "rhs_evals_implicit", std::int64_t{st.rhs_implicit});
-  w.attribute("/solver", "jacobian_evals", std::int64_t{st.jac_evals});
-  w.attribute("/solver", "linear_setups", std::int64_t{st.lin_setups});
-  w.attribute("/solver", "nonlinear_iterations", std::int64_t{st.nonlin_iters});
-  w.attribute("/solver", "nonlinear_convergence_failures", std::int64_t{st.nonlin_conv_fails});
-  w.attribute("/solver", "error_test_failures", std::int64_t{st.err_test_fails});
-  w.attribute("/solver", "steady", std::int64_t{s.traj.steady});
-  w.attribute("/solver", "method", s.traj.method);  // newton: /fields/time holds 0 and the pseudo time
-  w.attribute("/solver", "mass_drift", s.traj.mass_drift);
-  w.attribute("/solver", "flux_imbalance", s.traj.flux_imbalance);
-  w.attribute("/solver", "closed_domain", std::int64_t{m.closed_domain() ? 1 : 0});  // which of the two balances applies
-  w.attribute("/solver", "wall_seconds", s.traj.wall_seconds);
-  w.attribute("/solver", "sundials_statistics", st.table);
-  w.commit();
-
-  io::XdmfGrid x;
-  x.h5_file = h5.filename().string();
-  x.nx = g.nx;
-  x.nz = g.nz;
-  x.nodes = "/grid/nodes";
-  x.times = s.traj.times;
-  x.fields = {{"c_l", "/fields/c"}};
-  x.static_fields = {{"u", "/fields/u"}, {"shear_rate", "/fields/shear_rate"}};
-  fs::path xdmf = h5;
-  xdmf.replace_extension(".xdmf");
-  io::write_text_atomic(xdmf, io::xdmf_structured_2d(x));
-}
-
 // Each band's final segregation index with its one-sigma error, what each parameter alone
 // contributes (sigma_i |dS/dp_i|), and the Monte Carlo check beside it.
-void print_bands(const std::vector<Solved>& done) {
+void print_bands(const std::vector<Prediction>& done) {
   bool any = false;
-  for (const Solved& s : done) any = any || s.band.has_value();
+  for (const Prediction& s : done) any = any || s.band.has_value();
   if (!any) return;
   std::printf("\n  uncertainty of the final segregation index S (first order, from the parameters' covariance):\n");
-  for (const Solved& s : done) {
+  for (const Prediction& s : done) {
     if (!s.band) continue;
     const Band& b = *s.band;
     std::printf("  %-13s S = %.4f +- %.4f  from", s.model.c_str(), b.index_final, b.index_sigma.back());
@@ -255,7 +65,7 @@ int solve(SceneOptions opt, const std::vector<std::string>& models, const std::s
           std::uint64_t mc_seed) {
   if (!models.empty()) opt.overrides.push_back("closure.models=" + join(models));
   const io::Scene scene = load_scene(opt);
-  const ClosureSetup cs = closures_from_scene(scene, closure_file);
+  const io::ClosureSetup cs = io::closures_from_scene(scene, closure_file);
   const ContinuumSetup setup = continuum_from_scene(scene);
   const fs::path dir = output_dir(opt, scene);
 
@@ -268,14 +78,14 @@ int solve(SceneOptions opt, const std::vector<std::string>& models, const std::s
               : setup.numerics.steady_method == SteadyMethod::newton ? "steady state by Newton-Krylov (pseudo-transient)"
                                                                        : "march to steady state");
 
-  std::vector<Solved> done;
+  std::vector<Prediction> done;
   std::vector<std::unique_ptr<Operator>> models_built;
   for (std::size_t ci = 0; ci < cs.closures.size(); ++ci) {
     const closures::Closure& cl = cs.closures[ci];
     models_built.push_back(std::make_unique<Operator>(build_physics(setup.flow, cl), cl, setup.numerics.reconstruction));
     const Operator& m = *models_built.back();
     const auto c0 = initial_field(m.physics(), setup.initial, setup.flow.c_mean);
-    ProgressLine progress(std::string("  ") + cl.name());
+    io::ProgressLine progress(std::string("  ") + cl.name());
     const double tmax = setup.plan.until_steady ? setup.plan.t_max : setup.plan.output_times.back();
     auto on_output = [&](double t, double, double distance) {
       char buf[96];
@@ -286,41 +96,11 @@ int solve(SceneOptions opt, const std::vector<std::string>& models, const std::s
                               : t / tmax;
       progress.update(std::max(0.0, frac), buf);
     };
-    Solved s;
-    s.model = cl.name();
-    const UncertainModel um = uncertain_model(setup, cl, cs.covariance[ci]);
-    std::optional<ParameterPerturbations> perturbed;
-    RunPlan plan = setup.plan;
-    if (um.parameters.size()) {
-      perturbed.emplace(um.factory, um.parameters);
-      plan.sensitivities = &*perturbed;
-    }
-    s.traj = integrate(m, setup.numerics, c0, plan, on_output);
-    if (perturbed) {
-      Band b;
-      b.parameters = um.parameters;
-      const auto index = [&](const std::vector<double>& c) { return scene_index(m, c); };
-      for (std::size_t t = 0; t < s.traj.fields.size(); ++t) {
-        b.sigma.push_back(standard_deviation(s.traj.sensitivities[t], b.parameters));
-        b.index_gradient = output_gradient(index, s.traj.fields[t], s.traj.sensitivities[t]);
-        b.index_sigma.push_back(standard_deviation(b.index_gradient, b.parameters));
-      }
-      b.index_final = index(s.traj.fields.back());
-      if (mc_draws > 0) monte_carlo(b, um, setup.numerics, setup.plan, c0, mc_draws, mc_seed);
-      s.band = std::move(b);
-    } else if (mc_draws > 0) {
+    Prediction s = predict(m, setup, cl, cs.covariance[ci], MonteCarloPlan{mc_draws, mc_seed}, on_output);
+    if (!s.band && mc_draws > 0)
       std::printf("\n  %s: no uncertain parameter (no fitted errors in the closure file, no transport error): no band, "
                   "no Monte Carlo\n", cl.name());
-    }
     if (s.traj.method.rfind("march after", 0) == 0) std::printf("\n  %s: %s\n", cl.name(), s.traj.method.c_str());
-    const Grid& g = m.physics().grid;
-    if (g.nx == 1)
-      for (const auto& f : s.traj.fields) s.index.push_back(segregation_index(f.data(), g.nz));
-    else
-      s.index = segregation_index_by_column(g, s.traj.fields.back());
-    // a closed 2D domain (the tumbler) has no outflow: its index is over the whole domain
-    s.outflow_index = g.nx > 1 && m.closed_domain() ? domain_segregation_index(m.physics(), s.traj.fields.back())
-                                                     : outflow_segregation_index(m.physics(), s.traj.fields.back());
     done.push_back(std::move(s));
   }
 
@@ -332,7 +112,7 @@ int solve(SceneOptions opt, const std::vector<std::string>& models, const std::s
   csv << "closure,segregation_index,t_final,steady,steps,rhs_evals,jac_evals,mass_drift,flux_imbalance,wall_seconds,"
          "method,segregation_index_sigma\n";
   for (std::size_t k = 0; k < done.size(); ++k) {
-    const Solved& s = done[k];
+    const Prediction& s = done[k];
     const bool one_d = models_built[k]->physics().grid.nx == 1;
     const double S = one_d ? s.index.back() : s.outflow_index;
     const double err = models_built[k]->closed_domain() ? s.traj.mass_drift : s.traj.flux_imbalance;
@@ -351,7 +131,8 @@ int solve(SceneOptions opt, const std::vector<std::string>& models, const std::s
         << "\",";
     if (s.band) csv << s.band->index_sigma.back();
     csv << "\n";
-    write_fields(dir / ("fields_" + s.model + ".h5"), scene, *models_built[k], cs.closures[k], s, setup);
+    write_fields(dir / ("fields_" + s.model + ".h5"), scene.resolved_toml(), command_line(), *models_built[k],
+                 cs.closures[k], s, setup.numerics);
   }
   if (setup.plan.until_steady && setup.numerics.steady_method == SteadyMethod::newton)
     std::printf("  ((newton): solved for the steady state directly; its steps are pseudo steps, with no physical time)\n");
@@ -361,10 +142,10 @@ int solve(SceneOptions opt, const std::vector<std::string>& models, const std::s
               setup.flow.nx > 1 && setup.flow.kinematics != Kinematics::tumbler_2d ? "net boundary flux / inflow at the end"
                                                                                     : "relative mass drift");
   print_bands(done);
-  for (const Solved& s : done) std::printf("\nSUNDIALS statistics, %s closure:\n%s", s.model.c_str(), s.traj.stats.table.c_str());
+  for (const Prediction& s : done) std::printf("\nSUNDIALS statistics, %s closure:\n%s", s.model.c_str(), s.traj.stats.table.c_str());
   io::write_text_atomic(dir / "solve_summary.csv", csv.str());
   std::printf("\nresults: %s\n", dir.string().c_str());
-  for (const Solved& s : done) std::printf("         fields_%s.h5 (+ .xdmf)\n", s.model.c_str());
+  for (const Prediction& s : done) std::printf("         fields_%s.h5 (+ .xdmf)\n", s.model.c_str());
   std::printf("         solve_summary.csv\n");
   return kExitOk;
 }

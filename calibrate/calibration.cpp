@@ -1,13 +1,7 @@
 // The calibration stage: run the sweep's DEM points (skipping those already done for the same
 // scene content), then fit the closures of physics.md section 3 to the points and write
 // calibration.h5 and closure.toml.
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -26,92 +20,12 @@
 #include "io/scene_options.hpp"
 #include "io/version.hpp"
 
-extern char** environ;
-
 namespace segflow::calibrate {
 
 namespace fs = std::filesystem;
 using closures::FitResult;
 using closures::FitSpecies;
 using closures::Model;
-
-namespace {
-
-// Starts `segflow dem` for one point, its output in the point's folder; returns the pid.
-pid_t start_point(const SweepPoint& p, std::int64_t threads) {
-  fs::create_directories(p.dir);
-  io::write_text_atomic(p.dir / "scene.toml", p.scene_text);
-  const std::string exe = io::self_executable(), scene = (p.dir / "scene.toml").string(), out = p.dir.string();
-  const std::string log = (p.dir / "log.txt").string(), th = std::to_string(threads);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  std::vector<std::string> args = {exe, "dem", scene, "-o", out, "--threads", th};
-  // a point killed mid-run (a stopped sweep) continues from its checkpoint instead of restarting,
-  // and its log keeps the first part
-  const bool resume = fs::exists(p.dir / "dem_checkpoint.h5");
-  if (resume) args.push_back("--resume");
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | (resume ? O_APPEND : O_TRUNC), 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) throw std::runtime_error("cannot start " + exe + " for point " + p.dir.string());
-  return pid;
-}
-
-}  // namespace
-
-void run_sweep_points(const std::vector<SweepPoint>& pts, std::int64_t jobs, std::int64_t threads) {
-  std::vector<std::size_t> todo;
-  for (std::size_t k = 0; k < pts.size(); ++k) {
-    if (read_point(pts[k]))
-      std::printf("  run %zu/%zu  R = %g  gammadot = %g  c_l = %g  seed %lld: done before (same scene), skipped\n", k + 1,
-                  pts.size(), pts[k].size_ratio, pts[k].shear_rate, pts[k].c_l, static_cast<long long>(pts[k].seed));
-    else todo.push_back(k);
-  }
-  std::fflush(stdout);
-  std::map<pid_t, std::size_t> running;
-  std::vector<std::string> failed;
-  const auto t0 = std::chrono::steady_clock::now();
-  std::size_t next = 0, finished = 0;
-  while (next < todo.size() || !running.empty()) {
-    while (next < todo.size() && static_cast<std::int64_t>(running.size()) < jobs) {
-      const std::size_t k = todo[next++];
-      running[start_point(pts[k], threads)] = k;
-      std::printf("  run %zu/%zu  R = %g  gammadot = %g  c_l = %g  seed %lld: running (log: %s)\n", k + 1, pts.size(),
-                  pts[k].size_ratio, pts[k].shear_rate, pts[k].c_l, static_cast<long long>(pts[k].seed),
-                  (pts[k].dir / "log.txt").string().c_str());
-      std::fflush(stdout);
-    }
-    int status = 0;
-    const pid_t pid = ::waitpid(-1, &status, 0);
-    if (pid < 0) break;
-    const auto it = running.find(pid);
-    if (it == running.end()) continue;
-    const std::size_t k = it->second;
-    running.erase(it);
-    ++finished;
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const double eta = sweep_time_remaining(wall, finished, todo.size() - finished,
-                                            static_cast<std::size_t>(std::min<std::int64_t>(jobs, static_cast<std::int64_t>(todo.size()))));
-    const auto r = read_point(pts[k]);
-    if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && r) {
-      std::printf("  run %zu/%zu  c_l = %.3f  seed %lld: F_hat_l = %.4f +- %.4f, F_hat_s = %.4f +- %.4f (this run's own "
-                  "error)%s  [%zu/%zu new runs, %.0f s, ETA %.0f s]\n",
-                  k + 1, pts.size(), r->c_l, static_cast<long long>(pts[k].seed), r->F_hat_l, r->se_l, r->F_hat_s, r->se_s,
-                  r->quality_ok ? "" : "  (FAILS quality checks)", finished, todo.size(), wall, eta);
-    } else {
-      failed.push_back(pts[k].dir.string());
-      std::printf("  run %zu/%zu: FAILED (see %s)\n", k + 1, pts.size(), (pts[k].dir / "log.txt").string().c_str());
-    }
-    std::fflush(stdout);
-  }
-  if (!failed.empty())
-    throw std::runtime_error(std::to_string(failed.size()) + " run(s) failed; fix and rerun (finished runs are kept)");
-}
 
 namespace {
 
@@ -420,13 +334,6 @@ void warn_fit(const FitResult& f) {
 }
 
 }  // namespace
-
-
-double sweep_time_remaining(double wall, std::size_t finished, std::size_t remaining, std::size_t jobs) {
-  if (finished == 0 || jobs == 0) return 0.0;
-  const double per_run = wall / static_cast<double>(finished) * static_cast<double>(jobs);
-  return std::ceil(static_cast<double>(remaining) / static_cast<double>(jobs)) * per_run;
-}
 
 int run_calibration(const CalibrationRequest& o) {
   if (o.scene.scene_path.empty()) throw std::invalid_argument("segflow calibrate needs a scene file (e.g. cases/calibrate_R2.toml)");

@@ -26,10 +26,4 @@ struct CalibrationRequest {
 // for bad input before anything is written.
 int run_calibration(const CalibrationRequest& request);
 
-// The wall time still needed when `finished` runs took `wall` seconds with `jobs` running at once and
-// `remaining` are left: wall / finished is already the sweep's time per run with the parallelism in
-// it, so one run lasts jobs times that, and the rest take ceil(remaining / jobs) such rounds (the
-// last round cannot share out fewer runs than cores).
-double sweep_time_remaining(double wall, std::size_t finished, std::size_t remaining, std::size_t jobs);
-
 }  // namespace segflow::calibrate

@@ -1,6 +1,8 @@
-// A finished `segflow dem` run read back from its dem_run.h5: the scene it ran, the protocol that
-// scene resolves to, the particle snapshots, and the results the run measured. Shared by the
-// stages that reduce DEM runs after the fact (free segregation, transport coefficients).
+// dem_run.h5, the file of a finished `segflow dem` run, in one place both ways: written by the run
+// (series, profiles, snapshots, results, quality flags, provenance, and its ParaView sidecar), and
+// read back (the scene it ran, the protocol that scene resolves to, the particle snapshots, the
+// results) by the stages that reduce DEM runs after the fact (calibration points, free
+// segregation, transport coefficients).
 #pragma once
 
 #include <filesystem>
@@ -24,6 +26,12 @@ struct DemRunFile {
   double wall_seconds = 0.0;
   bool quality_ok = false;
 };
+
+// Writes DIR/dem_run.h5 and its XDMF sidecar, each atomically. wall_seconds: the whole run's
+// wall time (preparation, sampling and output included).
+void write_dem_run(const std::filesystem::path& h5, const std::filesystem::path& xdmf, const std::string& resolved_scene,
+                   const std::string& command, const dem::ShearCell& cell, const dem::ShearCellResult& result,
+                   double wall_seconds);
 
 // Throws io::SceneError naming the file when it is not a dem_run.h5 or lacks what is asked for.
 DemRunFile read_dem_run(const std::filesystem::path& path, bool need_snapshots);

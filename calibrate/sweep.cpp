@@ -1,6 +1,12 @@
 #include "calibrate/sweep.hpp"
 
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -8,8 +14,11 @@
 #include <sstream>
 
 #include "dem/scene_spec.hpp"
+#include "io/atomic_file.hpp"
 #include "io/h5.hpp"
 #include "io/scene_schema.hpp"
+
+extern char** environ;
 
 namespace segflow::calibrate {
 
@@ -27,36 +36,6 @@ std::string fnv1a(const std::string& s) {
   char buf[17];
   std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
   return buf;
-}
-
-// Keys of [dem] that say how a run is carried out, not what it computes: changing them must not
-// invalidate finished points.
-bool run_control_key(const std::string& line, const std::string& table) {
-  if (table != "[dem]") return false;
-  for (const char* k : {"checkpoint_interval", "device"}) {
-    const std::size_t n = std::char_traits<char>::length(k);
-    if (line.compare(0, n, k) == 0 && line.size() > n && (line[n] == ' ' || line[n] == '=')) return true;
-  }
-  return false;
-}
-
-// The part of the resolved scene that a DEM run reads: [mixture] and the [dem...] tables, as
-// key = value without the help comments the resolver writes after "  # ". Other tables (closures,
-// continuum, calibrate, output), keys added to them in later versions and reworded help do not
-// change a point and must not invalidate it.
-std::string physics_text(const std::string& resolved) {
-  std::istringstream in(resolved);
-  std::ostringstream out;
-  std::string line, table;
-  bool keep = false;
-  while (std::getline(in, line)) {
-    if (!line.empty() && line[0] == '[') {
-      table = line;
-      keep = line == "[mixture]" || line.rfind("[dem", 0) == 0;
-    }
-    if (keep && !run_control_key(line, table)) out << line.substr(0, line.find("  # ")) << "\n";
-  }
-  return out.str();
 }
 
 std::string fmt(double v) {
@@ -109,7 +88,7 @@ std::vector<SweepPoint> sweep_points(const io::SceneOptions& opt, const fs::path
   return pts;
 }
 
-std::string point_hash(const std::string& resolved_scene) { return fnv1a(physics_text(resolved_scene)); }
+std::string point_hash(const std::string& resolved_scene) { return fnv1a(dem::run_physics_text(resolved_scene)); }
 
 fs::path point_result_file(const SweepPoint& p) { return p.dir / "dem_run.h5"; }
 
@@ -292,6 +271,90 @@ std::vector<closures::ForcePoint> force_points(const std::vector<MeasuredPoint>&
     if (m.small.n > 0 && m.small.sigma > 0.0) pts.push_back({closures::Species::small, m.c_l, m.small.mean, m.small.sigma});
   }
   return pts;
+}
+
+namespace {
+
+// Starts `segflow dem` for one point, its output in the point's folder; returns the pid.
+pid_t start_point(const SweepPoint& p, std::int64_t threads) {
+  fs::create_directories(p.dir);
+  io::write_text_atomic(p.dir / "scene.toml", p.scene_text);
+  const std::string exe = io::self_executable(), scene = (p.dir / "scene.toml").string(), out = p.dir.string();
+  const std::string log = (p.dir / "log.txt").string(), th = std::to_string(threads);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  std::vector<std::string> args = {exe, "dem", scene, "-o", out, "--threads", th};
+  // a point killed mid-run (a stopped sweep) continues from its checkpoint instead of restarting,
+  // and its log keeps the first part
+  const bool resume = fs::exists(p.dir / "dem_checkpoint.h5");
+  if (resume) args.push_back("--resume");
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | (resume ? O_APPEND : O_TRUNC), 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) throw std::runtime_error("cannot start " + exe + " for point " + p.dir.string());
+  return pid;
+}
+
+}  // namespace
+
+double sweep_time_remaining(double wall, std::size_t finished, std::size_t remaining, std::size_t jobs) {
+  if (finished == 0 || jobs == 0) return 0.0;
+  const double per_run = wall / static_cast<double>(finished) * static_cast<double>(jobs);
+  return std::ceil(static_cast<double>(remaining) / static_cast<double>(jobs)) * per_run;
+}
+
+void run_sweep_points(const std::vector<SweepPoint>& pts, std::int64_t jobs, std::int64_t threads) {
+  std::vector<std::size_t> todo;
+  for (std::size_t k = 0; k < pts.size(); ++k) {
+    if (read_point(pts[k]))
+      std::printf("  run %zu/%zu  R = %g  gammadot = %g  c_l = %g  seed %lld: done before (same scene), skipped\n", k + 1,
+                  pts.size(), pts[k].size_ratio, pts[k].shear_rate, pts[k].c_l, static_cast<long long>(pts[k].seed));
+    else todo.push_back(k);
+  }
+  std::fflush(stdout);
+  std::map<pid_t, std::size_t> running;
+  std::vector<std::string> failed;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::size_t next = 0, finished = 0;
+  while (next < todo.size() || !running.empty()) {
+    while (next < todo.size() && static_cast<std::int64_t>(running.size()) < jobs) {
+      const std::size_t k = todo[next++];
+      running[start_point(pts[k], threads)] = k;
+      std::printf("  run %zu/%zu  R = %g  gammadot = %g  c_l = %g  seed %lld: running (log: %s)\n", k + 1, pts.size(),
+                  pts[k].size_ratio, pts[k].shear_rate, pts[k].c_l, static_cast<long long>(pts[k].seed),
+                  (pts[k].dir / "log.txt").string().c_str());
+      std::fflush(stdout);
+    }
+    int status = 0;
+    const pid_t pid = ::waitpid(-1, &status, 0);
+    if (pid < 0) break;
+    const auto it = running.find(pid);
+    if (it == running.end()) continue;
+    const std::size_t k = it->second;
+    running.erase(it);
+    ++finished;
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double eta = sweep_time_remaining(wall, finished, todo.size() - finished,
+                                            static_cast<std::size_t>(std::min<std::int64_t>(jobs, static_cast<std::int64_t>(todo.size()))));
+    const auto r = read_point(pts[k]);
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && r) {
+      std::printf("  run %zu/%zu  c_l = %.3f  seed %lld: F_hat_l = %.4f +- %.4f, F_hat_s = %.4f +- %.4f (this run's own "
+                  "error)%s  [%zu/%zu new runs, %.0f s, ETA %.0f s]\n",
+                  k + 1, pts.size(), r->c_l, static_cast<long long>(pts[k].seed), r->F_hat_l, r->se_l, r->F_hat_s, r->se_s,
+                  r->quality_ok ? "" : "  (FAILS quality checks)", finished, todo.size(), wall, eta);
+    } else {
+      failed.push_back(pts[k].dir.string());
+      std::printf("  run %zu/%zu: FAILED (see %s)\n", k + 1, pts.size(), (pts[k].dir / "log.txt").string().c_str());
+    }
+    std::fflush(stdout);
+  }
+  if (!failed.empty())
+    throw std::runtime_error(std::to_string(failed.size()) + " run(s) failed; fix and rerun (finished runs are kept)");
 }
 
 }  // namespace segflow::calibrate

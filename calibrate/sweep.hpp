@@ -95,6 +95,12 @@ std::optional<PointResult> read_point(const SweepPoint& p);  // nullopt: not don
 // line per start and per finish (with an ETA). Throws if any point failed (finished ones stay).
 void run_sweep_points(const std::vector<SweepPoint>& pts, std::int64_t jobs, std::int64_t threads);
 
+// The wall time still needed when `finished` runs took `wall` seconds with `jobs` running at once and
+// `remaining` are left: wall / finished is already the sweep's time per run with the parallelism in
+// it, so one run lasts jobs times that, and the rest take ceil(remaining / jobs) such rounds (the
+// last round cannot share out fewer runs than cores).
+double sweep_time_remaining(double wall, std::size_t finished, std::size_t remaining, std::size_t jobs);
+
 // The force points of the usable mixtures; sigma is the replica-backed error of each.
 std::vector<closures::ForcePoint> force_points(const std::vector<MeasuredPoint>& points);
 

@@ -19,14 +19,24 @@ double ParameterSet::sigma(std::size_t i) const {
 }
 
 void ParameterSet::add_independent(const std::string& name, double value, double sigma) {
-  const std::size_t m = size();
-  std::vector<double> cov((m + 1) * (m + 1), 0.0);
+  add_correlated({name}, {value}, {sigma * sigma});
+}
+
+void ParameterSet::add_correlated(const std::vector<std::string>& block_names, const std::vector<double>& block_values,
+                                  const std::vector<double>& block_covariance) {
+  const std::size_t m = size(), k = block_values.size(), n = m + k;
+  if (block_names.size() != k || !(block_covariance.empty() || block_covariance.size() == k * k))
+    throw std::invalid_argument("parameter block: " + std::to_string(k) + " values need as many names and a k x k covariance");
+  // [ Sigma  0 ]
+  // [ 0      C ]   (an empty Sigma or C: known exactly)
+  std::vector<double> cov(n * n, 0.0);
   for (std::size_t i = 0; i < m; ++i)
-    for (std::size_t j = 0; j < m; ++j) cov[i * (m + 1) + j] = covariance[i * m + j];
-  cov[m * (m + 1) + m] = sigma * sigma;
+    for (std::size_t j = 0; j < m; ++j) cov[i * n + j] = covariance.empty() ? 0.0 : covariance[i * m + j];
+  for (std::size_t i = 0; i < k; ++i)
+    for (std::size_t j = 0; j < k; ++j) cov[(m + i) * n + m + j] = block_covariance.empty() ? 0.0 : block_covariance[i * k + j];
   covariance = std::move(cov);
-  names.push_back(name);
-  values.push_back(value);
+  names.insert(names.end(), block_names.begin(), block_names.end());
+  values.insert(values.end(), block_values.begin(), block_values.end());
 }
 
 void ParameterSet::validate() const {

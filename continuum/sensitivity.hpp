@@ -35,6 +35,10 @@ struct ParameterSet {
   double sigma(std::size_t i) const;
   // Appends one parameter with no correlation to the others.
   void add_independent(const std::string& name, double value, double sigma);
+  // Appends a block correlated within itself by `block_covariance` (k x k, row-major; empty: known
+  // exactly, a zero band) and not with the parameters already held.
+  void add_correlated(const std::vector<std::string>& block_names, const std::vector<double>& block_values,
+                      const std::vector<double>& block_covariance);
   // Throws std::invalid_argument for a non-square, asymmetric or indefinite covariance.
   void validate() const;
 };

@@ -53,7 +53,6 @@ class Operator {
 
   std::vector<Term> listed_terms() const;
   const TermCounters& counters() const { return counters_; }
-  void reset_counters() const { counters_ = {}; }
 
   double mass(const double* c) const;  // integral of c over the domain [m^2 in 2D, m in 1D]
   // No flux crosses the boundary (segregation and diffusion never do; advection does through any

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <sstream>
 #include <string>
 
 namespace segflow::dem {
@@ -13,7 +14,37 @@ std::string g4(double v) {
   std::snprintf(b, sizeof b, "%.4g", v);
   return b;
 }
+
+// Keys of [dem] that say how a run is carried out, not what it computes: changing them must not
+// invalidate finished points.
+bool run_control_key(const std::string& line, const std::string& table) {
+  if (table != "[dem]") return false;
+  for (const char* k : {"checkpoint_interval", "device"}) {
+    const std::size_t n = std::char_traits<char>::length(k);
+    if (line.compare(0, n, k) == 0 && line.size() > n && (line[n] == ' ' || line[n] == '=')) return true;
+  }
+  return false;
+}
+
 }  // namespace
+
+// The resolver writes help after "  # ". Other tables (closures, continuum, calibrate, output),
+// keys added to them in later versions and reworded help do not change a run and must not
+// invalidate its points or its checkpoint.
+std::string run_physics_text(const std::string& resolved) {
+  std::istringstream in(resolved);
+  std::ostringstream out;
+  std::string line, table;
+  bool keep = false;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line[0] == '[') {
+      table = line;
+      keep = line == "[mixture]" || line.rfind("[dem", 0) == 0;
+    }
+    if (keep && !run_control_key(line, table)) out << line.substr(0, line.find("  # ")) << "\n";
+  }
+  return out.str();
+}
 
 ShearCellSpec shear_cell_spec(const io::Scene& sc) {
   ShearCellSpec s;

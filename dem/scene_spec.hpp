@@ -4,6 +4,8 @@
 // Shared by `segflow dem` and the calibration sweeps, which validate every point before any run.
 #pragma once
 
+#include <string>
+
 #include "dem/shear_cell.hpp"
 #include "io/scene.hpp"
 
@@ -14,5 +16,10 @@ constexpr double kMaxParticles = 2e7;
 
 // Throws io::SceneError naming the key (and its file and line) for settings outside their range.
 ShearCellSpec shear_cell_spec(const io::Scene& scene);
+
+// The part of a resolved scene a DEM run reads ([mixture] and the [dem...] tables, key = value,
+// without the resolver's help comments and the keys that only say how a run is carried out): a
+// run's identity, for resuming its checkpoint and for the content hash of a calibration point.
+std::string run_physics_text(const std::string& resolved_toml);
 
 }  // namespace segflow::dem

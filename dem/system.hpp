@@ -71,7 +71,6 @@ class System {
   bool restoring_spring_acts() const { return effects_.restoring_spring && spring_on_; }
 
   double time() const { return st_.time; }
-  void set_time(double t) { st_.time = t; }
   double dt() const { return law_.dt; }
   const ContactLaw& law() const { return law_; }
   // An accelerated state's host copy is read as it is: synchronize() or synchronize_state() bring
@@ -82,11 +81,9 @@ class System {
   std::size_t size() const { return bed_.n_l + bed_.n_s; }  // particles (no synchronization needed)
   void refresh();  // rebuild the list and re-evaluate forces after outside changes (no history update)
   const NeighborList& neighbors() const { require_list(); return nl_; }
-  NeighborList& neighbors_mutable() { synchronize(); return nl_; }
   const Box& box() const { return box_; }
   const Effects& effects() const { return effects_; }
   const Physics& physics() const { return phys_; }
-  Physics& physics_mutable() { return phys_; }
   const Numerics& numerics() const { return num_; }
   // steps is always current; touching and neighbor_builds are as of the last synchronize() when an
   // accelerator runs the system.
@@ -120,7 +117,6 @@ class System {
   double mean_mass(Species s) const { return s == kLarge ? bed_.mbar_l : bed_.mbar_s; }
   double total_mass() const { return bed_.mbar_l * static_cast<double>(bed_.n_l) + bed_.mbar_s * static_cast<double>(bed_.n_s); }  // M [kg]
   const SpringForces& spring() const { require_state(); return st_.spring; }
-  double species_height(Species s) const { require_state(); return s == kLarge ? st_.Z_l : st_.Z_s; }
 
   double kinetic_energy() const;  // translational + rotational [J]
   Vec3 momentum() const;          // [kg m/s]

@@ -1,5 +1,5 @@
-# io: scene files (schema + loader), atomic files, the HDF5 results layer, closure files.
-add_library(segflow_io atomic_file.cpp scene.cpp scene_schema.cpp scene_options.cpp h5.cpp closure_io.cpp drag_io.cpp xdmf.cpp
+# io: scene files (schema + loader), atomic files, the HDF5 results layer, closure files, progress lines.
+add_library(segflow_io atomic_file.cpp scene.cpp scene_schema.cpp scene_options.cpp h5.cpp closure_io.cpp drag_io.cpp xdmf.cpp progress.cpp closure_setup.cpp
             ${SEGFLOW_VERSION_CPP})
 add_dependencies(segflow_io segflow_version_stamp)
 target_include_directories(segflow_io PUBLIC ${PROJECT_SOURCE_DIR})

@@ -7,7 +7,7 @@ target_link_libraries(segflow_test_main PUBLIC Catch2::Catch2)
 add_executable(segflow_tests
   closures/test_closures.cpp closures/test_fit.cpp closures/test_statistics.cpp closures/test_drag.cpp calibrate/test_replicas.cpp calibrate/test_coverage.cpp calibrate/test_extrapolation.cpp calibrate/test_stationarity.cpp
   io/test_scene.cpp io/test_h5.cpp io/test_closure_io.cpp io/test_drag_io.cpp
-  app/test_cli.cpp app/test_transport.cpp app/test_calibrate.cpp app/test_report.cpp app/test_steady_solver.cpp app/test_uncertainty.cpp)
+  app/test_cli.cpp app/test_transport.cpp app/test_calibrate.cpp app/test_report.cpp app/test_solve_cli.cpp)
 target_link_libraries(segflow_tests PRIVATE segflow_test_main segflow_app segflow_calibrate segflow_dem segflow_io segflow_closures Catch2::Catch2)
 target_compile_definitions(segflow_tests PRIVATE
   SEGFLOW_BIN="$<TARGET_FILE:segflow>" SEGFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -19,8 +19,11 @@ segflow_target_defaults(segflow_tests)
 # A build without MPI reports the mpirun test as skipped, never as passed.
 catch_discover_tests(segflow_tests PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED: segflow was built without MPI")
 
-add_executable(segflow_continuum_tests continuum/test_continuum.cpp continuum/test_hard_cases.cpp continuum/test_tumbler.cpp)
-target_link_libraries(segflow_continuum_tests PRIVATE segflow_test_main segflow_continuum segflow_closures Catch2::Catch2)
+add_executable(segflow_continuum_tests continuum/test_continuum.cpp continuum/test_hard_cases.cpp continuum/test_tumbler.cpp
+  continuum/test_steady_solver.cpp continuum/test_uncertainty.cpp)
+target_link_libraries(segflow_continuum_tests PRIVATE segflow_test_main segflow_continuum segflow_continuum_scene segflow_closures Catch2::Catch2)
+target_include_directories(segflow_continuum_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(segflow_continuum_tests PRIVATE SEGFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 segflow_target_defaults(segflow_continuum_tests)
 catch_discover_tests(segflow_continuum_tests)
 

@@ -320,20 +320,6 @@ struct TransportInputs {
   double t_initial = 0.0;
 };
 
-// Appends a block of parameters with their covariance (empty: errors-free, a zero band).
-void append_block(ParameterSet& P, const std::vector<std::string>& names, const std::vector<double>& values,
-                  const std::vector<double>& cov) {
-  const std::size_t m = P.values.size(), k = values.size(), n = m + k;
-  std::vector<double> C(n * n, 0.0);
-  for (std::size_t i = 0; i < m; ++i)
-    for (std::size_t j = 0; j < m; ++j) C[i * n + j] = P.covariance.empty() ? 0.0 : P.covariance[i * m + j];
-  for (std::size_t i = 0; i < k; ++i)
-    for (std::size_t j = 0; j < k; ++j) C[(m + i) * n + m + j] = cov.empty() ? 0.0 : cov[i * k + j];
-  P.names.insert(P.names.end(), names.begin(), names.end());
-  P.values.insert(P.values.end(), values.begin(), values.end());
-  P.covariance = std::move(C);
-}
-
 Prediction predict(const Setting& st, double c_mean, const closures::Closure& closure, const std::vector<double>& cov,
                    Drag drag, const TransportInputs& tp, double t_end) {
   FlowSpec f;
@@ -367,13 +353,13 @@ Prediction predict(const Setting& st, double c_mean, const closures::Closure& cl
       names.push_back(fitted[i].first);
       values.push_back(fitted[i].second);
     }
-    append_block(P, names, values, cov);
+    P.add_correlated(names, values, cov);
   }
   const std::size_t nd = drag == Drag::measured ? f.measured_drag.coefficients.size() : 0;
   if (nd) {
     std::vector<std::string> names;
     for (closures::DragTerm t : f.measured_drag.terms) names.push_back(std::string("c_d[") + closures::drag_term_name(t) + "]");
-    append_block(P, names, f.measured_drag.coefficients, f.measured_drag.covariance);
+    P.add_correlated(names, f.measured_drag.coefficients, f.measured_drag.covariance);
   }
   const std::size_t nD = tp.D_z.empty() ? 1 : tp.D_z.size();
   if (tp.D_z.empty()) {

@@ -14,7 +14,7 @@ import sys
 # who may include whom (each folder may include itself); tests/ may include anything
 ALLOWED = {
     "closures": set(),
-    "continuum": {"closures"},
+    "continuum": {"closures", "io"},  # the scene -> solver mapping, predictions and the fields file only
     "io": {"closures"},
     "dem": {"io"},  # the scene's effect names, the scene -> shear-cell mapping and checkpoints (files)
     "calibrate": {"closures", "dem", "io"},

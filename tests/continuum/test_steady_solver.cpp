@@ -7,8 +7,8 @@
 #include <cmath>
 #include <functional>
 
-#include "app/continuum_setup.hpp"
-#include "app/closure_setup.hpp"
+#include "continuum/scene_setup.hpp"
+#include "io/closure_setup.hpp"
 #include "continuum/flows.hpp"
 #include "continuum/integrate.hpp"
 #include "io/scene_options.hpp"
@@ -27,8 +27,8 @@ Trajectory solve_case(const std::string& case_file, std::vector<std::string> ove
   overrides.push_back("closure.models=[\"tanh\"]");
   opt.overrides = overrides;
   const io::Scene scene = io::load_scene(opt);
-  const app::ClosureSetup cs = app::closures_from_scene(scene, "");
-  const app::ContinuumSetup setup = app::continuum_from_scene(scene);
+  const io::ClosureSetup cs = io::closures_from_scene(scene, "");
+  const ContinuumSetup setup = continuum_from_scene(scene);
   const closures::Closure& cl = cs.closures.front();
   const Operator m(build_physics(setup.flow, cl), cl, setup.numerics.reconstruction);
   Numerics num = setup.numerics;
@@ -169,6 +169,6 @@ TEST_CASE("IMEX: the scene chooses the implicit terms; every split reaches the s
   io::SceneOptions bad;
   bad.scene_path = std::string(SEGFLOW_SOURCE_DIR) + "/cases/chute_1d.toml";
   bad.overrides = {"continuum.solver.implicit_terms=[\"advection\"]"};
-  CHECK_THROWS_WITH(app::continuum_from_scene(io::load_scene(bad)),
+  CHECK_THROWS_WITH(continuum_from_scene(io::load_scene(bad)),
                     Catch::Contains("continuum.solver.implicit_terms") && Catch::Contains("does not list"));
 }

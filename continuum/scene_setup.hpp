@@ -1,4 +1,6 @@
-// From a scene to the continuum solver's inputs: flow, numerics and run plan.
+// From a scene to the continuum solver's inputs: flow, numerics and run plan, and what a
+// prediction is uncertain in. The continuum's one door to the scene layer (io/): the solver
+// itself (segflow_continuum) knows nothing of scene files.
 #pragma once
 
 #include "continuum/flows.hpp"
@@ -6,13 +8,13 @@
 #include "continuum/integrate.hpp"
 #include "io/scene.hpp"
 
-namespace segflow::app {
+namespace segflow::continuum {
 
 struct ContinuumSetup {
-  continuum::FlowSpec flow;
-  continuum::Numerics numerics;
-  continuum::RunPlan plan;
-  continuum::InitialState initial = continuum::InitialState::uniform;
+  FlowSpec flow;
+  Numerics numerics;
+  RunPlan plan;
+  InitialState initial = InitialState::uniform;
   // Standard errors of the transport coefficients (0: taken as exact).
   double lueptow_coefficient_error = 0.0, diffusion_coefficient_error = 0.0;
   // continuum.drag = "measured": the drag closure's coefficients carry their covariance into the band
@@ -26,10 +28,10 @@ ContinuumSetup continuum_from_scene(const io::Scene& scene);
 // covariance (Closure::parameters() order; none when `closure_covariance` is empty), then the
 // transport coefficients given an error; and the operator rebuilt at any of their values.
 struct UncertainModel {
-  continuum::ParameterSet parameters;  // empty: the prediction has no band
-  continuum::OperatorFactory factory;
+  ParameterSet parameters;  // empty: the prediction has no band
+  OperatorFactory factory;
 };
 UncertainModel uncertain_model(const ContinuumSetup& setup, const closures::Closure& closure,
                                const std::vector<double>& closure_covariance);
 
-}  // namespace segflow::app
+}  // namespace segflow::continuum

@@ -8,7 +8,7 @@
 #include "closures/closure.hpp"
 #include "io/scene.hpp"
 
-namespace segflow::app {
+namespace segflow::io {
 
 struct ClosureSetup {
   double R = 1.0;
@@ -20,6 +20,6 @@ struct ClosureSetup {
 };
 
 // Throws io::SceneError for inconsistent keys (naming the key) or a bad closure file.
-ClosureSetup closures_from_scene(const io::Scene& scene, const std::string& closure_file = "");
+ClosureSetup closures_from_scene(const Scene& scene, const std::string& closure_file = "");
 
-}  // namespace segflow::app
+}  // namespace segflow::io

@@ -5,9 +5,11 @@
 #pragma once
 
 #include <chrono>
+#include <cstddef>
+#include <memory>
 #include <string>
 
-namespace segflow::app {
+namespace segflow::io {
 
 class ProgressLine {
  public:
@@ -25,4 +27,22 @@ class ProgressLine {
   Clock::time_point start_, last_;
 };
 
-}  // namespace segflow::app
+// The progress of a run in phases of simulated time (a DEM run's preparation and shear): a
+// ProgressLine per phase with the simulated time, steps/s and particle-steps/s since the phase
+// began in this process. Called with (phase, t, t_end); the call with t >= t_end closes the phase.
+class PhaseProgress {
+ public:
+  PhaseProgress(std::string prefix, std::size_t particles, double dt)
+      : prefix_(std::move(prefix)), n_(static_cast<double>(particles)), dt_(dt) {}
+  void operator()(const char* phase, double t, double t_end);
+
+ private:
+  std::string detail(double t, double t_end) const;
+  std::string prefix_;
+  double n_, dt_;
+  std::unique_ptr<ProgressLine> line_;
+  std::string phase_, finished_;
+  double t0_ = 0.0;
+};
+
+}  // namespace segflow::io

@@ -10,8 +10,8 @@
 #include <random>
 #include <sstream>
 
-#include "app/closure_setup.hpp"
-#include "app/continuum_setup.hpp"
+#include "continuum/scene_setup.hpp"
+#include "io/closure_setup.hpp"
 #include "continuum/flows.hpp"
 #include "continuum/integrate.hpp"
 #include "continuum/sensitivity.hpp"
@@ -27,8 +27,8 @@ namespace {
 const std::string kClosure = std::string(SEGFLOW_SOURCE_DIR) + "/calibrate/data/closure_R2.toml";
 
 struct Case {
-  app::ContinuumSetup setup;
-  app::UncertainModel model;
+  ContinuumSetup setup;
+  UncertainModel model;
   closures::Closure closure = closures::Closure::monodisperse();
 };
 
@@ -40,9 +40,9 @@ Case chute(std::vector<std::string> overrides) {
                                      "continuum.lueptow_coefficient_error=0.03"});
   opt.overrides = overrides;
   const io::Scene scene = io::load_scene(opt);
-  const app::ClosureSetup cs = app::closures_from_scene(scene, kClosure);
-  Case c{app::continuum_from_scene(scene), {}, cs.closures.front()};
-  c.model = app::uncertain_model(c.setup, c.closure, cs.covariance.front());
+  const io::ClosureSetup cs = io::closures_from_scene(scene, kClosure);
+  Case c{continuum_from_scene(scene), {}, cs.closures.front()};
+  c.model = uncertain_model(c.setup, c.closure, cs.covariance.front());
   return c;
 }
 
@@ -261,96 +261,6 @@ TEST_CASE("uncertainty: Monte Carlo draws agree with the first-order band where 
   CHECK(nonlinear >= 2);
 }
 
-TEST_CASE("uncertainty: no covariance, no band", "[continuum][uncertainty][cli]") {
-  namespace fs = std::filesystem;
-  const fs::path dir = segflow::testing::fresh_dir("band");
-  const fs::path closure = dir / "no_errors.toml";
-  {
-    std::ofstream f(closure);
-    f << "[closure]\nmodel = \"tanh\"\n[tanh]\nF_l0 = 1.84\nF_s0 = 0.06\n";
-  }
-  const std::string chute = std::string(SEGFLOW_SOURCE_DIR) + "/cases/chute_1d.toml";
-  const std::string base = std::string(SEGFLOW_BIN) + " solve " + chute + " --models tanh --set continuum.solver.cells_z=40";
-  REQUIRE(segflow::testing::run_command(base + " --closure " + closure.string() + " -o " + (dir / "none").string()).status == 0);
-  CHECK_FALSE(io::H5Reader(dir / "none" / "fields_tanh.h5").exists("/bands"));
-  REQUIRE(segflow::testing::run_command(base + " --closure " + kClosure + " -o " + (dir / "fitted").string()).status == 0);
-  const io::H5Reader r(dir / "fitted" / "fields_tanh.h5");
-  REQUIRE(r.exists("/bands/sigma"));
-  const auto sigma = r.doubles("/bands/sigma");
-  CHECK(max_abs_of(sigma) > 0.0);
-  for (double v : sigma) CHECK(std::isfinite(v));
-  // errors of zero: a band, and it is zero everywhere
-  {
-    std::ofstream f(dir / "zero.toml");
-    f << "[closure]\nmodel = \"tanh\"\n[tanh]\nF_l0 = 1.84\nF_l0_error = 0.0\nF_s0 = 0.06\nF_s0_error = 0.0\n"
-         "covariance = 0.0\n";
-  }
-  REQUIRE(segflow::testing::run_command(base + " --closure " + (dir / "zero.toml").string() + " -o " + (dir / "zero").string())
-              .status == 0);
-  const io::H5Reader z(dir / "zero" / "fields_tanh.h5");
-  REQUIRE(z.exists("/bands/sigma"));
-  CHECK(max_abs_of(z.doubles("/bands/sigma")) == 0.0);
-  CHECK(max_abs_of(z.doubles("/series/segregation_index_sigma")) == 0.0);
-  // the report draws a band only where the fields carry one
-  REQUIRE(segflow::testing::run_command(std::string(SEGFLOW_BIN) + " report " + (dir / "none").string() + " " +
-                                        (dir / "fitted").string() + " -o " + (dir / "report").string() + " -q")
-              .status == 0);
-  const io::H5Reader rep(dir / "report" / "report_data.h5");
-  bool with = false, without = false;
-  for (const std::string& k : rep.children("/continuum")) {
-    const std::string g = "/continuum/" + k + "/runs/tanh";
-    (rep.exists(g + "/band_sigma") ? with : without) = true;
-  }
-  CHECK(with);
-  CHECK(without);
-  // a covariance in the file that no correlation can have is refused, naming the key
-  {
-    std::ofstream f(closure);
-    f << "[closure]\nmodel = \"tanh\"\n[tanh]\nF_l0 = 1.84\nF_l0_error = 0.04\nF_s0 = 0.06\nF_s0_error = 0.02\n"
-         "covariance = 0.001\n";
-  }
-  const auto bad = segflow::testing::run_command(base + " --closure " + closure.string() + " -o " + (dir / "bad").string());
-  CHECK(bad.status != 0);
-  CHECK_THAT(bad.output, Catch::Contains("tanh.covariance"));
-}
-
-TEST_CASE("segregate: the shipped DEM profiles give back the shipped ranking; a force-meter run is refused",
-          "[segregate][cli]") {
-  namespace fs = std::filesystem;
-  const fs::path dir = segflow::testing::fresh_dir("segregate");
-  const fs::path data = fs::path(SEGFLOW_SOURCE_DIR) / "calibrate" / "data" / "free_segregation_R2";
-  // the shipped comparison's own inputs: the measured drag and D(z) of the transport dataset
-  const fs::path transport = fs::path(SEGFLOW_SOURCE_DIR) / "calibrate" / "data" / "transport_R2";
-  const auto run = segflow::testing::run_command(std::string(SEGFLOW_BIN) + " segregate " +
-                                                 (data / "dem_profiles.h5").string() + " --closure " + kClosure +
-                                                 " --drag " + (transport / "drag.toml").string() + " --transport " +
-                                                 (transport / "transport.h5").string() + " -o " + dir.string());
-  INFO(run.output);
-  REQUIRE(run.status == 0);
-  const io::H5Reader shipped(data / "comparison.h5"), again(dir / "comparison.h5");
-  for (const std::string& p : shipped.children("/predictions")) {
-    INFO(p);
-    const std::string g = "/predictions/" + p;
-    CHECK(again.attribute_int(g, "rank") == shipped.attribute_int(g, "rank"));
-    CHECK(again.attribute_double(g, "profile_rms_error") ==
-          Approx(shipped.attribute_double(g, "profile_rms_error")).epsilon(1e-4));  // the solves agree to ~rtol
-  }
-  // a bed held mixed by the spring during shear did not segregate freely: refused, naming the key
-  const fs::path meter = dir / "meter";
-  REQUIRE(segflow::testing::run_command(std::string(SEGFLOW_BIN) + " dem " + SEGFLOW_SOURCE_DIR +
-                                        "/cases/shear_cell_quick.toml --set dem.box.length=4 --set dem.box.width=3 "
-                                        "--set dem.box.depth=3 --set dem.run.settle_time=0.01 --set dem.run.shear_time=0.05 "
-                                        "--set dem.run.average_start=0.02 --set dem.run.snapshot_interval=0.01 --threads 1 -o " +
-                                        meter.string())
-              .status == 0);
-  const auto bad = segflow::testing::run_command(std::string(SEGFLOW_BIN) + " segregate " + (meter / "dem_run.h5").string() +
-                                                 " " + (meter / "dem_run.h5").string() + " --closure " + kClosure +
-                                                 " -o " + (dir / "bad").string());
-  CHECK(bad.status == 2);
-  CHECK_THAT(bad.output, Catch::Contains("dem.restoring_spring.acts"));
-  CHECK_FALSE(fs::exists(dir / "bad"));
-}
-
 TEST_CASE("measured drag: its coefficients carry their covariance into the band, CVODES agrees with difference "
           "quotients, and a zero covariance gives a zero band from that source",
           "[continuum][uncertainty][drag]") {
@@ -365,9 +275,9 @@ TEST_CASE("measured drag: its coefficients carry their covariance into the band,
                      "continuum.solver.end_time=5.0", "continuum.solver.outputs=5", "continuum.drag=\"measured\"",
                      "continuum.drag_file=\"" + drag_file + "\"", "continuum.top_pressure=471", "continuum.depth=0.0335"};
     const io::Scene scene = io::load_scene(opt);
-    const app::ClosureSetup cs = app::closures_from_scene(scene, kClosure);
-    Case c{app::continuum_from_scene(scene), {}, cs.closures.front()};
-    c.model = app::uncertain_model(c.setup, c.closure, {});  // the drag's errors only
+    const io::ClosureSetup cs = io::closures_from_scene(scene, kClosure);
+    Case c{continuum_from_scene(scene), {}, cs.closures.front()};
+    c.model = uncertain_model(c.setup, c.closure, {});  // the drag's errors only
     return c;
   };
   Case c = shear_cell(shipped);

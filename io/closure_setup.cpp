@@ -1,11 +1,11 @@
-#include "app/closure_setup.hpp"
+#include "io/closure_setup.hpp"
 
 #include <cmath>
 
 #include "closures/intruder.hpp"
 #include "io/closure_io.hpp"
 
-namespace segflow::app {
+namespace segflow::io {
 
 using closures::Closure;
 using closures::Model;
@@ -73,4 +73,4 @@ ClosureSetup closures_from_scene(const io::Scene& scene, const std::string& clos
   return out;
 }
 
-}  // namespace segflow::app
+}  // namespace segflow::io

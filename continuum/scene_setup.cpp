@@ -1,4 +1,4 @@
-#include "app/continuum_setup.hpp"
+#include "continuum/scene_setup.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,9 +6,7 @@
 
 #include "io/drag_io.hpp"
 
-namespace segflow::app {
-
-using namespace continuum;
+namespace segflow::continuum {
 
 ContinuumSetup continuum_from_scene(const io::Scene& s) {
   ContinuumSetup out;
@@ -123,7 +121,7 @@ ContinuumSetup continuum_from_scene(const io::Scene& s) {
 UncertainModel uncertain_model(const ContinuumSetup& setup, const closures::Closure& closure,
                                const std::vector<double>& closure_covariance) {
   UncertainModel u;
-  continuum::ParameterSet& p = u.parameters;
+  ParameterSet& p = u.parameters;
   const auto fitted = closure.parameters();
   const std::size_t m = fitted.size();
   if (!closure_covariance.empty()) {
@@ -141,16 +139,9 @@ UncertainModel uncertain_model(const ContinuumSetup& setup, const closures::Clos
                                  ? setup.flow.measured_drag.coefficients.size()
                                  : 0;
   if (n_drag) {
-    const std::size_t m0 = p.size(), n = m0 + n_drag;
-    std::vector<double> C(n * n, 0.0);
-    for (std::size_t i = 0; i < m0; ++i)
-      for (std::size_t j = 0; j < m0; ++j) C[i * n + j] = p.covariance[i * m0 + j];
-    for (std::size_t i = 0; i < n_drag; ++i) {
-      p.names.push_back(std::string("c_d[") + closures::drag_term_name(setup.flow.measured_drag.terms[i]) + "]");
-      p.values.push_back(setup.flow.measured_drag.coefficients[i]);
-      for (std::size_t j = 0; j < n_drag; ++j) C[(m0 + i) * n + m0 + j] = setup.flow.measured_drag.covariance[i * n_drag + j];
-    }
-    p.covariance = std::move(C);
+    std::vector<std::string> names;
+    for (closures::DragTerm t : setup.flow.measured_drag.terms) names.push_back(std::string("c_d[") + closures::drag_term_name(t) + "]");
+    p.add_correlated(names, setup.flow.measured_drag.coefficients, setup.flow.measured_drag.covariance);
   }
   const bool lueptow = setup.lueptow_coefficient_error > 0.0, diffusion = setup.diffusion_coefficient_error > 0.0;
   if (lueptow) p.add_independent("lueptow_coefficient", setup.flow.lueptow_coefficient, setup.lueptow_coefficient_error);
@@ -172,4 +163,4 @@ UncertainModel uncertain_model(const ContinuumSetup& setup, const closures::Clos
   return u;
 }
 
-}  // namespace segflow::app
+}  // namespace segflow::continuum

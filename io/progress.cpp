@@ -1,11 +1,11 @@
-#include "app/progress.hpp"
+#include "io/progress.hpp"
 
 #include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
 
-namespace segflow::app {
+namespace segflow::io {
 
 ProgressLine::ProgressLine(std::string label)
     : label_(std::move(label)), tty_(::isatty(::fileno(stdout)) == 1), every_(std::getenv("CI") ? 30.0 : 5.0),
@@ -31,4 +31,32 @@ void ProgressLine::print(double fraction, const std::string& detail, bool final)
   last_ = Clock::now();
 }
 
-}  // namespace segflow::app
+void PhaseProgress::operator()(const char* phase, double t, double t_end) {
+  if (!line_ && finished_ == phase) return;  // the closing call after a line already finished
+  if (!line_ || phase_ != phase) {
+    if (line_) line_->finish(detail(t_end, t_end));
+    phase_ = phase;
+    line_ = std::make_unique<ProgressLine>(prefix_ + phase);
+    t0_ = t;
+  }
+  const double frac = t_end > t0_ ? (t - t0_) / (t_end - t0_) : 1.0;
+  if (t >= t_end) {
+    line_->finish(detail(t, t_end));
+    line_.reset();
+    finished_ = phase_;
+    phase_.clear();
+  } else {
+    line_->update(frac, detail(t, t_end));
+  }
+}
+
+std::string PhaseProgress::detail(double t, double t_end) const {
+  const double wall = line_->elapsed();
+  const double rate = wall > 0 ? (t - t0_) / dt_ / wall : 0.0;
+  char b[160];
+  std::snprintf(b, sizeof b, "t = %7.3f / %.3f s   %8.0f steps/s   %6.2f M particle-steps/s", t, t_end, rate,
+                rate * n_ / 1e6);
+  return b;
+}
+
+}  // namespace segflow::io
