@@ -1,7 +1,7 @@
 // An accelerator advances a System's state somewhere else (the CUDA backend, dem/cuda/): System
 // owns it, hands it each step, and brings its own host copy of the state up to date only when a
 // caller reads that state (synchronize()). The physics is the same kernels either way: an
-// accelerator calls contact.hpp, effects.hpp and integrator.hpp on its own data layout.
+// accelerator calls contact.hpp, effects.hpp and particle_steps.hpp on its own data layout.
 #pragma once
 
 #include <cstddef>
@@ -13,14 +13,18 @@ namespace segflow::dem {
 
 class System;
 struct StepInputs;
+struct StepState;
 struct Timers;
 
 class Accelerator {
  public:
   virtual ~Accelerator() = default;
   // One step (step_driver.hpp) of the accelerator's state with the System's parameters of this
-  // step, its phases timed into `timers`. The System counts the step and advances its clock itself.
+  // step, its phases timed into `timers`.
   virtual void step(const StepInputs& in, Timers& timers) = 0;
+  // The step state where it is advanced (host memory: the clock and the counters are current
+  // without a download; the lid and the heights as of the last step).
+  virtual const StepState& state() const = 0;
   // Writes the state (particles in the accelerator's order, lid, species heights, spring,
   // counters, rebuild state) into `host`; with_list also the half neighbour list with its springs.
   virtual void download(System& host, bool with_list) = 0;

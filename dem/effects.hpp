@@ -23,7 +23,7 @@
 //   walls              flat frictional bottom at z = 0 (fixed) and a massive flat top wall
 //                      at z = H, free in z under the overburden P_wall = rho phi g H_w and
 //                      moving in x at U = gammadot H. Particle-wall contacts use the contact
-//                      law with m_eff = m_k (contact.hpp); wall_contact() below.
+//                      law with m_eff = m_k (contact.hpp); touching_wall_contact() below.
 #pragma once
 
 #include <cmath>
@@ -71,28 +71,16 @@ SEGFLOW_HD DriveForces species_drive(double alpha, double g, double mbar_l, doub
 // xi: the particle's tangential spring with that wall.
 //
 // touching_wall_contact: gap = z - z_wall, the signed distance of the centre from the wall plane,
-// |gap| < r assumed (the CPU's batched wall pass calls it on contacts it has found touching).
+// |gap| < r assumed (touches_wall() found it touching).
 SEGFLOW_HD ContactResult touching_wall_contact(const ContactLaw& law, double gap, double r, Vec3 v_half, Vec3 w_half,
                                                Vec3 v_full, Vec3 w_full, double mass, Vec3& xi, bool update_history) {
   return contact_force(law, Vec3{0.0, 0.0, gap}, std::fabs(gap), r, 0.0, ContactVelocity{v_half, r * w_half},
                        ContactVelocity{v_full, r * w_full}, Vec3{0.0, 0.0, v_half.z}, mass, xi, update_history);
 }
 SEGFLOW_HD bool touches_wall(double z, double z_wall, double r) { return std::fabs(z - z_wall) < r; }
-// wall_contact: returns false when not touching (and clears xi: the contact opened).
-SEGFLOW_HD bool wall_contact(const ContactLaw& law, double z, double z_wall, double r, Vec3 v_half, Vec3 w_half,
-                             Vec3 v_full, Vec3 w_full, double mass, Vec3& xi, bool update_history,
-                             ContactResult& out) {
-  if (!touches_wall(z, z_wall, r)) {
-    xi = Vec3{0.0, 0.0, 0.0};
-    return false;
-  }
-  out = touching_wall_contact(law, z - z_wall, r, v_half, w_half, v_full, w_full, mass, xi, update_history);
-  return true;
-}
 
-// The body effects and both walls on one particle: the per-particle part of every force
-// evaluation, shared by the CPU loop (system.cpp) and the CUDA engine (cuda/engine.hpp). Only the
-// listed effects contribute; the wall springs are the particle's own (updated when asked).
+// The step's body effects and the lid's motion, the same on every backend (step_driver.hpp makes
+// it once per force evaluation). Only the listed effects contribute.
 struct BodyForces {
   bool gravity = false, shear_stabilizer = false, restoring_spring = false, species_drive = false, walls = false;
   double g = 0.0, K_s = 0.0, shear_rate = 0.0;  // [m/s^2], [N s/m], [1/s]
@@ -126,63 +114,20 @@ SEGFLOW_HD BodyForces make_body_forces(bool gravity, bool stabilizer, bool sprin
   return B;
 }
 
-struct ParticleForce {
-  Vec3 f, t;      // force [N] and torque [N m] on the particle
-  double lid_fz;  // z force of this particle on the lid [N]
-};
+// K_s,k = K_s + m_k / tau_s: one gain for every particle, or mass-scaled, or both [N s/m].
+SEGFLOW_HD double stabilizer_gain(double K_s, double K_s_per_mass, double mass) { return K_s + K_s_per_mass * mass; }
+// A force that is one value for every large particle and another for every small one.
+SEGFLOW_HD double species_force(bool large, double on_large, double on_small) { return large ? on_large : on_small; }
 
-// The listed body effects on one particle (no torque).
+// The listed body effects on one particle (no torque). The CUDA engine adds them per particle;
+// the CPU runs each effect as a loop of its own (so each vectorizes) over the same functions.
 SEGFLOW_HD Vec3 body_forces(const BodyForces& B, bool large, double mass, double z, double pv_x) {
   double fx = 0.0, fy = 0.0, fz = 0.0;
   if (B.gravity) fz += gravity_force_z(mass, B.g);
-  if (B.shear_stabilizer) fx += shear_stabilizer_force_x(B.K_s + B.K_s_per_mass * mass, B.shear_rate, pv_x, z);
-  if (B.restoring_spring) fz += large ? B.F_l : B.F_s;
-  if (B.species_drive) fy += large ? B.Dy_l : B.Dy_s;
+  if (B.shear_stabilizer) fx += shear_stabilizer_force_x(stabilizer_gain(B.K_s, B.K_s_per_mass, mass), B.shear_rate, pv_x, z);
+  if (B.restoring_spring) fz += species_force(large, B.F_l, B.F_s);
+  if (B.species_drive) fy += species_force(large, B.Dy_l, B.Dy_s);
   return Vec3{fx, fy, fz};
-}
-
-// Both walls' contacts on one particle, added to f and t; the wall springs are the particle's
-// own (updated when asked, cleared when a contact is open). Returns the z force on the lid.
-SEGFLOW_HD double wall_forces(const ContactLaw& law, const BodyForces& B, double mass, double r, double z, Vec3 v,
-                              Vec3 w, Vec3 pv, Vec3 pw, double& xib_x, double& xib_y, double& xit_x, double& xit_y,
-                              bool update_history, Vec3& f, Vec3& t) {
-  double lid_fz = 0.0;
-  ContactResult c;
-  if (z < r) {
-    Vec3 xi{xib_x, xib_y, 0.0};
-    if (wall_contact(law, z, 0.0, r, v, w, pv, pw, mass, xi, update_history, c)) {
-      f = f + c.force;
-      t = t + c.torque_a;
-    }
-    xib_x = xi.x;
-    xib_y = xi.y;
-  } else {
-    xib_x = xib_y = 0.0;
-  }
-  if (z + r > B.lid_z) {
-    Vec3 xi{xit_x, xit_y, 0.0};
-    if (wall_contact(law, z, B.lid_z, r, v - B.lid_v, w, pv - B.lid_pv, pw, mass, xi, update_history, c)) {
-      f = f + c.force;
-      t = t + c.torque_a;
-      lid_fz -= c.force.z;
-    }
-    xit_x = xi.x;
-    xit_y = xi.y;
-  } else {
-    xit_x = xit_y = 0.0;
-  }
-  return lid_fz;
-}
-
-// Body effects and walls together (the CUDA engine's per-particle pass; the CPU runs the two
-// parts as separate loops so the body part vectorizes).
-SEGFLOW_HD ParticleForce body_and_wall_forces(const ContactLaw& law, const BodyForces& B, bool large, double mass,
-                                              double r, double z, Vec3 v, Vec3 w, Vec3 pv, Vec3 pw, double& xib_x,
-                                              double& xib_y, double& xit_x, double& xit_y, bool update_history) {
-  Vec3 f = body_forces(B, large, mass, z, pv.x), t{0.0, 0.0, 0.0};
-  double lid_fz = 0.0;
-  if (B.walls) lid_fz = wall_forces(law, B, mass, r, z, v, w, pv, pw, xib_x, xib_y, xit_x, xit_y, update_history, f, t);
-  return ParticleForce{f, t, lid_fz};
 }
 
 }  // namespace segflow::dem

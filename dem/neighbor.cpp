@@ -9,6 +9,7 @@
 
 #include "dem/cell_grid.hpp"
 #include "dem/integrator.hpp"
+#include "dem/particle_steps.hpp"
 
 namespace segflow::dem {
 
@@ -159,7 +160,7 @@ void build_neighbor_list(Particles& p, const Box& box, NeighborList& nl) {
     for (std::size_t a = k0; a < k1; ++a) {
       for (auto e = static_cast<std::size_t>(nl.start[a]); e < static_cast<std::size_t>(nl.start[a + 1]); ++e) {
         const auto b = static_cast<std::size_t>(nl.j[e]);
-        nl.m_eff[e] = p.mass[a] * p.mass[b] / (p.mass[a] + p.mass[b]);
+        nl.m_eff[e] = reduced_mass(p.mass[a], p.mass[b]);
         const bool forward = p.id[a] < p.id[b];
         const auto lo = static_cast<std::size_t>(forward ? p.id[a] : p.id[b]);
         const std::int32_t hi = forward ? p.id[b] : p.id[a];

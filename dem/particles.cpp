@@ -44,6 +44,23 @@ std::vector<Particles::ConstNamedArray> Particles::double_arrays() const {
   return named_arrays<const Particles, ConstNamedArray>(*this);
 }
 
+ParticleView Particles::view() const {
+  ParticleView v;
+  Particles& p = const_cast<Particles&>(*this);  // one view type for reading and writing
+  v.n = size();
+  double** members[] = {&v.x,   &v.y,   &v.z,   &v.vx,  &v.vy,  &v.vz,  &v.wx,     &v.wy,     &v.wz,
+                        &v.fx,  &v.fy,  &v.fz,  &v.tx,  &v.ty,  &v.tz,  &v.pvx,    &v.pvy,    &v.pvz,
+                        &v.pwx, &v.pwy, &v.pwz, &v.radius, &v.mass, &v.inv_mass, &v.inv_inertia, &v.volume,
+                        &v.xib_x, &v.xib_y, &v.xit_x, &v.xit_y, &v.x0, &v.y0, &v.z0};
+  const std::vector<NamedArray> arrays = p.double_arrays();
+  static_assert(sizeof(members) / sizeof(members[0]) == 33, "one view member per double array");
+  if (arrays.size() != 33) throw std::logic_error("Particles::view: the view lists 33 arrays, Particles has more");
+  for (std::size_t a = 0; a < arrays.size(); ++a) *members[a] = arrays[a].values->data();
+  v.species = p.species.data();
+  v.id = p.id.data();
+  return v;
+}
+
 void Particles::resize(std::size_t n) {
   for (const NamedArray& a : double_arrays()) a.values->resize(n, 0.0);
   species.resize(n, kLarge);

@@ -10,6 +10,8 @@
 #include <utility>
 #include <vector>
 
+#include "dem/particle_view.hpp"
+
 namespace segflow::dem {
 
 // Thread t's contiguous block [k0, k1) of n items split over T threads, as schedule(static)
@@ -38,6 +40,9 @@ struct Particles {
   std::vector<double> x0, y0, z0;
 
   std::size_t size() const { return x.size(); }
+  // Raw pointers to every array, for the loops both backends share (dem/particle_steps.hpp);
+  // valid until the arrays are resized. The view of a const Particles is for reading only.
+  ParticleView view() const;
   // Every per-particle double array, named as the member: resize, permute and checkpoints walk
   // this one list, so a new array cannot be forgotten by one of them.
   template <class Vector>

@@ -31,6 +31,7 @@
 
 #include "dem/contact.hpp"
 #include "dem/effects.hpp"
+#include "dem/particle_steps.hpp"
 #include "dem/step_rules.hpp"
 
 namespace segflow::dem {
@@ -99,12 +100,6 @@ struct StepInputs {
   LidLoad lid_load{0.0, 1.0};
 };
 
-// Step 1's parameters for the particle pass.
-struct KickDriftStep {
-  double half_dt, dt, L, W;
-  double shift;   // gammadot_build (t + dt - t_build): the imposed shear's x displacement per unit z
-  double limit2;  // squared non-affine displacement that expires the list (< 0: expired anyway)
-};
 // Sums over the particles of a drift (or of species_sums()).
 struct DriftTotals {
   double zv_large = 0.0, zv_small = 0.0;  // sum z_k V_k per species [m^4]

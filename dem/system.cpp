@@ -12,6 +12,7 @@
 
 #include "io/dem_effect_names.hpp"
 #include "dem/integrator.hpp"
+#include "dem/particle_steps.hpp"
 
 namespace segflow::dem {
 
@@ -106,49 +107,25 @@ namespace {
 #define SEGFLOW_VECTOR_CLONES
 #endif
 
-struct KickDriftArrays {
-  double *x, *y, *z, *vx, *vy, *vz, *wx, *wy, *wz, *pvx, *pvy, *pvz, *pwx, *pwy, *pwz;
-  double *fx, *fy, *fz, *tx, *ty, *tz;
-  const double *inv_mass, *inv_inertia, *volume, *x0, *y0, *z0;
-  const std::uint8_t* species;
-};
-
-// kick by dt/2, predict the full-step velocities, drift and wrap, for particles [k0, k1); then
-// clear the force accumulators, whose F(t) this pass was the last to read (a separate clearing
-// pass would stream them through memory once more). Branch-free (selects), so the main loop
-// vectorizes; ivdep: the arrays are distinct.
-SEGFLOW_VECTOR_CLONES DriftTotals kick_drift_block(const KickDriftArrays& A, const KickDriftStep S, std::size_t k0,
+// Step 1 (particle_steps.hpp) for particles [k0, k1); then clear the force accumulators, whose
+// F(t) this pass was the last to read (a separate clearing pass would stream them through memory
+// once more). Branch-free (selects), so the main loop vectorizes; ivdep: the arrays are distinct.
+SEGFLOW_VECTOR_CLONES DriftTotals kick_drift_block(const ParticleView& V, const KickDriftStep S, std::size_t k0,
                                                  std::size_t k1) {
-  const KickDriftArrays P = A;
-  const double h = S.half_dt, dt = S.dt, L = S.L, W = S.W, shift = S.shift;
+  const ParticleView P = V;
   double zl = 0.0, zs = 0.0;
   int far = 0;  // an integer flag: a floating max would not vectorize without -ffinite-math-only
 #pragma GCC ivdep
   for (std::size_t k = k0; k < k1; ++k) {
-    const double im = P.inv_mass[k], ii = P.inv_inertia[k];
-    const double fx = P.fx[k], fy = P.fy[k], fz = P.fz[k], tx = P.tx[k], ty = P.ty[k], tz = P.tz[k];
-    double vx = P.vx[k], vy = P.vy[k], vz = P.vz[k], wx = P.wx[k], wy = P.wy[k], wz = P.wz[k];
-    kick_sphere(vx, vy, vz, wx, wy, wz, fx, fy, fz, tx, ty, tz, im, ii, h);
-    P.vx[k] = vx; P.vy[k] = vy; P.vz[k] = vz; P.wx[k] = wx; P.wy[k] = wy; P.wz[k] = wz;
-    double pvx = vx, pvy = vy, pvz = vz, pwx = wx, pwy = wy, pwz = wz;
-    kick_sphere(pvx, pvy, pvz, pwx, pwy, pwz, fx, fy, fz, tx, ty, tz, im, ii, h);
-    P.pvx[k] = pvx; P.pvy[k] = pvy; P.pvz[k] = pvz; P.pwx[k] = pwx; P.pwy[k] = pwy; P.pwz[k] = pwz;
+    const double moved2 = kick_drift_particle(P, k, S);
     P.fx[k] = 0.0; P.fy[k] = 0.0; P.fz[k] = 0.0; P.tx[k] = 0.0; P.ty[k] = 0.0; P.tz[k] = 0.0;
-    double xk = P.x[k], yk = P.y[k], zk = P.z[k];
-    drift(xk, vx, dt);
-    drift(yk, vy, dt);
-    drift(zk, vz, dt);
-    xk = wrap(xk, L);
-    yk = wrap(yk, W);
-    P.x[k] = xk; P.y[k] = yk; P.z[k] = zk;
-    // The rebuild criterion's displacement (step_rules.hpp).
-    far |= nonaffine_displacement2(xk, yk, zk, P.x0[k], P.y0[k], P.z0[k], shift, L, W) > S.limit2 ? 1 : 0;
+    far |= moved2 > S.limit2 ? 1 : 0;  // the rebuild criterion (step_rules.hpp)
   }
   // The species' volume-weighted heights in a loop of their own: a floating-point sum may not
   // be reordered into vector lanes, which would keep the loop above scalar.
   for (std::size_t k = k0; k < k1; ++k) {
-    const double zv = P.z[k] * P.volume[k];
-    if (P.species[k] == kLarge) zl += zv;
+    const double zv = height_volume(P, k);
+    if (is_large(P, k)) zl += zv;
     else zs += zv;
   }
   DriftTotals d;
@@ -158,17 +135,10 @@ SEGFLOW_VECTOR_CLONES DriftTotals kick_drift_block(const KickDriftArrays& A, con
   return d;
 }
 
-struct KickArrays {
-  double *vx, *vy, *vz, *wx, *wy, *wz;
-  const double *fx, *fy, *fz, *tx, *ty, *tz, *inv_mass, *inv_inertia;
-};
-SEGFLOW_VECTOR_CLONES void final_kick_block(const KickArrays& A, double h, std::size_t k0, std::size_t k1) {
-  const KickArrays P = A;
+SEGFLOW_VECTOR_CLONES void final_kick_block(const ParticleView& V, double h, std::size_t k0, std::size_t k1) {
+  const ParticleView P = V;
 #pragma GCC ivdep
-  for (std::size_t k = k0; k < k1; ++k) {
-    kick_sphere(P.vx[k], P.vy[k], P.vz[k], P.wx[k], P.wy[k], P.wz[k], P.fx[k], P.fy[k], P.fz[k], P.tx[k], P.ty[k],
-                P.tz[k], P.inv_mass[k], P.inv_inertia[k], h);
-  }
+  for (std::size_t k = k0; k < k1; ++k) final_kick_particle(P, k, h);
 }
 
 // The body effects, one loop each over particles [k0, k1), adding to cleared accumulators. Each
@@ -194,14 +164,13 @@ SEGFLOW_VECTOR_CLONES std::int64_t gravity_block(double* __restrict fz, const do
   }
   return visits;
 }
-// K_s,k = K_s + m_k / tau_s (effects.hpp): one gain for all, or mass-scaled, or both.
 SEGFLOW_VECTOR_CLONES std::int64_t shear_stabilizer_block(double* __restrict fx, const double* __restrict mass,
                                                           const double* __restrict z, const double* __restrict pvx,
                                                           double K_s, double K_s_per_mass, double shear_rate,
                                                           std::size_t k0, std::size_t k1) {
   std::int64_t visits = 0;
   for (std::size_t k = k0; k < k1; ++k) {
-    fx[k] += shear_stabilizer_force_x(K_s + K_s_per_mass * mass[k], shear_rate, pvx[k], z[k]);
+    fx[k] += shear_stabilizer_force_x(stabilizer_gain(K_s, K_s_per_mass, mass[k]), shear_rate, pvx[k], z[k]);
     ++visits;
   }
   return visits;
@@ -212,7 +181,7 @@ SEGFLOW_VECTOR_CLONES std::int64_t species_force_block(double* __restrict f, con
                                                        double large, double small, std::size_t k0, std::size_t k1) {
   std::int64_t visits = 0;
   for (std::size_t k = k0; k < k1; ++k) {
-    f[k] += species[k] == kLarge ? large : small;
+    f[k] += species_force(species[k] == kLarge, large, small);
     ++visits;
   }
   return visits;
@@ -245,30 +214,19 @@ struct PairBatch {
 // One batch per thread, for the life of the thread (OpenMP keeps its threads).
 thread_local PairBatch tls_batch;
 
-// The particle arrays pass 2 reads through the batch's indices (vector gathers).
-struct MotionArrays {
-  const double *vx, *vy, *vz, *wx, *wy, *wz, *pvx, *pvy, *pvz, *pwx, *pwy, *pwz, *radius;
-};
-
 // Pass 2, for both settings of update_history (two loops without a branch inside).
 template <bool update_history>
-SEGFLOW_HD void evaluate_batch(PairBatch& B, const MotionArrays& M_in, const ContactLaw& law_in) {
-  const MotionArrays M = M_in;
+SEGFLOW_HD void evaluate_batch(PairBatch& B, const ParticleView& V, const ContactLaw& law_in) {
+  const ParticleView P = V;
   const ContactLaw law = law_in;  // constants in registers: a load through the reference under a mask does not vectorize
   const int n = B.size;
   // ivdep, not omp simd: GCC 12 turns omp simd's private structs into per-lane arrays and then
   // gives up on this loop; with ivdep it vectorizes (-fopt-info-vec).
 #pragma GCC ivdep
   for (int c = 0; c < n; ++c) {
-    const std::int32_t a = B.a[c], b = B.b[c];
-    const double ra = M.radius[a], rb = M.radius[b];
-    const SphereMotion ma{Vec3{M.vx[a], M.vy[a], M.vz[a]}, Vec3{M.wx[a], M.wy[a], M.wz[a]},
-                          Vec3{M.pvx[a], M.pvy[a], M.pvz[a]}, Vec3{M.pwx[a], M.pwy[a], M.pwz[a]}};
-    const SphereMotion mb{Vec3{M.vx[b], M.vy[b], M.vz[b]}, Vec3{M.wx[b], M.wy[b], M.wz[b]},
-                          Vec3{M.pvx[b], M.pvy[b], M.pvz[b]}, Vec3{M.pwx[b], M.pwy[b], M.pwz[b]}};
     Vec3 s{B.sx[c], B.sy[c], B.sz[c]};
-    const ContactResult r = sphere_contact(law, Vec3{B.rx[c], B.ry[c], B.rz[c]}, std::sqrt(B.d2[c]), ra, rb, ma,
-                                           mb, B.meff[c], s, update_history);
+    const ContactResult r = pair_contact(law, P, static_cast<std::size_t>(B.a[c]), static_cast<std::size_t>(B.b[c]),
+                                         Vec3{B.rx[c], B.ry[c], B.rz[c]}, B.d2[c], B.meff[c], s, update_history);
     B.sx[c] = s.x; B.sy[c] = s.y; B.sz[c] = s.z;
     B.Fx[c] = r.force.x; B.Fy[c] = r.force.y; B.Fz[c] = r.force.z;
     B.Tax[c] = r.torque_a.x; B.Tay[c] = r.torque_a.y; B.Taz[c] = r.torque_a.z;
@@ -276,10 +234,10 @@ SEGFLOW_HD void evaluate_batch(PairBatch& B, const MotionArrays& M_in, const Con
   }
 }
 
-SEGFLOW_VECTOR_CLONES void evaluate_batch_with_history(PairBatch& B, const MotionArrays& M, const ContactLaw& law) {
+SEGFLOW_VECTOR_CLONES void evaluate_batch_with_history(PairBatch& B, const ParticleView& M, const ContactLaw& law) {
   evaluate_batch<true>(B, M, law);
 }
-SEGFLOW_VECTOR_CLONES void evaluate_batch_frozen_history(PairBatch& B, const MotionArrays& M, const ContactLaw& law) {
+SEGFLOW_VECTOR_CLONES void evaluate_batch_frozen_history(PairBatch& B, const ParticleView& M, const ContactLaw& law) {
   evaluate_batch<false>(B, M, law);
 }
 
@@ -295,34 +253,30 @@ struct WallBatch {
   double gap[kCapacity];  // z - z_wall
   double xi_x[kCapacity], xi_y[kCapacity];
   double Fx[kCapacity], Fy[kCapacity], Fz[kCapacity], Tx[kCapacity], Ty[kCapacity], Tz[kCapacity];
+  double lid_fz[kCapacity];  // the particle's z force on the lid (lid contacts)
 };
 thread_local WallBatch tls_walls;
 
-// The pair batch's motion arrays, the masses, and the lid's velocity now and predicted.
+// The particles and the lid's velocity now and predicted.
 struct WallMotion {
-  MotionArrays m;
-  const double* mass;
+  ParticleView p;
   Vec3 lid_v, lid_pv;
 };
 
 template <bool update_history>
 SEGFLOW_HD void evaluate_walls(WallBatch& B, int n, const WallMotion& W_in, const ContactLaw& law_in) {
-  const MotionArrays M = W_in.m;
-  const double* mass = W_in.mass;
+  const ParticleView P = W_in.p;
   const Vec3 lid_v = W_in.lid_v, lid_pv = W_in.lid_pv;
   const ContactLaw law = law_in;
 #pragma GCC ivdep
   for (int c = 0; c < n; ++c) {
-    const std::int32_t k = B.k[c];
-    const double top = B.lid[c];  // the wall's velocity: the lid's, or the floor's zero
-    const Vec3 v{M.vx[k] - top * lid_v.x, M.vy[k] - top * lid_v.y, M.vz[k] - top * lid_v.z};
-    const Vec3 pv{M.pvx[k] - top * lid_pv.x, M.pvy[k] - top * lid_pv.y, M.pvz[k] - top * lid_pv.z};
     Vec3 xi{B.xi_x[c], B.xi_y[c], 0.0};
-    const ContactResult r = touching_wall_contact(law, B.gap[c], M.radius[k], v, Vec3{M.wx[k], M.wy[k], M.wz[k]}, pv,
-                                                  Vec3{M.pwx[k], M.pwy[k], M.pwz[k]}, mass[k], xi, update_history);
+    const ContactResult r = flat_wall_contact(law, P, static_cast<std::size_t>(B.k[c]), B.gap[c], B.lid[c] != 0.0,
+                                              lid_v, lid_pv, xi, update_history);
     B.xi_x[c] = xi.x; B.xi_y[c] = xi.y;
     B.Fx[c] = r.force.x; B.Fy[c] = r.force.y; B.Fz[c] = r.force.z;
     B.Tx[c] = r.torque_a.x; B.Ty[c] = r.torque_a.y; B.Tz[c] = r.torque_a.z;
+    B.lid_fz[c] = lid_reaction_z(r);
   }
 }
 SEGFLOW_VECTOR_CLONES void evaluate_walls_with_history(WallBatch& B, int n, const WallMotion& M, const ContactLaw& law) {
@@ -345,19 +299,14 @@ class CpuBackend {
   double seconds_since(Mark m) const { return std::chrono::duration<double>(Clock::now() - m).count(); }
 
   DriftTotals kick_drift(const KickDriftStep& S) {
-    Particles& p = p_;
-    const KickDriftArrays A{p.x.data(),   p.y.data(),   p.z.data(),   p.vx.data(),  p.vy.data(),  p.vz.data(),
-                            p.wx.data(),  p.wy.data(),  p.wz.data(),  p.pvx.data(), p.pvy.data(), p.pvz.data(),
-                            p.pwx.data(), p.pwy.data(), p.pwz.data(), p.fx.data(),  p.fy.data(),  p.fz.data(),
-                            p.tx.data(),  p.ty.data(),  p.tz.data(),  p.inv_mass.data(), p.inv_inertia.data(),
-                            p.volume.data(), p.x0.data(), p.y0.data(), p.z0.data(), p.species.data()};
+    const ParticleView V = p_.view();
     DriftTotals part[kMaxThreads];
     const int T = team();
 #pragma omp parallel num_threads(T)
     {
       const auto nt = static_cast<std::size_t>(omp_get_num_threads());
       const auto t = static_cast<std::size_t>(omp_get_thread_num());
-      part[t] = kick_drift_block(A, S, block_start(t, nt), block_start(t + 1, nt));
+      part[t] = kick_drift_block(V, S, block_start(t, nt), block_start(t + 1, nt));
     }
     // Per-thread sums combined in thread order (OpenMP's reduction order is unspecified): a fixed
     // thread count reproduces itself.
@@ -373,13 +322,14 @@ class CpuBackend {
   void build_list() { build_neighbor_list(p_, box_, nl_); }
 
   void predict_current() {
-    p_.pvx = p_.vx; p_.pvy = p_.vy; p_.pvz = p_.vz;
-    p_.pwx = p_.wx; p_.pwy = p_.wy; p_.pwz = p_.wz;
+    const ParticleView V = p_.view();
+    for (std::size_t k = 0; k < V.n; ++k) predict_current_particle(V, k);
   }
 
   DriftTotals species_sums() const {
+    const ParticleView V = p_.view();
     DriftTotals d;
-    for (std::size_t k = 0; k < p_.size(); ++k) (p_.species[k] == kLarge ? d.zv_large : d.zv_small) += p_.z[k] * p_.volume[k];
+    for (std::size_t k = 0; k < V.n; ++k) (is_large(V, k) ? d.zv_large : d.zv_small) += height_volume(V, k);
     return d;
   }
 
@@ -455,12 +405,6 @@ class CpuBackend {
   }
 
  private:
-  MotionArrays motion() const {
-    const Particles& p = p_;
-    return MotionArrays{p.vx.data(),  p.vy.data(),  p.vz.data(),  p.wx.data(),  p.wy.data(),  p.wz.data(), p.pvx.data(),
-                        p.pvy.data(), p.pvz.data(), p.pwx.data(), p.pwy.data(), p.pwz.data(), p.radius.data()};
-  }
-
   int team() const { return p_.size() >= kParallelMin ? std::min(threads_, kMaxThreads) : 1; }
 
   // Thread t of nt takes the particles [block_start(t), block_start(t + 1)) in every pass of a
@@ -488,13 +432,7 @@ class CpuBackend {
     std::exception_ptr error;                     // an exception must not leave an OpenMP region
   };
 
-  void final_kick(double h, std::size_t k0, std::size_t k1) {
-    Particles& p = p_;
-    const KickArrays A{p.vx.data(), p.vy.data(), p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(),
-                       p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(), p.tz.data(),
-                       p.inv_mass.data(), p.inv_inertia.data()};
-    final_kick_block(A, h, k0, k1);
-  }
+  void final_kick(double h, std::size_t k0, std::size_t k1) { final_kick_block(p_.view(), h, k0, k1); }
 
   // The spills of threads u < t into t's block [k0, k1), in thread order.
   void add_spills(const Part* part, std::size_t t, std::size_t k0, std::size_t k1) {
@@ -534,7 +472,7 @@ class CpuBackend {
   // visited and adds the particles' z force on the lid to lid_f.
   std::int64_t flat_walls(const BodyForces& B, bool update_history, std::size_t k0, std::size_t k1, double& lid_f) {
     Particles& P = p_;
-    const WallMotion M{motion(), P.mass.data(), B.lid_v, B.lid_pv};
+    const WallMotion M{P.view(), B.lid_v, B.lid_pv};
     const ContactLaw law = law_;
     const double H = B.lid_z;
     double* xib_x = P.xib_x.data(); double* xib_y = P.xib_y.data();
@@ -552,7 +490,7 @@ class CpuBackend {
         Fx[k] += W.Fx[c]; Fy[k] += W.Fy[c]; Fz[k] += W.Fz[c];
         Tx[k] += W.Tx[c]; Ty[k] += W.Ty[c]; Tz[k] += W.Tz[c];
         if (W.lid[c] != 0.0) {
-          lid_sum -= W.Fz[c];
+          lid_sum += W.lid_fz[c];
           xit_x[k] = W.xi_x[c]; xit_y[k] = W.xi_y[c];
         } else {
           xib_x[k] = W.xi_x[c]; xib_y[k] = W.xi_y[c];
@@ -620,17 +558,15 @@ class CpuBackend {
   void pair_contacts(bool update_history, std::size_t k0, std::size_t k1, Part& my) {
     const std::size_t n = p_.size();
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
-    const double L = box_.length, W = box_.width, hL = 0.5 * L, hW = 0.5 * W;
+    const double L = box_.length, W = box_.width;
     const ContactLaw law = law_;
-    const double* x = p_.x.data(); const double* y = p_.y.data(); const double* z = p_.z.data();
-    const double* rad = p_.radius.data();
     const std::int32_t* start = nl_.start.data();
     const std::int32_t* nj = nl_.j.data();
     const double* meff = nl_.m_eff.data();
     double* xi = nl_.xi.data();
     double* Fx = p_.fx.data(); double* Fy = p_.fy.data(); double* Fz = p_.fz.data();
     double* Tx = p_.tx.data(); double* Ty = p_.ty.data(); double* Tz = p_.tz.data();
-    const MotionArrays M = motion();
+    const ParticleView M = p_.view();
     std::int64_t touching = 0, examined = 0;
     // The spill covers [k1, highest partner of the block] (nothing for the last block).
     std::int32_t top = -1;
@@ -669,27 +605,24 @@ class CpuBackend {
     };
     for (std::size_t a = k0; a < k1; ++a) {
       // Particle a's state in registers (the batch stores could alias it otherwise).
-      const double xa = x[a], ya = y[a], za = z[a], ra = rad[a];
+      const Vec3 xa = position_of(M, a);
+      const double ra = M.radius[a];
       const std::int32_t e1 = start[a + 1];
       examined += e1 - start[a];
       for (std::int32_t e = start[a]; e < e1; ++e) {
         const auto b = static_cast<std::size_t>(nj[e]);
-        const double dx = min_image(xa - x[b], L, hL);
-        const double dy = min_image(ya - y[b], W, hW);
-        const double dz = za - z[b];
-        const double rs = ra + rad[b];
-        const double d2 = dx * dx + dy * dy + dz * dz;
+        const PairGeometry g = pair_geometry(xa, ra, M, b, L, W);
         // Every entry is written to the next slot, and the slot is kept only when the pair
         // touches: no branch on touching, which is a coin flip in a dense bed.
         double* s = xi + 3 * static_cast<std::size_t>(e);
         const int c = kept;
         B.entry[c] = e; B.a[c] = static_cast<std::int32_t>(a); B.b[c] = static_cast<std::int32_t>(b);
-        B.rx[c] = dx; B.ry[c] = dy; B.rz[c] = dz; B.d2[c] = d2;
+        B.rx[c] = g.r.x; B.ry[c] = g.r.y; B.rz[c] = g.r.z; B.d2[c] = g.d2;
         B.meff[c] = meff[e];
         B.sx[c] = s[0]; B.sy[c] = s[1]; B.sz[c] = s[2];
         // An open contact forgets its spring; a touching one gets its new spring in pass 3.
         if (update_history) s[0] = s[1] = s[2] = 0.0;
-        kept += d2 < rs * rs ? 1 : 0;
+        kept += g.touching() ? 1 : 0;
         if (kept == PairBatch::kCapacity) flush();
       }
     }
@@ -763,9 +696,7 @@ void System::detach() {
 void System::take_state(Particles p, NeighborList* list, const StepState& st) {
   p_ = std::move(p);
   if (list) nl_ = std::move(*list);
-  const std::int64_t steps = st_.counters.steps;
   st_ = st;
-  st_.counters.steps = steps;
 }
 
 void System::require_state() const {
@@ -788,8 +719,9 @@ void System::step() {
   if (accel_.p) {
     accel_.p->step(step_inputs(), timers_);
     accel_.stale = accel_.list_stale = true;
-    st_.time += law_.dt;
-    ++st_.counters.steps;
+    const StepState& a = accel_.p->state();  // the clock as the step driver advanced it there
+    st_.time = a.time;
+    st_.counters.steps = a.counters.steps;
     return;
   }
   CpuBackend b(p_, nl_, box_, law_, effects_, glued_, spills_, threads_);
@@ -798,11 +730,9 @@ void System::step() {
 
 double System::kinetic_energy() const {
   if (accel_.p) return accel_.p->kinetic_energy();
+  const ParticleView V = p_.view();
   double e = 0.0;
-  for (std::size_t k = 0; k < p_.size(); ++k) {
-    e += 0.5 * p_.mass[k] * (p_.vx[k] * p_.vx[k] + p_.vy[k] * p_.vy[k] + p_.vz[k] * p_.vz[k]);
-    e += 0.5 / p_.inv_inertia[k] * (p_.wx[k] * p_.wx[k] + p_.wy[k] * p_.wy[k] + p_.wz[k] * p_.wz[k]);
-  }
+  for (std::size_t k = 0; k < V.n; ++k) e += kinetic_energy_of(V, k);
   return e;
 }
 

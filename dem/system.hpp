@@ -1,7 +1,7 @@
 // The DEM system: owns the particles, the neighbour list with its contact history, the walls and
 // the effects a scene lists, and advances them one step at a time by the one step of
 // step_driver.hpp, on the CPU (CpuBackend in system.cpp) or on an attached accelerator (the CUDA
-// engine). The physics is the kernels of contact.hpp and effects.hpp.
+// engine). The physics is the kernels of contact.hpp, effects.hpp and particle_steps.hpp.
 //
 // On the CPU every loop is split into one contiguous block of particles per thread (OpenMP); pair
 // forces on partners beyond a thread's block go to its spill buffer, added in thread order, and
@@ -142,8 +142,7 @@ class System {
 
   // The step state and the bed's totals, which an accelerator takes over when attached; it hands
   // its state back through take_state() (the particles in its order; with a list, the half list
-  // with its springs; without, the host list stays marked stale). The System keeps counting its
-  // own steps.
+  // with its springs; without, the host list stays marked stale).
   const StepState& step_state() const { require_state(); return st_; }
   // What this step reads and does not advance (parameters, shear on or off, the spring's hold).
   StepInputs step_inputs() const;

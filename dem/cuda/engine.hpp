@@ -10,7 +10,7 @@
 //      particles permuted into cell order, cell starts by binary search, a FULL list (both
 //      directions of every pair, counted, scanned, filled), so that
 //   forces: one kernel gives each particle its own thread and needs no atomics: body effects,
-//      walls and every pair of its row (contact.hpp, effects.hpp); the lid force is a reduction of
+//      walls and every pair of its row (particle_steps.hpp); the lid force is a reduction of
 //      per-particle contributions; final_kick is its own kernel.
 // Phases are timed by the policy's clock (CUDA events on the device).
 // Contact history: each direction of a pair holds its own spring (xi_ba = -xi_ab; the kernels are
@@ -32,20 +32,17 @@
 #include "dem/contact.hpp"
 #include "dem/effects.hpp"
 #include "dem/integrator.hpp"
+#include "dem/particle_steps.hpp"
+#include "dem/particle_view.hpp"
 #include "dem/step_driver.hpp"
 #include "dem/step_rules.hpp"
 #include "dem/system.hpp"
 
 namespace segflow::dem {
 
-// Raw pointers to the device arrays, passed by value into the kernels.
-struct DeviceView {
-  std::size_t n = 0;
-  double *x, *y, *z, *vx, *vy, *vz, *wx, *wy, *wz, *fx, *fy, *fz, *tx, *ty, *tz;
-  double *pvx, *pvy, *pvz, *pwx, *pwy, *pwz, *radius, *mass, *inv_mass, *inv_inertia, *volume;
-  double *xib_x, *xib_y, *xit_x, *xit_y, *x0, *y0, *z0;
-  std::uint8_t* species;
-  std::int32_t* id;
+// Raw pointers to the device arrays (the particles' view, particle_view.hpp, and the full list),
+// passed by value into the kernels.
+struct DeviceView : ParticleView {
   const std::int32_t *start, *j;  // full list
   const double* m_eff;
   double* xi;  // 3 per entry: the spring of the row's particle relative to the partner
@@ -194,12 +191,8 @@ class DeviceEngine final : public Accelerator {
   double kinetic_energy() override {
     const DeviceView v = view_;
     return ex_.transform_reduce(
-        n_,
-        [=] SEGFLOW_LAMBDA(std::size_t k) {
-          return 0.5 * v.mass[k] * (v.vx[k] * v.vx[k] + v.vy[k] * v.vy[k] + v.vz[k] * v.vz[k]) +
-                 0.5 / v.inv_inertia[k] * (v.wx[k] * v.wx[k] + v.wy[k] * v.wy[k] + v.wz[k] * v.wz[k]);
-        },
-        0.0, [] SEGFLOW_LAMBDA(double a, double b) { return a + b; });
+        n_, [=] SEGFLOW_LAMBDA(std::size_t k) { return kinetic_energy_of(v, k); }, 0.0,
+        [] SEGFLOW_LAMBDA(double a, double b) { return a + b; });
   }
 
   // Pair contacts (each once) at the current positions.
@@ -213,9 +206,7 @@ class DeviceEngine final : public Accelerator {
           for (std::int32_t e = v.start[a]; e < v.start[a + 1]; ++e) {
             const auto b = static_cast<std::size_t>(v.j[e]);
             if (b <= a) continue;
-            const double dx = min_image(v.x[a] - v.x[b], L, 0.5 * L), dy = min_image(v.y[a] - v.y[b], W, 0.5 * W);
-            const double dz = v.z[a] - v.z[b], rs = v.radius[a] + v.radius[b];
-            c += dx * dx + dy * dy + dz * dz < rs * rs ? 1 : 0;
+            c += pair_geometry(position_of(v, a), v.radius[a], v, b, L, W).touching() ? 1 : 0;
           }
           return c;
         },
@@ -224,6 +215,7 @@ class DeviceEngine final : public Accelerator {
 
   // ---- the step (step_driver.hpp) with this engine as its backend ----
   void step(const StepInputs& in, Timers& timers) override { advance_step(*this, st_, timers, in); }
+  const StepState& state() const override { return st_; }
   void refresh(const StepInputs& in, Timers& timers) override { refresh_state(*this, st_, timers, in); }
 
   // The backend's operations (step_driver.hpp); public because CUDA's extended lambdas may not
@@ -236,18 +228,15 @@ class DeviceEngine final : public Accelerator {
 
   void predict_current() {
     const DeviceView v = view_;
-    ex_.for_each(n_, [=] SEGFLOW_LAMBDA(std::size_t k) {
-      v.pvx[k] = v.vx[k]; v.pvy[k] = v.vy[k]; v.pvz[k] = v.vz[k];
-      v.pwx[k] = v.wx[k]; v.pwy[k] = v.wy[k]; v.pwz[k] = v.wz[k];
-    });
+    ex_.for_each(n_, [=] SEGFLOW_LAMBDA(std::size_t k) { predict_current_particle(v, k); });
   }
 
   DriftTotals species_sums() {
     const DeviceView v = view_;
     const Sum3 zs = ex_.transform_reduce(
         n_, [=] SEGFLOW_LAMBDA(std::size_t k) {
-          const double zv = v.z[k] * v.volume[k];
-          return v.species[k] == kLarge ? Sum3{zv, 0.0, 0.0} : Sum3{0.0, zv, 0.0};
+          const double zv = height_volume(v, k);
+          return is_large(v, k) ? Sum3{zv, 0.0, 0.0} : Sum3{0.0, zv, 0.0};
         },
         Sum3{0.0, 0.0, 0.0}, [] SEGFLOW_LAMBDA(Sum3 a, Sum3 b) { return Sum3{a.a + b.a, a.b + b.b, 0.0}; });
     DriftTotals d;
@@ -258,30 +247,15 @@ class DeviceEngine final : public Accelerator {
 
   DriftTotals kick_drift(const KickDriftStep& S) {
     const DeviceView v = view_;
-    const double h = S.half_dt, dt = S.dt, L = S.L, W = S.W, shift = S.shift;
     double* r0 = red0_.p;
     double* r1 = red1_.p;
     double* r2 = red2_.p;
     ex_.for_each(n_, [=] SEGFLOW_LAMBDA(std::size_t k) {
-      const double fx = v.fx[k], fy = v.fy[k], fz = v.fz[k], tx = v.tx[k], ty = v.ty[k], tz = v.tz[k];
-      const double im = v.inv_mass[k], ii = v.inv_inertia[k];
-      kick_sphere(v.vx[k], v.vy[k], v.vz[k], v.wx[k], v.wy[k], v.wz[k], fx, fy, fz, tx, ty, tz, im, ii, h);
-      double pvx = v.vx[k], pvy = v.vy[k], pvz = v.vz[k], pwx = v.wx[k], pwy = v.wy[k], pwz = v.wz[k];
-      kick_sphere(pvx, pvy, pvz, pwx, pwy, pwz, fx, fy, fz, tx, ty, tz, im, ii, h);
-      v.pvx[k] = pvx; v.pvy[k] = pvy; v.pvz[k] = pvz;
-      v.pwx[k] = pwx; v.pwy[k] = pwy; v.pwz[k] = pwz;
-      double xk = v.x[k], yk = v.y[k], zk = v.z[k];
-      drift(xk, v.vx[k], dt);
-      drift(yk, v.vy[k], dt);
-      drift(zk, v.vz[k], dt);
-      xk = wrap(xk, L);
-      yk = wrap(yk, W);
-      v.x[k] = xk; v.y[k] = yk; v.z[k] = zk;
-      const double zv = zk * v.volume[k];
-      const bool large = v.species[k] == kLarge;
+      r2[k] = kick_drift_particle(v, k, S);
+      const double zv = height_volume(v, k);
+      const bool large = is_large(v, k);
       r0[k] = large ? zv : 0.0;
       r1[k] = large ? 0.0 : zv;
-      r2[k] = nonaffine_displacement2(xk, yk, zk, v.x0[k], v.y0[k], v.z0[k], shift, L, W);
     });
     const Sum3 red = ex_.transform_reduce(
         n_, [=] SEGFLOW_LAMBDA(std::size_t k) { return Sum3{r0[k], r1[k], r2[k]}; }, Sum3{0.0, 0.0, 0.0},
@@ -310,42 +284,32 @@ class DeviceEngine final : public Accelerator {
     out.entries = pairs ? static_cast<std::int64_t>(entries_) : 0;
     const DeviceView v = view_;
     const ContactLaw law = law_;
-    const double L = box_.length, W = box_.width, hL = 0.5 * L, hW = 0.5 * W;
+    const double L = box_.length, W = box_.width;
     double* lidf = red0_.p;
     ex_.for_each(n_, [=] SEGFLOW_LAMBDA(std::size_t k) {
-      const double r = v.radius[k], zk = v.z[k];
-      const SphereMotion ma{Vec3{v.vx[k], v.vy[k], v.vz[k]}, Vec3{v.wx[k], v.wy[k], v.wz[k]},
-                            Vec3{v.pvx[k], v.pvy[k], v.pvz[k]}, Vec3{v.pwx[k], v.pwy[k], v.pwz[k]}};
-      const ParticleForce bw = body_and_wall_forces(law, B, v.species[k] == kLarge, v.mass[k], r, zk, ma.v, ma.w, ma.pv,
-                                                    ma.pw, v.xib_x[k], v.xib_y[k], v.xit_x[k], v.xit_y[k],
-                                                    update_history);
-      double fx = bw.f.x, fy = bw.f.y, fz = bw.f.z, tx = bw.t.x, ty = bw.t.y, tz = bw.t.z;
+      Vec3 f = body_forces(B, is_large(v, k), v.mass[k], v.z[k], v.pvx[k]), t{0.0, 0.0, 0.0};
+      lidf[k] = walls ? flat_walls_on_particle(law, v, k, B.lid_z, B.lid_v, B.lid_pv, update_history, f, t) : 0.0;
       if (pairs) {
-        const double xa = v.x[k], ya = v.y[k];
+        const Vec3 xa = position_of(v, k);
+        const double ra = v.radius[k];
         const std::int32_t e1 = v.start[k + 1];
         for (std::int32_t e = v.start[k]; e < e1; ++e) {
           const auto b = static_cast<std::size_t>(v.j[e]);
-          const double dx = min_image(xa - v.x[b], L, hL), dy = min_image(ya - v.y[b], W, hW), dz = zk - v.z[b];
-          const double rb = v.radius[b], rs = r + rb;
-          const double d2 = dx * dx + dy * dy + dz * dz;
+          const PairGeometry g = pair_geometry(xa, ra, v, b, L, W);
           double* s = v.xi + 3 * static_cast<std::size_t>(e);
-          if (d2 >= rs * rs) {
-            if (update_history) s[0] = s[1] = s[2] = 0.0;
+          if (!g.touching()) {
+            if (update_history) s[0] = s[1] = s[2] = 0.0;  // an open contact forgets its spring
             continue;
           }
           Vec3 hs{s[0], s[1], s[2]};
-          const SphereMotion mb{Vec3{v.vx[b], v.vy[b], v.vz[b]}, Vec3{v.wx[b], v.wy[b], v.wz[b]},
-                                Vec3{v.pvx[b], v.pvy[b], v.pvz[b]}, Vec3{v.pwx[b], v.pwy[b], v.pwz[b]}};
-          const ContactResult c =
-              sphere_contact(law, Vec3{dx, dy, dz}, std::sqrt(d2), r, rb, ma, mb, v.m_eff[e], hs, update_history);
+          const ContactResult c = pair_contact(law, v, k, b, g.r, g.d2, v.m_eff[e], hs, update_history);
           s[0] = hs.x; s[1] = hs.y; s[2] = hs.z;
-          fx += c.force.x; fy += c.force.y; fz += c.force.z;
-          tx += c.torque_a.x; ty += c.torque_a.y; tz += c.torque_a.z;
+          f = f + c.force;
+          t = t + c.torque_a;
         }
       }
-      v.fx[k] = fx; v.fy[k] = fy; v.fz[k] = fz;
-      v.tx[k] = tx; v.ty[k] = ty; v.tz[k] = tz;
-      lidf[k] = bw.lid_fz;
+      v.fx[k] = f.x; v.fy[k] = f.y; v.fz[k] = f.z;
+      v.tx[k] = t.x; v.ty[k] = t.y; v.tz[k] = t.z;
     });
     if (walls)
       out.lid_fz = ex_.transform_reduce(
@@ -363,10 +327,7 @@ class DeviceEngine final : public Accelerator {
   // A kernel of its own: the force kernel reads the partners' velocities.
   void final_kick(double h) {
     const DeviceView v = view_;
-    ex_.for_each(n_, [=] SEGFLOW_LAMBDA(std::size_t k) {
-      kick_sphere(v.vx[k], v.vy[k], v.vz[k], v.wx[k], v.wy[k], v.wz[k], v.fx[k], v.fy[k], v.fz[k], v.tx[k], v.ty[k],
-                  v.tz[k], v.inv_mass[k], v.inv_inertia[k], h);
-    });
+    ex_.for_each(n_, [=] SEGFLOW_LAMBDA(std::size_t k) { final_kick_particle(v, k, h); });
   }
 
   // The neighbour build. history_from_list: carry the springs of the current device list
@@ -463,7 +424,7 @@ class DeviceEngine final : public Accelerator {
           if (ddx * ddx + ddy * ddy + ddz * ddz >= rc * rc) continue;
           if (out_j) {
             out_j[count] = b;
-            out_m[count] = v.mass[a] * v.mass[bb] / (v.mass[a] + v.mass[bb]);
+            out_m[count] = reduced_mass(v.mass[a], v.mass[bb]);
             double s0 = 0.0, s1 = 0.0, s2 = 0.0;
             if (have_old) {
               const std::int32_t idb = v.id[bb];
