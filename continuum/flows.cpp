@@ -1,5 +1,7 @@
 #include "continuum/flows.hpp"
 
+#include "continuum/boundary.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -360,14 +362,22 @@ std::vector<double> initial_field(const Physics& p, InitialState s, double c_mea
   return c;
 }
 
-double segregation_index(const double* c, int n) {
-  double mean = 0.0;
-  for (int k = 0; k < n; ++k) mean += c[k];
-  mean /= n;
+double weighted_segregation_index(const std::vector<double>& weight, const std::vector<double>& c) {
+  double sw = 0.0, swc = 0.0;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    sw += weight[k];
+    swc += weight[k] * c[k];
+  }
+  if (!(sw > 0.0)) return 0.0;
+  const double mean = swc / sw;
   if (mean <= 0.0 || mean >= 1.0) return 0.0;
-  double var = 0.0;
-  for (int k = 0; k < n; ++k) var += (c[k] - mean) * (c[k] - mean);
-  return std::sqrt(var / n / (mean * (1.0 - mean)));
+  double ss = 0.0;  // a second pass: a uniform field gives exactly 0
+  for (std::size_t k = 0; k < c.size(); ++k) ss += weight[k] * (c[k] - mean) * (c[k] - mean);
+  return std::sqrt(ss / sw / (mean * (1.0 - mean)));
+}
+
+double segregation_index(const double* c, int n) {
+  return weighted_segregation_index(std::vector<double>(static_cast<std::size_t>(n), 1.0), std::vector<double>(c, c + n));
 }
 
 std::vector<double> segregation_index_by_column(const Grid& g, const std::vector<double>& c) {
@@ -381,40 +391,19 @@ std::vector<double> segregation_index_by_column(const Grid& g, const std::vector
 namespace segflow::continuum {
 
 double outflow_segregation_index(const Physics& p, const std::vector<double>& c) {
-  const Grid& g = p.grid;
-  double sw = 0.0, swc = 0.0, swcc = 0.0;
-  auto take = [&](double weight, double value) {
-    sw += weight;
-    swc += weight * value;
-    swcc += weight * value * value;
-  };
-  if (!p.w_z.empty())
-    for (int i = 0; i < g.nx; ++i) {
-      const double w0 = p.w_z[static_cast<std::size_t>(i) * static_cast<std::size_t>(g.nz + 1)];
-      if (w0 < 0.0) take(-w0 * g.dx(), c[static_cast<std::size_t>(g.index(i, 0))]);
-    }
-  if (!p.u_x.empty())
-    for (int j = 0; j < g.nz; ++j) {
-      const double u = p.u_x[static_cast<std::size_t>(g.index(g.nx, j))];
-      if (u > 0.0) take(u * g.dz(), c[static_cast<std::size_t>(g.index(g.nx - 1, j))]);
-    }
-  if (sw <= 0.0) return 0.0;
-  const double mean = swc / sw, var = std::max(0.0, swcc / sw - mean * mean);
-  return mean > 0.0 && mean < 1.0 ? std::sqrt(var / (mean * (1.0 - mean))) : 0.0;
+  std::vector<double> weight, value;
+  for_each_boundary_face(p, [&](const BoundaryFace& b) {
+    if (b.inward >= 0.0) return;
+    weight.push_back(-b.inward * b.area);  // the face's outgoing volume flux
+    value.push_back(c[static_cast<std::size_t>(b.cell)]);
+  });
+  return weighted_segregation_index(weight, value);
 }
 
 double domain_segregation_index(const Physics& p, const std::vector<double>& c) {
-  double n = 0.0, sc = 0.0, scc = 0.0;
-  for (int k = 0; k < p.grid.cells(); ++k)
-    if (p.is_active(k)) {
-      const double v = c[static_cast<std::size_t>(k)];
-      n += 1.0;
-      sc += v;
-      scc += v * v;
-    }
-  if (n <= 0.0) return 0.0;
-  const double mean = sc / n, var = std::max(0.0, scc / n - mean * mean);
-  return mean > 0.0 && mean < 1.0 ? std::sqrt(var / (mean * (1.0 - mean))) : 0.0;
+  std::vector<double> weight(c.size(), 0.0);
+  for (int k = 0; k < p.grid.cells(); ++k) weight[static_cast<std::size_t>(k)] = p.is_active(k) ? 1.0 : 0.0;
+  return weighted_segregation_index(weight, c);
 }
 
 }  // namespace segflow::continuum

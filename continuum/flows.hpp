@@ -119,8 +119,11 @@ struct TumblerLayer {
 };
 TumblerLayer tumbler_layer(const FlowSpec& spec);
 
-// Intensity of segregation sqrt(<(c - <c>)^2> / (<c>(1 - <c>))): 0 mixed, 1 fully segregated.
-// For 2D fields, per column (a function of x).
+// Intensity of segregation S = sqrt(<(c - <c>)^2> / (<c>(1 - <c>))), <.> a weighted mean: 0
+// mixed, 1 fully segregated (the variance over that of a fully segregated mixture of the same
+// mean); 0 without weight or at <c> = 0 or 1. Every index below is this one with its weights.
+double weighted_segregation_index(const std::vector<double>& weight, const std::vector<double>& c);
+// Of a column, every cell alike; for 2D fields, per column (a function of x).
 double segregation_index(const double* c, int n);
 std::vector<double> segregation_index_by_column(const Grid& g, const std::vector<double>& c);
 // Of the material leaving an open domain (x outflow, and the heap's deposit through the layer

@@ -318,38 +318,22 @@ Trajectory steady_trajectory(const Operator& model, const std::vector<double>& c
 
 }  // namespace
 
-Trajectory integrate(const Operator& model, const Numerics& num, std::vector<double> c0, const RunPlan& plan,
-                     const Progress& progress) {
-  const auto wall0 = std::chrono::steady_clock::now();
-  const Grid& g = model.physics().grid;
-  const int n = g.cells();
-  if (static_cast<int>(c0.size()) != n) throw std::invalid_argument("continuum: initial field has the wrong size");
+namespace {
 
-  const ParameterPerturbations* sens = plan.sensitivities && plan.sensitivities->size() ? plan.sensitivities : nullptr;
-  if (sens && num.integrator != Integrator::bdf)
-    throw std::invalid_argument(std::string("continuum: sensitivities (uncertainty bands) need integrator = \"bdf\" "
-                                            "(CVODES); this scene uses \"") + integrator_name(num.integrator) + "\"");
-  auto zero_sensitivities = [&] { return std::vector<std::vector<double>>(sens->size(), std::vector<double>(c0.size(), 0.0)); };
+// ---- the march: one SUNDIALS integrator, set up, advanced output by output, and its counts ----
 
-  std::string stalled;
-  if (plan.until_steady && num.steady_method == SteadyMethod::newton) {
-    SteadyOptions so;
-    so.max_steps = num.max_pseudo_steps;
-    const SteadySolution s = solve_steady(model, num, c0, so, [&](double tau, double d) {
-      if (progress) progress(tau, plan.t_max, d);
-    });
-    if (s.converged) {
-      Trajectory tr = steady_trajectory(model, c0, s);
-      if (sens) tr.sensitivities = {zero_sensitivities(), steady_sensitivities(model, *sens, s.c)};
-      tr.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-      return tr;
-    }
-    stalled = "march after newton stalled: " + s.stall_reason;
-  }
-
-  sundials::Context sunctx;
-  Owned o;
+// What the callbacks see for this model and these numerics: which terms are implicit, whether the
+// Jacobian is assembled from difference quotients, the 2D sparsity pattern.
+struct MarchSetup {
   Context cx;
+  bool implicit_nonlinear = false;  // an implicit term's Jacobian depends on the state
+  std::unique_ptr<SparsePattern> pattern;
+};
+
+MarchSetup march_setup(const Operator& model, const Numerics& num) {
+  MarchSetup m;
+  Context& cx = m.cx;
+  const Grid& g = model.physics().grid;
   cx.model = &model;
   cx.rtol = num.rtol;
   cx.atol = num.atol;
@@ -363,152 +347,123 @@ Trajectory integrate(const Operator& model, const Numerics& num, std::vector<dou
   }
   // segregation and advection are reconstructed (nonlinear through the limiter) unless upwind
   auto reconstructed = [&](Term t) { return t != Term::diffusion && model.reconstruction() != Reconstruction::upwind; };
-  const bool implicit_nonlinear = std::any_of(cx.implicit_terms.begin(), cx.implicit_terms.end(),
-                                              [&](Term t) { return !Operator::is_linear(t) || reconstructed(t); });
-  cx.dq_implicit = cx.difference_quotients && implicit_nonlinear;
+  m.implicit_nonlinear = std::any_of(cx.implicit_terms.begin(), cx.implicit_terms.end(),
+                                     [&](Term t) { return !Operator::is_linear(t) || reconstructed(t); });
+  cx.dq_implicit = cx.difference_quotients && m.implicit_nonlinear;
   const bool dq_used = cx.difference_quotients && (num.integrator == Integrator::bdf ||
                                                    (num.integrator == Integrator::imex && cx.dq_implicit));
-  std::unique_ptr<SparsePattern> pattern;
   if (!cx.one_d) {
-    pattern = std::make_unique<SparsePattern>(g, dq_used ? 2 : 1);
-    cx.pattern = pattern.get();
+    m.pattern = std::make_unique<SparsePattern>(g, dq_used ? 2 : 1);
+    cx.pattern = m.pattern.get();
   }
+  return m;
+}
 
-  o.y = N_VNew_Serial(n, sunctx);
-  std::copy(c0.begin(), c0.end(), N_VGetArrayPointer(o.y));
-  o.constraints = N_VClone(o.y);
-  N_VConst(1.0, o.constraints);  // c >= 0
-
-  auto make_linear_solver = [&](bool implicit_only) {
-    if (cx.one_d) {
-      // mu = ml = 2 covers the 5-point stencil of the reconstructed fluxes (difference quotients).
-      const sunindextype bw = (cx.difference_quotients && (!implicit_only || cx.dq_implicit)) ? 2 : 1;
-      o.A = SUNBandMatrix(n, bw, bw, sunctx);
-      o.LS = SUNLinSol_Band(o.y, o.A, sunctx);
-    } else {
-      o.A = SUNSparseMatrix(n, n, static_cast<sunindextype>(pattern->nnz()), CSR_MAT, sunctx);
-      o.LS = SUNLinSol_KLU(o.y, o.A, sunctx);
-    }
-    if (!o.A || !o.LS) throw std::runtime_error("SUNDIALS: cannot create the linear solver");
-  };
-
-  const bool steady_mode = plan.until_steady;
-  const double tc = characteristic_time(model);
-  std::vector<double> outs = plan.output_times;
-  if (steady_mode) {
-    outs.clear();
-    const double t1 = plan.first_output > 0.0 ? plan.first_output : 1e-3 * tc;
-    for (double t = t1; t < plan.t_max * 1.0000001; t *= 2.0) outs.push_back(t);
-    if (outs.empty() || outs.back() < plan.t_max) outs.push_back(plan.t_max);
-  }
-
-  std::vector<double> f(static_cast<std::size_t>(n));
-  model.rhs(c0.data(), f.data());
-  const double r0 = max_abs(f);
-  const double d0 = steady_distance(model, c0.data(), f);
-
-  Trajectory tr;
-  tr.times.push_back(0.0);
-  tr.fields.push_back(c0);
-  tr.mass.push_back(model.mass(c0.data()));
-  tr.residual.push_back(r0);
-  tr.steady_distance.push_back(d0);
-
-  if (num.integrator == Integrator::bdf) {
-    o.cvode = CVodeCreate(CV_BDF, sunctx);
-    check(CVodeInit(o.cvode, rhs_all, 0.0, o.y), "CVodeInit");
-    check(CVodeSetUserData(o.cvode, &cx), "CVodeSetUserData");
-    check(CVodeWFtolerances(o.cvode, symmetric_weights), "CVodeWFtolerances");
-    if (!cx.one_d && num.krylov) {
-      // Newton-Krylov: exact Jacobian-vector products by difference quotients of the full scheme,
-      // the line preconditioner above for the stiff vertical physics.
-      cx.line.nx = g.nx;
-      cx.line.nz = g.nz;
-      o.LS = SUNLinSol_SPGMR(o.y, SUN_PREC_LEFT, 20, sunctx);
-      if (!o.LS) throw std::runtime_error("SUNDIALS: cannot create SPGMR");
-      if (cx.closed) o.LS->ops->solve = mass_conserving_spgmr_solve;
-      check(CVodeSetLinearSolver(o.cvode, o.LS, nullptr), "CVodeSetLinearSolver");
-      check(CVodeSetPreconditioner(o.cvode, precond_setup, precond_solve), "CVodeSetPreconditioner");
-    } else {
-      make_linear_solver(false);
-      check(CVodeSetLinearSolver(o.cvode, o.LS, o.A), "CVodeSetLinearSolver");
-      check(CVodeSetJacFn(o.cvode, jac<false>), "CVodeSetJacFn");
-    }
-    check(CVodeSetMaxNumSteps(o.cvode, num.max_steps), "CVodeSetMaxNumSteps");
-    if (sens) {
-      // s_i(0) = 0; the error of sigma_i s_i is held to the state's tolerances: atol_i = atol / sigma_i
-      cx.sens = sens;
-      o.ns = static_cast<int>(sens->size());
-      o.yS = N_VCloneVectorArray(o.ns, o.y);
-      if (!o.yS) throw std::runtime_error("SUNDIALS: cannot allocate the sensitivity vectors");
-      for (int i = 0; i < o.ns; ++i) N_VConst(0.0, o.yS[i]);
-      check(CVodeSensInit(o.cvode, o.ns, CV_STAGGERED, sensitivity_rhs, o.yS), "CVodeSensInit");
-      std::vector<double> atol_s;
-      for (std::size_t i = 0; i < sens->size(); ++i) atol_s.push_back(num.atol / sens->scale(i));
-      check(CVodeSensSStolerances(o.cvode, num.rtol, atol_s.data()), "CVodeSensSStolerances");
-      check(CVodeSetSensErrCon(o.cvode, SUNTRUE), "CVodeSetSensErrCon");
-      tr.sensitivities.push_back(zero_sensitivities());
-    }
-    if (num.positivity_constraints) check(CVodeSetConstraints(o.cvode, o.constraints), "CVodeSetConstraints");
+// The direct linear solver: banded in 1D (mu = ml = 2 covers the 5-point stencil of the
+// reconstructed fluxes' difference quotients), sparse KLU in 2D.
+void make_direct_solver(Owned& o, const Context& cx, int n, bool implicit_only, SUNContext sunctx) {
+  if (cx.one_d) {
+    const sunindextype bw = (cx.difference_quotients && (!implicit_only || cx.dq_implicit)) ? 2 : 1;
+    o.A = SUNBandMatrix(n, bw, bw, sunctx);
+    o.LS = SUNLinSol_Band(o.y, o.A, sunctx);
   } else {
-    const bool imex = num.integrator == Integrator::imex;
-    o.ark = imex ? ARKStepCreate(rhs_explicit, rhs_implicit, 0.0, o.y, sunctx)
-                 : ARKStepCreate(rhs_all, nullptr, 0.0, o.y, sunctx);
-    if (!o.ark) throw std::runtime_error("SUNDIALS ARKStepCreate failed");
-    if (!imex) cx.explicit_terms = cx.all_terms;  // every term is explicit (its stability limit below)
-    check(ARKStepSetUserData(o.ark, &cx), "ARKStepSetUserData");
-    check(ARKStepWFtolerances(o.ark, symmetric_weights), "ARKStepWFtolerances");
-    if (imex) {
-      make_linear_solver(true);
-      check(ARKStepSetLinearSolver(o.ark, o.LS, o.A), "ARKStepSetLinearSolver");
-      check(ARKStepSetJacFn(o.ark, jac<true>), "ARKStepSetJacFn");
-      // linear implicit terms (diffusion; upwind advection) have a constant Jacobian: one Newton iteration
-      if (!implicit_nonlinear) check(ARKStepSetLinear(o.ark, 0), "ARKStepSetLinear");
-    }
-    check(ARKStepSetMaxNumSteps(o.ark, num.max_steps), "ARKStepSetMaxNumSteps");
-    check(ARKStepSetStabilityFn(o.ark, explicit_stability, &cx), "ARKStepSetStabilityFn");
-    // IMEX: ARKODE's constraint test rejects the round-off-level values (|c| ~ 1e-20) that the DIRK
-    // diffusion solves leave in cells that are exactly 0, shrinking the step until it gives up.
-    // Positivity then rests on the fluxes alone (monotone, bounded reconstruction), which the
-    // tests check at every output.
-    if (num.positivity_constraints && num.integrator == Integrator::erk)
-      check(ARKStepSetConstraints(o.ark, o.constraints), "ARKStepSetConstraints");
+    o.A = SUNSparseMatrix(n, n, static_cast<sunindextype>(cx.pattern->nnz()), CSR_MAT, sunctx);
+    o.LS = SUNLinSol_KLU(o.y, o.A, sunctx);
   }
+  if (!o.A || !o.LS) throw std::runtime_error("SUNDIALS: cannot create the linear solver");
+}
 
+// CVODES' BDF with the direct solver or, in 2D with num.krylov, Newton-Krylov; with forward
+// sensitivities when asked (s_i(0) = 0).
+void start_cvodes(Owned& o, Context& cx, const Numerics& num, const ParameterPerturbations* sens, int n,
+                  SUNContext sunctx) {
+  o.cvode = CVodeCreate(CV_BDF, sunctx);
+  check(CVodeInit(o.cvode, rhs_all, 0.0, o.y), "CVodeInit");
+  check(CVodeSetUserData(o.cvode, &cx), "CVodeSetUserData");
+  check(CVodeWFtolerances(o.cvode, symmetric_weights), "CVodeWFtolerances");
+  if (!cx.one_d && num.krylov) {
+    // Newton-Krylov: exact Jacobian-vector products by difference quotients of the full scheme,
+    // the line preconditioner above for the stiff vertical physics.
+    const Grid& g = cx.model->physics().grid;
+    cx.line.nx = g.nx;
+    cx.line.nz = g.nz;
+    o.LS = SUNLinSol_SPGMR(o.y, SUN_PREC_LEFT, 20, sunctx);
+    if (!o.LS) throw std::runtime_error("SUNDIALS: cannot create SPGMR");
+    if (cx.closed) o.LS->ops->solve = mass_conserving_spgmr_solve;
+    check(CVodeSetLinearSolver(o.cvode, o.LS, nullptr), "CVodeSetLinearSolver");
+    check(CVodeSetPreconditioner(o.cvode, precond_setup, precond_solve), "CVodeSetPreconditioner");
+  } else {
+    make_direct_solver(o, cx, n, false, sunctx);
+    check(CVodeSetLinearSolver(o.cvode, o.LS, o.A), "CVodeSetLinearSolver");
+    check(CVodeSetJacFn(o.cvode, jac<false>), "CVodeSetJacFn");
+  }
+  check(CVodeSetMaxNumSteps(o.cvode, num.max_steps), "CVodeSetMaxNumSteps");
+  if (sens) {
+    // the error of sigma_i s_i is held to the state's tolerances: atol_i = atol / sigma_i
+    cx.sens = sens;
+    o.ns = static_cast<int>(sens->size());
+    o.yS = N_VCloneVectorArray(o.ns, o.y);
+    if (!o.yS) throw std::runtime_error("SUNDIALS: cannot allocate the sensitivity vectors");
+    for (int i = 0; i < o.ns; ++i) N_VConst(0.0, o.yS[i]);
+    check(CVodeSensInit(o.cvode, o.ns, CV_STAGGERED, sensitivity_rhs, o.yS), "CVodeSensInit");
+    std::vector<double> atol_s;
+    for (std::size_t i = 0; i < sens->size(); ++i) atol_s.push_back(num.atol / sens->scale(i));
+    check(CVodeSensSStolerances(o.cvode, num.rtol, atol_s.data()), "CVodeSensSStolerances");
+    check(CVodeSetSensErrCon(o.cvode, SUNTRUE), "CVodeSetSensErrCon");
+  }
+  if (num.positivity_constraints) check(CVodeSetConstraints(o.cvode, o.constraints), "CVodeSetConstraints");
+}
+
+// ARKODE's ARKStep: IMEX (the listed implicit terms by DIRK, the rest explicit) or explicit RK,
+// the explicit part held to its stability limit.
+void start_arkode(Owned& o, Context& cx, const Numerics& num, bool implicit_nonlinear, int n, SUNContext sunctx) {
+  const bool imex = num.integrator == Integrator::imex;
+  o.ark = imex ? ARKStepCreate(rhs_explicit, rhs_implicit, 0.0, o.y, sunctx)
+               : ARKStepCreate(rhs_all, nullptr, 0.0, o.y, sunctx);
+  if (!o.ark) throw std::runtime_error("SUNDIALS ARKStepCreate failed");
+  if (!imex) cx.explicit_terms = cx.all_terms;  // every term is explicit (its stability limit below)
+  check(ARKStepSetUserData(o.ark, &cx), "ARKStepSetUserData");
+  check(ARKStepWFtolerances(o.ark, symmetric_weights), "ARKStepWFtolerances");
+  if (imex) {
+    make_direct_solver(o, cx, n, true, sunctx);
+    check(ARKStepSetLinearSolver(o.ark, o.LS, o.A), "ARKStepSetLinearSolver");
+    check(ARKStepSetJacFn(o.ark, jac<true>), "ARKStepSetJacFn");
+    // linear implicit terms (diffusion; upwind advection) have a constant Jacobian: one Newton iteration
+    if (!implicit_nonlinear) check(ARKStepSetLinear(o.ark, 0), "ARKStepSetLinear");
+  }
+  check(ARKStepSetMaxNumSteps(o.ark, num.max_steps), "ARKStepSetMaxNumSteps");
+  check(ARKStepSetStabilityFn(o.ark, explicit_stability, &cx), "ARKStepSetStabilityFn");
+  // IMEX: ARKODE's constraint test rejects the round-off-level values (|c| ~ 1e-20) that the DIRK
+  // diffusion solves leave in cells that are exactly 0, shrinking the step until it gives up.
+  // Positivity then rests on the fluxes alone (monotone, bounded reconstruction), which the
+  // tests check at every output.
+  if (num.positivity_constraints && num.integrator == Integrator::erk)
+    check(ARKStepSetConstraints(o.ark, o.constraints), "ARKStepSetConstraints");
+}
+
+// Advances the started integrator to tout (stopping there exactly); returns the time reached and,
+// with sensitivities, appends them at that time to `sensitivities`.
+double advance_to(Owned& o, double tout, int n, std::vector<std::vector<std::vector<double>>>* sensitivities) {
   double t = 0.0;
-  const double* y = N_VGetArrayPointer(o.y);
-  for (double tout : outs) {
-    if (o.cvode) {
-      check(CVodeSetStopTime(o.cvode, tout), "CVodeSetStopTime");
-      check(CVode(o.cvode, tout, o.y, &t, CV_NORMAL), "CVode");
-      if (sens) {
-        double ts = 0.0;
-        check(CVodeGetSens(o.cvode, &ts, o.yS), "CVodeGetSens");
-        std::vector<std::vector<double>> out;
-        for (int i = 0; i < o.ns; ++i) out.emplace_back(N_VGetArrayPointer(o.yS[i]), N_VGetArrayPointer(o.yS[i]) + n);
-        tr.sensitivities.push_back(std::move(out));
-      }
-    } else {
-      check(ARKStepSetStopTime(o.ark, tout), "ARKStepSetStopTime");
-      check(ARKStepEvolve(o.ark, tout, o.y, &t, ARK_NORMAL), "ARKStepEvolve");
+  if (o.cvode) {
+    check(CVodeSetStopTime(o.cvode, tout), "CVodeSetStopTime");
+    check(CVode(o.cvode, tout, o.y, &t, CV_NORMAL), "CVode");
+    if (o.ns > 0 && sensitivities) {
+      double ts = 0.0;
+      check(CVodeGetSens(o.cvode, &ts, o.yS), "CVodeGetSens");
+      std::vector<std::vector<double>> out;
+      for (int i = 0; i < o.ns; ++i) out.emplace_back(N_VGetArrayPointer(o.yS[i]), N_VGetArrayPointer(o.yS[i]) + n);
+      sensitivities->push_back(std::move(out));
     }
-    std::vector<double> c(y, y + n);
-    model.rhs(c.data(), f.data());
-    const double r = max_abs(f);
-    const double d = steady_distance(model, c.data(), f);
-    tr.times.push_back(t);
-    tr.mass.push_back(model.mass(c.data()));
-    tr.residual.push_back(r);
-    tr.steady_distance.push_back(d);
-    tr.fields.push_back(std::move(c));
-    if (progress) progress(t, steady_mode ? plan.t_max : outs.back(), d);
-    if (steady_mode && d <= num.steady_tol) {
-      tr.steady = true;
-      break;
-    }
+  } else {
+    check(ARKStepSetStopTime(o.ark, tout), "ARKStepSetStopTime");
+    check(ARKStepEvolve(o.ark, tout, o.y, &t, ARK_NORMAL), "ARKStepEvolve");
   }
+  return t;
+}
 
-  SolverStats& st = tr.stats;
+SolverStats march_stats(Owned& o, const Numerics& num) {
+  SolverStats st;
   if (o.cvode) {
     CVodeGetNumSteps(o.cvode, &st.steps);
     CVodeGetNumRhsEvals(o.cvode, &st.rhs_implicit);
@@ -532,7 +487,90 @@ Trajectory integrate(const Operator& model, const Numerics& num, std::vector<dou
     }
     st.table = capture_stats([&](FILE* fp) { ARKStepPrintAllStats(o.ark, fp, SUN_OUTPUTFORMAT_TABLE); });
   }
+  return st;
+}
 
+// The output times: the plan's, or toward a steady state a doubling sequence from a small
+// fraction of the shortest time scale up to t_max.
+std::vector<double> output_times(const Operator& model, const RunPlan& plan) {
+  if (!plan.until_steady) return plan.output_times;
+  std::vector<double> outs;
+  const double t1 = plan.first_output > 0.0 ? plan.first_output : 1e-3 * characteristic_time(model);
+  for (double t = t1; t < plan.t_max * 1.0000001; t *= 2.0) outs.push_back(t);
+  if (outs.empty() || outs.back() < plan.t_max) outs.push_back(plan.t_max);
+  return outs;
+}
+
+// Appends the state c at time t with its mass, residual and distance to steady state; returns
+// that distance.
+double record(Trajectory& tr, const Operator& model, double t, std::vector<double> c, std::vector<double>& f) {
+  model.rhs(c.data(), f.data());
+  const double d = steady_distance(model, c.data(), f);
+  tr.times.push_back(t);
+  tr.mass.push_back(model.mass(c.data()));
+  tr.residual.push_back(max_abs(f));
+  tr.steady_distance.push_back(d);
+  tr.fields.push_back(std::move(c));
+  return d;
+}
+
+}  // namespace
+
+Trajectory integrate(const Operator& model, const Numerics& num, std::vector<double> c0, const RunPlan& plan,
+                     const Progress& progress) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  const int n = model.physics().grid.cells();
+  if (static_cast<int>(c0.size()) != n) throw std::invalid_argument("continuum: initial field has the wrong size");
+
+  const ParameterPerturbations* sens = plan.sensitivities && plan.sensitivities->size() ? plan.sensitivities : nullptr;
+  if (sens && num.integrator != Integrator::bdf)
+    throw std::invalid_argument(std::string("continuum: sensitivities (uncertainty bands) need integrator = \"bdf\" "
+                                            "(CVODES); this scene uses \"") + integrator_name(num.integrator) + "\"");
+  auto zero_sensitivities = [&] { return std::vector<std::vector<double>>(sens->size(), std::vector<double>(c0.size(), 0.0)); };
+
+  // Toward a steady state with Newton: solved for directly, or, if that stalls, marched.
+  std::string stalled;
+  if (plan.until_steady && num.steady_method == SteadyMethod::newton) {
+    SteadyOptions so;
+    so.max_steps = num.max_pseudo_steps;
+    const SteadySolution s = solve_steady(model, num, c0, so, [&](double tau, double d) {
+      if (progress) progress(tau, plan.t_max, d);
+    });
+    if (s.converged) {
+      Trajectory tr = steady_trajectory(model, c0, s);
+      if (sens) tr.sensitivities = {zero_sensitivities(), steady_sensitivities(model, *sens, s.c)};
+      tr.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+      return tr;
+    }
+    stalled = "march after newton stalled: " + s.stall_reason;
+  }
+
+  sundials::Context sunctx;
+  Owned o;
+  MarchSetup setup = march_setup(model, num);
+  o.y = N_VNew_Serial(n, sunctx);
+  std::copy(c0.begin(), c0.end(), N_VGetArrayPointer(o.y));
+  o.constraints = N_VClone(o.y);
+  N_VConst(1.0, o.constraints);  // c >= 0
+  if (num.integrator == Integrator::bdf) start_cvodes(o, setup.cx, num, sens, n, sunctx);
+  else start_arkode(o, setup.cx, num, setup.implicit_nonlinear, n, sunctx);
+
+  const std::vector<double> outs = output_times(model, plan);
+  std::vector<double> f(static_cast<std::size_t>(n));
+  Trajectory tr;
+  record(tr, model, 0.0, c0, f);
+  if (sens) tr.sensitivities.push_back(zero_sensitivities());
+  const double* y = N_VGetArrayPointer(o.y);
+  for (double tout : outs) {
+    const double t = advance_to(o, tout, n, sens ? &tr.sensitivities : nullptr);
+    const double d = record(tr, model, t, std::vector<double>(y, y + n), f);
+    if (progress) progress(t, plan.until_steady ? plan.t_max : outs.back(), d);
+    if (plan.until_steady && d <= num.steady_tol) {
+      tr.steady = true;
+      break;
+    }
+  }
+  tr.stats = march_stats(o, num);
   measure_balance(model, tr);
   if (!stalled.empty()) tr.method = stalled;
   tr.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

@@ -1,5 +1,7 @@
 #include "continuum/terms.hpp"
 
+#include "continuum/boundary.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -268,26 +270,20 @@ void Operator::add_advection(const double* c, double* dcdt) const {
         out[j - 1] -= phi;
         out[j] += phi;
       }
-      // Open bottom (the heap's flowing layer deposits into the bed): outflow carries the cell value.
-      if (w[0] < 0.0) out[0] += w[0] * col[0] * inv_dz;
-      if (w[g.nz] > 0.0) out[g.nz - 1] -= w[g.nz] * col[g.nz - 1] * inv_dz;
     }
   }
+  // The boundary faces (boundary.hpp): the inflow's state in, the cells' values out (the heap's
+  // flowing layer deposits into the bed through its open bottom).
+  for_each_boundary_face(phys_, [&](const BoundaryFace& b) {
+    dcdt[b.cell] += inward_flux(b, c[b.cell], phys_.inflow_c) * b.inv_spacing;
+  });
   if (!phys_.has_x_flux || phys_.u_x.empty()) return;
   const double inv_dx = 1.0 / g.dx();
   for (int j = 0; j < g.nz; ++j) {
     row_slopes(c, j);
-    for (int i = 0; i <= g.nx; ++i) {
+    for (int i = 1; i < g.nx; ++i) {
       const double u = phys_.u_x[static_cast<std::size_t>(g.index(i, j))];
       if (u == 0.0) continue;
-      if (i == 0) {  // inflow face
-        if (u > 0.0) dcdt[g.index(0, j)] += u * phys_.inflow_c * inv_dx;
-        continue;
-      }
-      if (i == g.nx) {  // outflow face
-        if (u > 0.0) dcdt[g.index(g.nx - 1, j)] -= u * c[g.index(g.nx - 1, j)] * inv_dx;
-        continue;
-      }
       const int a = g.index(i - 1, j), b = g.index(i, j);
       const double state = u > 0.0 ? c[a] + 0.5 * slope_[static_cast<std::size_t>(i - 1)]
                                    : c[b] - 0.5 * slope_[static_cast<std::size_t>(i)];
@@ -311,20 +307,18 @@ void Operator::jac_advection(const double*, JacobianSink& sink) const {
         sink.add(a, up, -k);
         sink.add(b, up, k);
       }
-      if (w[0] < 0.0) sink.add(g.index(i, 0), g.index(i, 0), w[0] * inv_dz);
-      if (w[g.nz] > 0.0) sink.add(g.index(i, g.nz - 1), g.index(i, g.nz - 1), -w[g.nz] * inv_dz);
     }
   }
+  for_each_boundary_face(phys_, [&](const BoundaryFace& b) {
+    const double k = inward_flux_derivative(b);
+    if (k != 0.0) sink.add(b.cell, b.cell, k * b.inv_spacing);
+  });
   if (!phys_.has_x_flux || phys_.u_x.empty()) return;
   const double inv_dx = 1.0 / g.dx();
   for (int j = 0; j < g.nz; ++j)
-    for (int i = 1; i <= g.nx; ++i) {
+    for (int i = 1; i < g.nx; ++i) {
       const double u = phys_.u_x[static_cast<std::size_t>(g.index(i, j))];
       if (u == 0.0) continue;
-      if (i == g.nx) {
-        if (u > 0.0) sink.add(g.index(g.nx - 1, j), g.index(g.nx - 1, j), -u * inv_dx);
-        continue;
-      }
       const int a = g.index(i - 1, j), b = g.index(i, j);
       const int up = u > 0.0 ? a : b;
       sink.add(a, up, -u * inv_dx);
@@ -340,40 +334,16 @@ double Operator::mass(const double* c) const {
 }
 
 bool Operator::closed_domain() const {
-  if (!phys_.has(Term::advection)) return true;
-  const Grid& g = phys_.grid;
-  if (!phys_.w_z.empty())
-    for (int i = 0; i < g.nx; ++i) {
-      const double* w = phys_.w_z.data() + static_cast<std::size_t>(i) * static_cast<std::size_t>(g.nz + 1);
-      if (w[0] != 0.0 || w[g.nz] != 0.0) return false;
-    }
-  if (phys_.has_x_flux && !phys_.u_x.empty())
-    for (int j = 0; j < g.nz; ++j)
-      if (phys_.u_x[static_cast<std::size_t>(g.index(0, j))] != 0.0 ||
-          phys_.u_x[static_cast<std::size_t>(g.index(g.nx, j))] != 0.0)
-        return false;
-  return true;
+  bool open = false;
+  for_each_boundary_face(phys_, [&](const BoundaryFace&) { open = true; });
+  return !open;
 }
 
 double Operator::boundary_inflow_rate(const double* c) const {
-  const Grid& g = phys_.grid;
   double rate = 0.0;
-  const double cell_dx = g.nx > 1 ? g.dx() : 1.0;
-  if (phys_.has(Term::advection)) {
-    if (!phys_.w_z.empty())
-      for (int i = 0; i < g.nx; ++i) {
-        const double* w = phys_.w_z.data() + static_cast<std::size_t>(i) * static_cast<std::size_t>(g.nz + 1);
-        if (w[0] < 0.0) rate += w[0] * c[g.index(i, 0)] * cell_dx;
-        if (w[g.nz] > 0.0) rate -= w[g.nz] * c[g.index(i, g.nz - 1)] * cell_dx;
-      }
-    if (phys_.has_x_flux && !phys_.u_x.empty())
-      for (int j = 0; j < g.nz; ++j) {
-        const double u0 = phys_.u_x[static_cast<std::size_t>(g.index(0, j))];
-        const double un = phys_.u_x[static_cast<std::size_t>(g.index(g.nx, j))];
-        if (u0 > 0.0) rate += u0 * phys_.inflow_c * g.dz();
-        if (un > 0.0) rate -= un * c[g.index(g.nx - 1, j)] * g.dz();
-      }
-  }
+  for_each_boundary_face(phys_, [&](const BoundaryFace& b) {
+    rate += inward_flux(b, c[b.cell], phys_.inflow_c) * b.area;
+  });
   return rate;
 }
 

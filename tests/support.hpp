@@ -1,6 +1,10 @@
 // Helpers shared by the tests.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -33,6 +37,13 @@ inline CommandResult run_command(const std::string& cmd) {
   const int st = pclose(p);
   r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
   return r;
+}
+
+// max_k |v_k| (0 for an empty vector).
+inline double max_abs_of(const std::vector<double>& v) {
+  double m = 0.0;
+  for (double x : v) m = std::max(m, std::fabs(x));
+  return m;
 }
 
 }  // namespace segflow::testing

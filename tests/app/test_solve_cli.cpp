@@ -11,16 +11,11 @@
 #include "tests/support.hpp"
 
 using namespace segflow;
+using segflow::testing::max_abs_of;
 
 namespace {
 
 const std::string kClosure = std::string(SEGFLOW_SOURCE_DIR) + "/calibrate/data/closure_R2.toml";
-
-double max_abs_of(const std::vector<double>& v) {
-  double m = 0.0;
-  for (double x : v) m = std::max(m, std::fabs(x));
-  return m;
-}
 
 }  // namespace
 

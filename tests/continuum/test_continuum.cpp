@@ -409,3 +409,22 @@ TEST_CASE("analytic Jacobians equal difference quotients of the right-hand side,
     }
   }
 }
+
+TEST_CASE("segregation index: 0 for a uniform field, 1 fully segregated, a weight counts as copies of a cell",
+          "[continuum][index]") {
+  using segflow::continuum::segregation_index;
+  using segflow::continuum::weighted_segregation_index;
+  const std::vector<double> uniform(7, 0.3);
+  CHECK(segregation_index(uniform.data(), 7) == 0.0);  // exactly: the variance is taken in a second pass
+  // all large above, all small below, any split: S = 1
+  const std::vector<double> split{0.0, 0.0, 0.0, 1.0};
+  CHECK(segregation_index(split.data(), 4) == Approx(1.0).epsilon(1e-14));
+  // a cell of weight 2 is two copies of it
+  const std::vector<double> c{0.1, 0.4, 0.9}, copies{0.1, 0.4, 0.4, 0.9};
+  CHECK(weighted_segregation_index({1.0, 2.0, 1.0}, c) == Approx(segregation_index(copies.data(), 4)).epsilon(1e-14));
+  // hand value: c = 0.2, 0.6 equally weighted: mean 0.4, variance 0.04, S = sqrt(0.04 / 0.24)
+  CHECK(weighted_segregation_index({1.0, 1.0}, {0.2, 0.6}) == Approx(std::sqrt(0.04 / 0.24)).epsilon(1e-14));
+  // no weight, or a pure species: 0
+  CHECK(weighted_segregation_index({0.0, 0.0}, {0.2, 0.6}) == 0.0);
+  CHECK(weighted_segregation_index({1.0, 1.0}, {1.0, 1.0}) == 0.0);
+}

@@ -20,6 +20,7 @@
 #include "tests/support.hpp"
 
 using namespace segflow;
+using segflow::testing::max_abs_of;
 using namespace segflow::continuum;
 
 namespace {
@@ -47,12 +48,6 @@ Case chute(std::vector<std::string> overrides) {
 }
 
 std::vector<double> c0_of(const Operator& m, const Case& c) { return initial_field(m.physics(), c.setup.initial, c.setup.flow.c_mean); }
-
-double max_abs_of(const std::vector<double>& v) {
-  double m = 0.0;
-  for (double x : v) m = std::max(m, std::fabs(x));
-  return m;
-}
 
 }  // namespace
 
