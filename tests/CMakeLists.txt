@@ -72,6 +72,16 @@ else()
   set_tests_properties(layering PROPERTIES SKIP_RETURN_CODE 77)
 endif()
 
+# Every shipped dataset's regeneration command (calibrate/data/datasets.toml) resolves to the
+# scene the dataset stores.
+if(SEGFLOW_PYTHON)
+  add_test(NAME dataset_commands COMMAND ${SEGFLOW_PYTHON} ${PROJECT_SOURCE_DIR}/tests/calibrate/check_dataset_commands.py
+                                         $<TARGET_FILE:segflow> ${PROJECT_SOURCE_DIR})
+else()
+  add_test(NAME dataset_commands COMMAND sh -c "echo 'SKIPPED: /usr/bin/python3 not found'; exit 77")
+  set_tests_properties(dataset_commands PROPERTIES SKIP_RETURN_CODE 77)
+endif()
+
 # The report in a real browser (headless Chromium): figures load and fit, tables present, no
 # sideways scrolling at 500 px. Skipped (exit 77, counted as skipped) where Chromium is missing;
 # `scripts/setup.sh test` (CI) installs it.
