@@ -1,5 +1,5 @@
 # continuum: finite-volume advection-diffusion-segregation solver on SUNDIALS (physics.md section 4).
-add_library(segflow_continuum segregation_flux.cpp terms.cpp line_preconditioner.cpp jacobian_assembly.cpp integrate.cpp steady_solver.cpp sensitivity.cpp exact.cpp flows.cpp)
+add_library(segflow_continuum segregation_flux.cpp terms.cpp line_preconditioner.cpp jacobian_assembly.cpp integrate.cpp steady_solver.cpp sensitivity.cpp exact.cpp flows.cpp accuracy_cost.cpp)
 target_include_directories(segflow_continuum PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(segflow_continuum PUBLIC segflow_closures PRIVATE
   SUNDIALS::cvodes SUNDIALS::arkode SUNDIALS::kinsol SUNDIALS::sunlinsolspgmr SUNDIALS::nvecserial SUNDIALS::sunmatrixband SUNDIALS::sunlinsolband
