@@ -72,7 +72,7 @@ TEST_CASE("uncertainty: no covariance, no band", "[continuum][uncertainty][cli]"
   CHECK_THAT(bad.output, Catch::Contains("tanh.covariance"));
 }
 
-TEST_CASE("segregate: the shipped DEM profiles give back the shipped ranking; a force-meter run is refused",
+TEST_CASE("segregate: the shipped DEM profiles give back the shipped ranking, a force-meter run is refused",
           "[segregate][cli]") {
   namespace fs = std::filesystem;
   const fs::path dir = segflow::testing::fresh_dir("segregate");

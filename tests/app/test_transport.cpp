@@ -11,7 +11,7 @@
 namespace fs = std::filesystem;
 using namespace segflow;
 
-TEST_CASE("segflow transport: drive runs -> K, c_d, D per bin and drag.toml; a run without the drive is refused",
+TEST_CASE("segflow transport: drive runs -> K, c_d, D per bin and drag.toml, a run without the drive is refused",
           "[transport][cli]") {
   const fs::path dir = segflow::testing::fresh_dir("transport");
   const std::string bin = SEGFLOW_BIN, tiny = std::string(SEGFLOW_SOURCE_DIR) + "/tests/dem/data/dem_tiny.toml";

@@ -73,7 +73,7 @@ TEST_CASE("replica sigma: mean, the larger of the two errors, the t factor", "[r
   CHECK_THROWS_AS(calibrate::combine_replicas({1.0}, {0.1, 0.1}), std::invalid_argument);
 }
 
-TEST_CASE("replica sigma covers the true mean ~68 % of the time; one run's autocorrelation error does not",
+TEST_CASE("replica sigma covers the true mean ~68 % of the time, one run's autocorrelation error does not",
           "[replicas]") {
   // bed offsets of 0.1 against a run's own error of ~0.06 (the quick box as measured: seed
   // scatter two to four times a run's autocorrelation error)
@@ -163,7 +163,7 @@ TEST_CASE("pooled error scale: k from the replicas of every mixture, one mixture
   CHECK(std::isnan(one.se_pooled));
 }
 
-TEST_CASE("pooled sigma covers the true mean ~68 % of the time with two beds; k_hat^2 is unbiased",
+TEST_CASE("pooled sigma covers the true mean ~68 % of the time with two beds, k_hat^2 is unbiased",
           "[replicas]") {
   for (double k : {1.0, 2.5}) {
     const PooledCoverage c = pooled_coverage(8, 2, k, 3000, 11 + static_cast<unsigned>(k));

@@ -20,7 +20,7 @@ std::vector<double> stationary_z(std::mt19937_64& rng, std::size_t n, double k, 
 }
 }  // namespace
 
-TEST_CASE("ensemble stationarity: false rejections near 1 % for any k; the own test's grow with k",
+TEST_CASE("ensemble stationarity: false rejections near 1 % for any k, the own test's grow with k",
           "[stationarity]") {
   std::mt19937_64 rng(5);
   for (double k : {1.0, 2.0}) {

@@ -152,7 +152,7 @@ TEST_CASE("a looser tolerance is never the slower one: explicit steps held to th
     }
 }
 
-TEST_CASE("IMEX: the scene chooses the implicit terms; every split reaches the same steady state",
+TEST_CASE("IMEX: the scene chooses the implicit terms, every split reaches the same steady state",
           "[continuum][imex]") {
   auto final_field = [](const std::vector<std::string>& overrides) {
     const Trajectory tr = solve_case("chute_1d.toml", overrides);

@@ -353,7 +353,7 @@ TEST_CASE("mass-scaled stabilizer: every particle relaxes to the imposed profile
                   SceneError);
 }
 
-TEST_CASE("the tangential ratios reach the contact law; absent, they leave the resolved scene as before", "[dem][effects][scene]") {
+TEST_CASE("the tangential ratios reach the contact law, absent, they leave the resolved scene as before", "[dem][effects][scene]") {
   using namespace segflow::io;
   const std::string base = "[mixture]\nsize_ratio = 2.0\n";
   const Scene plain = load_scene_text(base, "t.toml", scene_schema());

@@ -109,7 +109,7 @@ TEST_CASE("a previous result survives a failed rewrite", "[h5]") {
   fs::remove_all(dir);
 }
 
-TEST_CASE("text files are written atomically; unreadable inputs are errors", "[h5]") {
+TEST_CASE("text files are written atomically, unreadable inputs are errors", "[h5]") {
   const fs::path dir = fresh_dir("txt");
   write_text_atomic(dir / "a.csv", "x,y\n1,2\n");
   CHECK(read_text(dir / "a.csv") == "x,y\n1,2\n");

@@ -73,10 +73,26 @@ def main(root):
                         elif sec not in docs[doc] and sec.split(".")[0] not in docs[doc]:
                             failures.append("%s:%d: cites docs/%s.md section %s, which it does not have" % (
                                 os.path.relpath(path, root), n, doc, sec))
+    # A ';' in a Catch2 test name splits it into two CTest tests (a CMake list), each a filter
+    # that matches no test: both "pass" without running anything.
+    named = 0
+    for base, _, files in os.walk(os.path.join(root, "tests")):
+        for fname in files:
+            if not fname.endswith(".cpp"):
+                continue
+            path = os.path.join(base, fname)
+            with open(path, encoding="utf-8", errors="replace") as f:
+                text = f.read()
+            for m in re.finditer(r'TEST_CASE\(\s*((?:"(?:[^"\\]|\\.)*"\s*)+)', text):
+                named += 1
+                name = "".join(re.findall(r'"((?:[^"\\]|\\.)*)"', m.group(1)))
+                if ";" in name:
+                    failures.append("%s: test name with ';' (CTest would split it and run neither half): %s" % (
+                        os.path.relpath(path, root), name))
     for f in failures:
         print(f)
-    print("layering: %d includes across %d folders checked; %d numbered citations of docs/; %d failures"
-          % (edges, len(ALLOWED), cited, len(failures)))
+    print("layering: %d includes across %d folders checked; %d numbered citations of docs/; %d test names; %d failures"
+          % (edges, len(ALLOWED), cited, named, len(failures)))
     return 1 if failures else 0
 
 
