@@ -272,16 +272,30 @@ void section_critical(std::ostringstream& o, const PageInputs& p) {
   const ReportData& d = *p.data;
   o << "<h2 id=\"ccrit\">3. Critical concentrations and regimes</h2>\n";
   figures_of(o, p, "ccrit");
-  o << "<table><tr><th>R</th><th>source</th><th>c_l,crit</th><th>c_s,crit</th><th>paper's correlation c_l,crit</th>"
-       "<th>c_s,crit</th></tr>\n";
+  o << "<table><tr><th>R</th><th>source</th><th>dataset</th><th>c_l,crit</th><th>c_s,crit</th>"
+       "<th>paper's correlation c_l,crit</th><th>c_s,crit</th></tr>\n";
+  // every measured point of the figure (one per size ratio and tangential contact law), then the
+  // built-in model where no DEM fit exists
+  for (const CriticalMap::Fitted& f : d.critical.fitted) {
+    const auto paper = closures::paper_critical(f.R);
+    o << "<tr>" << cell(num(f.R), true)
+      << cell(f.law == "viscous" ? "tanh fit to DEM, viscous tangential law (no spring)"
+                                 : "tanh fit to DEM, tangential spring with history")
+      << cell(f.file) << cell(pm(f.c_l, f.c_l_err), true) << cell(pm(f.c_s, f.c_s_err), true)
+      << cell(num(paper.c_l), true) << cell(num(paper.c_s), true) << "</tr>\n";
+  }
   for (const ClosurePanel& pan : d.panels)
-    o << "<tr>" << cell(num(pan.R), true) << cell(pan.fitted ? "tanh fit to DEM" : "built-in intruder model")
-      << cell(pm(pan.crit.c_l, pan.crit_error.c_l), true) << cell(pm(pan.crit.c_s, pan.crit_error.c_s), true)
-      << cell(num(pan.paper_crit.c_l), true) << cell(num(pan.paper_crit.c_s), true) << "</tr>\n";
+    if (!pan.fitted)
+      o << "<tr>" << cell(num(pan.R), true) << cell("built-in intruder model") << cell("")
+        << cell(pm(pan.crit.c_l, pan.crit_error.c_l), true) << cell(pm(pan.crit.c_s, pan.crit_error.c_s), true)
+        << cell(num(pan.paper_crit.c_l), true) << cell(num(pan.paper_crit.c_s), true) << "</tr>\n";
   o << "</table>\n<p>c_i,crit is where F̂_i − 1 has left its intruder value F_i0 − 1 by 5 % (tanh closure: "
        "tanh x = 0.95 for the large species, tanh(x)/x = 0.95 for the small). Errors propagate the fit's covariance.";
-  if (d.critical.fitted.size() < 2)
-    o << " With DEM data at " << (d.critical.fitted.empty() ? "no" : "one") << " size ratio, the R dependence shown is "
+  std::vector<double> measured_R;
+  for (const CriticalMap::Fitted& f : d.critical.fitted)
+    if (std::find(measured_R.begin(), measured_R.end(), f.R) == measured_R.end()) measured_R.push_back(f.R);
+  if (measured_R.size() < 2)
+    o << " With DEM data at " << (measured_R.empty() ? "no" : "one") << " size ratio, the R dependence shown is "
       << "the models', not a measurement.";
   o << "</p>\n";
 }

@@ -196,21 +196,29 @@ def fig_flux(h, out, name):
 def fig_ccrit(h, out, name):
     g = h["critical"]
     R = g["R"][()]
-    fig, (a, b) = plt.subplots(1, 2, figsize=(WIDTH, 4.0))
+    fig, (a, b) = plt.subplots(1, 2, figsize=(WIDTH, 5.2))
     a.plot(R, g["builtin_l"][()], color=LARGE, lw=2, label=r"$c_{l,\mathrm{crit}}$, tanh with built-in limits")
     a.plot(R, g["builtin_s"][()], color=SMALL, lw=2, label=r"$c_{s,\mathrm{crit}}$, tanh with built-in limits")
     a.plot(R, g["paper_l"][()], color=LARGE, ls="--", label="paper's correlation, large")
     a.plot(R, g["paper_s"][()], color=SMALL, ls="--", label="paper's correlation, small")
     f = g["fitted"]
-    if len(f["R"][()]):
-        a.errorbar(f["R"][()], f["c_l"][()], yerr=f["c_l_err"][()], fmt="o", color=LARGE, capsize=3, ms=6,
-                   label="tanh fit to DEM, large")
-        a.errorbar(f["R"][()], f["c_s"][()], yerr=f["c_s_err"][()], fmt="^", color=SMALL, capsize=3, ms=6,
-                   label="tanh fit to DEM, small")
+    # one point per size ratio and tangential law: filled, the history spring; open, the viscous law
+    law = [x.decode() if isinstance(x, bytes) else str(x) for x in f["law"][()]] if "law" in f else ["spring"] * len(f["R"][()])
+    # the two laws' points side by side at each R (shifted by +-0.03 in R so their bars do not hide each other)
+    shift = {"spring": -0.03, "viscous": 0.03} if len(set(law)) > 1 else {"spring": 0.0, "viscous": 0.0}
+    for which, face, text in (("spring", None, "tangential spring"), ("viscous", "none", "viscous tangential")):
+        k = np.array([x == which for x in law], dtype=bool)
+        if not k.any():
+            continue
+        a.errorbar(f["R"][()][k] + shift[which], f["c_l"][()][k], yerr=f["c_l_err"][()][k], fmt="o", color=LARGE, capsize=3, ms=6,
+                   mfc=face or LARGE, label="tanh fit to DEM, large (%s)" % text)
+        a.errorbar(f["R"][()][k] + shift[which], f["c_s"][()][k], yerr=f["c_s_err"][()][k], fmt="^", color=SMALL, capsize=3, ms=6,
+                   mfc=face or SMALL, label="tanh fit to DEM, small (%s)" % text)
     a.set_xlabel("size ratio $R = d_l/d_s$ [–]")
     a.set_ylabel(r"critical concentration $c_{i,\mathrm{crit}}$ [–]")
     a.set_ylim(0, 1)
-    a.legend(fontsize=8)
+    # below the panels: seven entries would cover the measured points inside
+    a.legend(fontsize=7, loc="upper left", bbox_to_anchor=(0.0, -0.16), ncol=2)
     # regime map in (R, c_l): where each species behaves like isolated intruders
     cl, cs = g["builtin_l"][()], g["builtin_s"][()]
     ok = np.isfinite(cl)
@@ -220,15 +228,19 @@ def fig_ccrit(h, out, name):
     b.fill_between(Rm, 1 - cs[ok], 1, color=OKABE["orange"], alpha=0.45, lw=0, label="small grains intruder-like")
     b.plot(R, g["paper_l"][()], color="k", ls="--", lw=1, label="paper's correlation")
     b.plot(R, 1 - g["paper_s"][()], color="k", ls="--", lw=1)
-    if len(f["R"][()]):
-        b.errorbar(f["R"][()], f["c_l"][()], yerr=f["c_l_err"][()], fmt="o", color=LARGE, capsize=3)
-        b.errorbar(f["R"][()], 1 - f["c_s"][()], yerr=f["c_s_err"][()], fmt="^", color=SMALL, capsize=3)
+    for which, face in (("spring", None), ("viscous", "none")):
+        k = np.array([x == which for x in law], dtype=bool)
+        if k.any():
+            b.errorbar(f["R"][()][k] + shift[which], f["c_l"][()][k], yerr=f["c_l_err"][()][k], fmt="o", color=LARGE,
+                       capsize=3, mfc=face or LARGE)
+            b.errorbar(f["R"][()][k] + shift[which], 1 - f["c_s"][()][k], yerr=f["c_s_err"][()][k], fmt="^", color=SMALL, capsize=3,
+                       mfc=face or SMALL)
     b.set_xlim(R[0], R[-1])
     b.set_ylim(0, 1)
     b.set_xlabel("size ratio $R = d_l/d_s$ [–]")
     b.set_ylabel("large-species concentration $c_l$ [–]")
     b.set_title("regimes (built-in intruder model, R ≤ 3)")
-    b.legend(fontsize=8, loc="center right")
+    b.legend(fontsize=7, loc="upper left", bbox_to_anchor=(0.0, -0.16), ncol=2)
     fig.tight_layout()
     save(fig, out, name)
 

@@ -1,5 +1,7 @@
 #include "report/sections.hpp"
 
+#include <sstream>
+
 #include <algorithm>
 #include <cstdio>
 #include <map>
@@ -147,7 +149,23 @@ ClosurePanel make_panel(const Inputs& in, double R) {
   return p;
 }
 
-CriticalMap make_critical_map(const ReportData& d) {
+// The tangential contact law a calibration ran with, from the scene it stores: "viscous" (a
+// tangential dashpot, no spring) or "spring" (Cundall-Strack with history, the default).
+std::string tangential_law(const Inputs& in, const std::string& file) {
+  for (const Provenance& p : in.provenance) {
+    if (p.file != file) continue;
+    std::istringstream sc(p.scene);
+    std::string line, table;
+    while (std::getline(sc, line)) {
+      if (!line.empty() && line[0] == '[') table = line;
+      else if (table == "[dem.material]" && line.rfind("tangential = ", 0) == 0)
+        return line.find("\"viscous\"") != std::string::npos ? "viscous" : "spring";
+    }
+  }
+  return "spring";
+}
+
+CriticalMap make_critical_map(const Inputs& in) {
   CriticalMap m;
   for (double R = 1.05; R <= 4.0 + 1e-9; R += 0.05) {
     m.R.push_back(R);
@@ -163,9 +181,25 @@ CriticalMap make_critical_map(const ReportData& d) {
       m.builtin_s.push_back(NAN);
     }
   }
-  for (const ClosurePanel& p : d.panels)
-    if (p.fitted && std::isfinite(p.crit.c_l))
-      m.fitted.push_back({p.R, p.crit.c_l, p.crit_error.c_l, p.crit.c_s, p.crit_error.c_s, p.limits_source});
+  // One point per size ratio and tangential law: the first calibration (in input order: the
+  // run's own before the shipped data) whose tanh fit has a covariance.
+  for (const Calibration& cal : in.calibrations) {
+    const std::string law = tangential_law(in, cal.file);
+    for (const Calibration::Fit& f : cal.fits) {
+      if (f.model != "tanh" || f.species != "large" || f.values.size() != 2 || f.covariance.size() != 4) continue;
+      const bool seen = std::any_of(m.fitted.begin(), m.fitted.end(),
+                                    [&](const CriticalMap::Fitted& q) { return same_R(q.R, f.R) && q.law == law; });
+      if (seen) continue;
+      const closures::IntruderLimits lim{f.values[0], f.values[1]};
+      try {
+        const auto cc = closures::tanh_critical(lim);
+        const auto ce = closures::tanh_critical_sigma(lim, f.covariance[0], f.covariance[1], f.covariance[3]);
+        m.fitted.push_back({f.R, cc.c_l, ce.c_l, cc.c_s, ce.c_s, cal.file, law});
+      } catch (const std::domain_error&) {
+        // no plateau (a monodisperse fit): no critical concentration to draw
+      }
+    }
+  }
   return m;
 }
 
@@ -245,7 +279,7 @@ ReportData compute_report(const Inputs& in) {
                         "intruder limits and no measured points (run `segflow calibrate` for them).");
   if (d.panels.empty())
     d.notices.push_back("No size ratio found in the inputs: sections 1, 2 and 4 are empty.");
-  d.critical = make_critical_map(d);
+  d.critical = make_critical_map(in);
 
   std::map<std::string, std::vector<const Fields*>> groups;
   for (const Fields& f : in.fields) groups[std::filesystem::path(f.file).parent_path().string()].push_back(&f);
@@ -425,6 +459,13 @@ void write_report_data(const ReportData& d, const Inputs& in, const std::vector<
     w.write("/critical/fitted/c_l_err", el, "1");
     w.write("/critical/fitted/c_s", cs, "1");
     w.write("/critical/fitted/c_s_err", es, "1");
+    std::vector<std::string> law, file;
+    for (const auto& f : m.fitted) {
+      law.push_back(f.law);
+      file.push_back(f.file);
+    }
+    w.write("/critical/fitted/law", law);
+    w.write("/critical/fitted/dataset", file);
   }
   for (std::size_t k = 0; k < d.continuum.size(); ++k) {
     const ContinuumComparison& cc = d.continuum[k];

@@ -52,7 +52,7 @@ struct ClosurePanel {
 // fitted values where DEM sweeps exist.
 struct CriticalMap {
   std::vector<double> R, builtin_l, builtin_s, paper_l, paper_s;
-  struct Fitted { double R, c_l, c_l_err, c_s, c_s_err; std::string file; };
+  struct Fitted { double R, c_l, c_l_err, c_s, c_s_err; std::string file, law; };  // law: "spring" or "viscous"
   std::vector<Fitted> fitted;
 };
 
