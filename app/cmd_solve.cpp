@@ -84,7 +84,6 @@ int solve(SceneOptions opt, const std::vector<std::string>& models, const std::s
     const closures::Closure& cl = cs.closures[ci];
     models_built.push_back(std::make_unique<Operator>(build_physics(setup.flow, cl), cl, setup.numerics.reconstruction));
     const Operator& m = *models_built.back();
-    const auto c0 = initial_field(m.physics(), setup.initial, setup.flow.c_mean);
     io::ProgressLine progress(std::string("  ") + cl.name());
     const double tmax = setup.plan.until_steady ? setup.plan.t_max : setup.plan.output_times.back();
     auto on_output = [&](double t, double, double distance) {

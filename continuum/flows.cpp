@@ -371,7 +371,7 @@ double weighted_segregation_index(const std::vector<double>& weight, const std::
   if (!(sw > 0.0)) return 0.0;
   const double mean = swc / sw;
   if (mean <= 0.0 || mean >= 1.0) return 0.0;
-  double ss = 0.0;  // a second pass: a uniform field gives exactly 0
+  double ss = 0.0;  // a second pass: a uniform field gives 0 to the rounding of its mean (not a difference of large sums)
   for (std::size_t k = 0; k < c.size(); ++k) ss += weight[k] * (c[k] - mean) * (c[k] - mean);
   return std::sqrt(ss / sw / (mean * (1.0 - mean)));
 }

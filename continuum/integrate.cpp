@@ -1,4 +1,5 @@
 #include "continuum/integrate.hpp"
+#include "continuum/boundary.hpp"
 #include "continuum/jacobian_assembly.hpp"
 #include "continuum/line_preconditioner.hpp"
 #include "continuum/steady_solver.hpp"
@@ -259,22 +260,18 @@ namespace {
 
 // Closed domains conserve mass exactly; open ones balance inflow and outflow at steady state.
 void measure_balance(const Operator& model, Trajectory& tr) {
-  const Grid& g = model.physics().grid;
   const double m0 = tr.mass.front();
   if (model.closed_domain()) {
     for (double m : tr.mass) tr.mass_drift = std::max(tr.mass_drift, std::fabs(m - m0) / std::max(std::fabs(m0), 1e-300));
     return;
   }
-  // the scale of the boundary fluxes: the inflow, or for a column the flux through its faces
-  double scale = 0.0;
-  const Physics& p = model.physics();
-  if (p.has_x_flux && !p.u_x.empty())
-    for (int j = 0; j < g.nz; ++j) scale += std::fabs(p.u_x[static_cast<std::size_t>(g.index(0, j))]) * g.dz();
-  if (scale == 0.0 && !p.w_z.empty())
-    for (int i = 0; i < g.nx; ++i)
-      scale += (std::fabs(p.w_z[static_cast<std::size_t>(i) * static_cast<std::size_t>(g.nz + 1)]) +
-                std::fabs(p.w_z[static_cast<std::size_t>(i) * static_cast<std::size_t>(g.nz + 1) + static_cast<std::size_t>(g.nz)])) *
-               (g.nx > 1 ? g.dx() : 1.0);
+  // the scale of the boundary fluxes (boundary.hpp): the inflow, or without one the volume flux
+  // through all open faces
+  double inflow = 0.0, through = 0.0;
+  for_each_boundary_face(model.physics(), [&](const BoundaryFace& b) {
+    (b.feeds ? inflow : through) += std::fabs(b.inward) * b.area;
+  });
+  const double scale = inflow > 0.0 ? inflow : through;
   tr.flux_imbalance = std::fabs(model.boundary_inflow_rate(tr.fields.back().data())) / std::max(scale, 1e-300);
 }
 

@@ -45,19 +45,20 @@ std::vector<Particles::ConstNamedArray> Particles::double_arrays() const {
 }
 
 ParticleView Particles::view() const {
-  ParticleView v;
+  // No allocation and nothing to throw: the view is taken inside the step's parallel regions.
+  // Its member order is double_arrays()' (a test compares them).
   Particles& p = const_cast<Particles&>(*this);  // one view type for reading and writing
+  ParticleView v;
   v.n = size();
-  double** members[] = {&v.x,   &v.y,   &v.z,   &v.vx,  &v.vy,  &v.vz,  &v.wx,     &v.wy,     &v.wz,
-                        &v.fx,  &v.fy,  &v.fz,  &v.tx,  &v.ty,  &v.tz,  &v.pvx,    &v.pvy,    &v.pvz,
-                        &v.pwx, &v.pwy, &v.pwz, &v.radius, &v.mass, &v.inv_mass, &v.inv_inertia, &v.volume,
-                        &v.xib_x, &v.xib_y, &v.xit_x, &v.xit_y, &v.x0, &v.y0, &v.z0};
-  const std::vector<NamedArray> arrays = p.double_arrays();
-  static_assert(sizeof(members) / sizeof(members[0]) == 33, "one view member per double array");
-  if (arrays.size() != 33) throw std::logic_error("Particles::view: the view lists 33 arrays, Particles has more");
-  for (std::size_t a = 0; a < arrays.size(); ++a) *members[a] = arrays[a].values->data();
-  v.species = p.species.data();
-  v.id = p.id.data();
+#define SEGFLOW_VIEW(a) v.a = p.a.data()
+  SEGFLOW_VIEW(x); SEGFLOW_VIEW(y); SEGFLOW_VIEW(z); SEGFLOW_VIEW(vx); SEGFLOW_VIEW(vy); SEGFLOW_VIEW(vz);
+  SEGFLOW_VIEW(wx); SEGFLOW_VIEW(wy); SEGFLOW_VIEW(wz); SEGFLOW_VIEW(fx); SEGFLOW_VIEW(fy); SEGFLOW_VIEW(fz);
+  SEGFLOW_VIEW(tx); SEGFLOW_VIEW(ty); SEGFLOW_VIEW(tz); SEGFLOW_VIEW(pvx); SEGFLOW_VIEW(pvy); SEGFLOW_VIEW(pvz);
+  SEGFLOW_VIEW(pwx); SEGFLOW_VIEW(pwy); SEGFLOW_VIEW(pwz); SEGFLOW_VIEW(radius); SEGFLOW_VIEW(mass);
+  SEGFLOW_VIEW(inv_mass); SEGFLOW_VIEW(inv_inertia); SEGFLOW_VIEW(volume); SEGFLOW_VIEW(xib_x); SEGFLOW_VIEW(xib_y);
+  SEGFLOW_VIEW(xit_x); SEGFLOW_VIEW(xit_y); SEGFLOW_VIEW(x0); SEGFLOW_VIEW(y0); SEGFLOW_VIEW(z0);
+  SEGFLOW_VIEW(species); SEGFLOW_VIEW(id);
+#undef SEGFLOW_VIEW
   return v;
 }
 

@@ -362,6 +362,7 @@ class CpuBackend {
     const bool kick = kick_half_dt != 0.0;
     Part part[kMaxThreads];
     double seconds[3] = {0.0, 0.0, 0.0};  // effects, contacts, final kick (thread 0)
+    const ParticleView V = p_.view();
     const Mark m0 = mark();
 #pragma omp parallel num_threads(T)
     {
@@ -378,7 +379,7 @@ class CpuBackend {
         add_spills(part, t, k0, k1);
       }
       const Mark m2 = mark();
-      if (kick) final_kick(kick_half_dt, k0, k1);
+      if (kick) final_kick(V, kick_half_dt, k0, k1);
       if (t == 0) {
         seconds[0] = body ? std::chrono::duration<double>(m1 - m0).count() : 0.0;
         seconds[1] = std::chrono::duration<double>(m2 - m1).count();
@@ -432,7 +433,7 @@ class CpuBackend {
     std::exception_ptr error;                     // an exception must not leave an OpenMP region
   };
 
-  void final_kick(double h, std::size_t k0, std::size_t k1) { final_kick_block(p_.view(), h, k0, k1); }
+  void final_kick(const ParticleView& V, double h, std::size_t k0, std::size_t k1) { final_kick_block(V, h, k0, k1); }
 
   // The spills of threads u < t into t's block [k0, k1), in thread order.
   void add_spills(const Part* part, std::size_t t, std::size_t k0, std::size_t k1) {

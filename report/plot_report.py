@@ -205,14 +205,17 @@ def fig_ccrit(h, out, name):
     # one point per size ratio and tangential law: filled, the history spring; open, the viscous law
     law = [x.decode() if isinstance(x, bytes) else str(x) for x in f["law"][()]] if "law" in f else ["spring"] * len(f["R"][()])
     # the two laws' points side by side at each R (shifted by +-0.03 in R so their bars do not hide each other)
-    shift = {"spring": -0.03, "viscous": 0.03} if len(set(law)) > 1 else {"spring": 0.0, "viscous": 0.0}
+    Rf = f["R"][()]
+    both = np.array([sum(1 for r2 in Rf if abs(r2 - r) < 1e-9) > 1 for r in Rf], dtype=bool)
+    offset = np.where(both, 1.0, 0.0)
+    shift = {"spring": -0.03 * offset, "viscous": 0.03 * offset}
     for which, face, text in (("spring", None, "tangential spring"), ("viscous", "none", "viscous tangential")):
         k = np.array([x == which for x in law], dtype=bool)
         if not k.any():
             continue
-        a.errorbar(f["R"][()][k] + shift[which], f["c_l"][()][k], yerr=f["c_l_err"][()][k], fmt="o", color=LARGE, capsize=3, ms=6,
+        a.errorbar(f["R"][()][k] + shift[which][k], f["c_l"][()][k], yerr=f["c_l_err"][()][k], fmt="o", color=LARGE, capsize=3, ms=6,
                    mfc=face or LARGE, label="tanh fit to DEM, large (%s)" % text)
-        a.errorbar(f["R"][()][k] + shift[which], f["c_s"][()][k], yerr=f["c_s_err"][()][k], fmt="^", color=SMALL, capsize=3, ms=6,
+        a.errorbar(f["R"][()][k] + shift[which][k], f["c_s"][()][k], yerr=f["c_s_err"][()][k], fmt="^", color=SMALL, capsize=3, ms=6,
                    mfc=face or SMALL, label="tanh fit to DEM, small (%s)" % text)
     a.set_xlabel("size ratio $R = d_l/d_s$ [–]")
     a.set_ylabel(r"critical concentration $c_{i,\mathrm{crit}}$ [–]")
@@ -231,9 +234,9 @@ def fig_ccrit(h, out, name):
     for which, face in (("spring", None), ("viscous", "none")):
         k = np.array([x == which for x in law], dtype=bool)
         if k.any():
-            b.errorbar(f["R"][()][k] + shift[which], f["c_l"][()][k], yerr=f["c_l_err"][()][k], fmt="o", color=LARGE,
+            b.errorbar(f["R"][()][k] + shift[which][k], f["c_l"][()][k], yerr=f["c_l_err"][()][k], fmt="o", color=LARGE,
                        capsize=3, mfc=face or LARGE)
-            b.errorbar(f["R"][()][k] + shift[which], 1 - f["c_s"][()][k], yerr=f["c_s_err"][()][k], fmt="^", color=SMALL, capsize=3,
+            b.errorbar(f["R"][()][k] + shift[which][k], 1 - f["c_s"][()][k], yerr=f["c_s_err"][()][k], fmt="^", color=SMALL, capsize=3,
                        mfc=face or SMALL)
     b.set_xlim(R[0], R[-1])
     b.set_ylim(0, 1)

@@ -157,6 +157,7 @@ std::string tangential_law(const Inputs& in, const std::string& file) {
     std::istringstream sc(p.scene);
     std::string line, table;
     while (std::getline(sc, line)) {
+      line = line.substr(0, line.find("  # "));  // the value, not its help text
       if (!line.empty() && line[0] == '[') table = line;
       else if (table == "[dem.material]" && line.rfind("tangential = ", 0) == 0)
         return line.find("\"viscous\"") != std::string::npos ? "viscous" : "spring";
@@ -181,25 +182,31 @@ CriticalMap make_critical_map(const Inputs& in) {
       m.builtin_s.push_back(NAN);
     }
   }
-  // One point per size ratio and tangential law: the first calibration (in input order: the
-  // run's own before the shipped data) whose tanh fit has a covariance.
+  // One point per size ratio and tangential law: the first calibration with a tanh fit there (in
+  // input order: the run's own before the shipped data).
   for (const Calibration& cal : in.calibrations) {
     const std::string law = tangential_law(in, cal.file);
     for (const Calibration::Fit& f : cal.fits) {
-      if (f.model != "tanh" || f.species != "large" || f.values.size() != 2 || f.covariance.size() != 4) continue;
+      if (f.model != "tanh" || f.species != "large" || f.values.size() != 2 || f.errors.size() != 2) continue;
       const bool seen = std::any_of(m.fitted.begin(), m.fitted.end(),
                                     [&](const CriticalMap::Fitted& q) { return same_R(q.R, f.R) && q.law == law; });
       if (seen) continue;
       const closures::IntruderLimits lim{f.values[0], f.values[1]};
       try {
         const auto cc = closures::tanh_critical(lim);
-        const auto ce = closures::tanh_critical_sigma(lim, f.covariance[0], f.covariance[1], f.covariance[3]);
+        // without a stored covariance (older files) the errors alone, uncorrelated, as the panels take them
+        const bool cov = f.covariance.size() == 4;
+        const auto ce = closures::tanh_critical_sigma(lim, cov ? f.covariance[0] : f.errors[0] * f.errors[0],
+                                                      cov ? f.covariance[1] : 0.0,
+                                                      cov ? f.covariance[3] : f.errors[1] * f.errors[1]);
         m.fitted.push_back({f.R, cc.c_l, ce.c_l, cc.c_s, ce.c_s, cal.file, law});
       } catch (const std::domain_error&) {
         // no plateau (a monodisperse fit): no critical concentration to draw
       }
     }
   }
+  std::stable_sort(m.fitted.begin(), m.fitted.end(),
+                   [](const CriticalMap::Fitted& a, const CriticalMap::Fitted& b) { return a.R < b.R; });
   return m;
 }
 
@@ -459,13 +466,13 @@ void write_report_data(const ReportData& d, const Inputs& in, const std::vector<
     w.write("/critical/fitted/c_l_err", el, "1");
     w.write("/critical/fitted/c_s", cs, "1");
     w.write("/critical/fitted/c_s_err", es, "1");
-    std::vector<std::string> law, file;
+    std::vector<std::string> law, dataset;
     for (const auto& f : m.fitted) {
       law.push_back(f.law);
-      file.push_back(f.file);
+      dataset.push_back(f.file);
     }
     w.write("/critical/fitted/law", law);
-    w.write("/critical/fitted/dataset", file);
+    w.write("/critical/fitted/dataset", dataset);
   }
   for (std::size_t k = 0; k < d.continuum.size(); ++k) {
     const ContinuumComparison& cc = d.continuum[k];

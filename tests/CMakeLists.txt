@@ -77,6 +77,7 @@ endif()
 if(SEGFLOW_PYTHON)
   add_test(NAME dataset_commands COMMAND ${SEGFLOW_PYTHON} ${PROJECT_SOURCE_DIR}/tests/calibrate/check_dataset_commands.py
                                          $<TARGET_FILE:segflow> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(dataset_commands PROPERTIES SKIP_RETURN_CODE 77)
 else()
   add_test(NAME dataset_commands COMMAND sh -c "echo 'SKIPPED: /usr/bin/python3 not found'; exit 77")
   set_tests_properties(dataset_commands PROPERTIES SKIP_RETURN_CODE 77)

@@ -11,9 +11,13 @@ import os
 import shlex
 import subprocess
 import sys
-import tomllib
 
-import h5py
+try:
+    import tomllib  # Python 3.11 (Debian 12's /usr/bin/python3)
+    import h5py
+except ImportError as e:
+    print("SKIPPED: %s (needs Python 3.11 with h5py: Debian's python3-h5py)" % e)
+    sys.exit(77)
 
 TABLES = ("[mixture]", "[calibrate]")
 
@@ -64,6 +68,8 @@ def main(segflow, root):
         for i, a in enumerate(args):
             if a == "--set":
                 sets += ["--set", args[i + 1]]
+            elif a.startswith("--set="):
+                sets += ["--set", a[len("--set="):]]
         run = subprocess.run([segflow, "scene", "check", scene] + sets, capture_output=True, text=True)
         if run.returncode != 0:
             failures.append("%s: `%s` does not resolve: %s" % (d["file"], d["command"], run.stderr.strip()))

@@ -414,8 +414,12 @@ TEST_CASE("segregation index: 0 for a uniform field, 1 fully segregated, a weigh
           "[continuum][index]") {
   using segflow::continuum::segregation_index;
   using segflow::continuum::weighted_segregation_index;
-  const std::vector<double> uniform(7, 0.3);
-  CHECK(segregation_index(uniform.data(), 7) == 0.0);  // exactly: the variance is taken in a second pass
+  // uniform: 0 to the rounding of the mean (the variance is taken about it in a second pass)
+  for (double c : {0.1, 0.3, 0.5, 0.77})
+    for (int n : {3, 7, 100}) {
+      const std::vector<double> uniform(static_cast<std::size_t>(n), c);
+      CHECK(segregation_index(uniform.data(), n) == Approx(0.0).margin(1e-14));
+    }
   // all large above, all small below, any split: S = 1
   const std::vector<double> split{0.0, 0.0, 0.0, 1.0};
   CHECK(segregation_index(split.data(), 4) == Approx(1.0).epsilon(1e-14));

@@ -322,3 +322,23 @@ TEST_CASE("segflow dem/bench --device gpu without a usable GPU: exit status 2, n
   CHECK(run("bench dem --device gpu --steps 1") == 2);
   CHECK_FALSE(std::filesystem::exists(d));
 }
+
+TEST_CASE("particle view: every member points at the array of the same name, in double_arrays() order",
+          "[dem][backend]") {
+  Particles p;
+  p.resize(5);
+  const ParticleView v = p.view();
+  CHECK(v.n == 5);
+  double* const* members[] = {&v.x,   &v.y,   &v.z,   &v.vx,  &v.vy,  &v.vz,  &v.wx,     &v.wy,     &v.wz,
+                              &v.fx,  &v.fy,  &v.fz,  &v.tx,  &v.ty,  &v.tz,  &v.pvx,    &v.pvy,    &v.pvz,
+                              &v.pwx, &v.pwy, &v.pwz, &v.radius, &v.mass, &v.inv_mass, &v.inv_inertia, &v.volume,
+                              &v.xib_x, &v.xib_y, &v.xit_x, &v.xit_y, &v.x0, &v.y0, &v.z0};
+  const auto arrays = p.double_arrays();
+  REQUIRE(arrays.size() == sizeof(members) / sizeof(members[0]));
+  for (std::size_t a = 0; a < arrays.size(); ++a) {
+    INFO(arrays[a].name);
+    CHECK(*members[a] == arrays[a].values->data());
+  }
+  CHECK(v.species == p.species.data());
+  CHECK(v.id == p.id.data());
+}
