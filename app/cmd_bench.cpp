@@ -20,6 +20,7 @@
 #include "dem/cuda/backend.hpp"
 #include "dem/scene_spec.hpp"
 #include "dem/shear_cell.hpp"
+#include "dem/throughput.hpp"
 #include "io/scene_schema.hpp"
 
 namespace segflow::app {
@@ -39,18 +40,6 @@ struct BenchOptions {
   std::string cases;          // folder of the shipped scenes (default: ./cases, else the source tree's)
   double size_ratio = 0.0;    // > 0: replaces the scene's mixture.size_ratio
   int cpu_steps = 0;          // with --device gpu: also time the CPU on the GPU-prepared state
-};
-
-struct BenchRun {
-  std::size_t particles = 0;
-  int steps = 0, threads = 0;
-  std::string device = "cpu";
-  double seconds = 0.0, particle_steps_per_s = 0.0, ns_per_particle_step = 0.0;
-  dem::Timers split;
-  std::int64_t rebuilds = 0;
-  double contacts_per_particle = 0.0;
-  std::size_t data_bytes = 0;
-  long peak_rss_kib = 0;
 };
 
 long peak_rss_kib() {
@@ -86,40 +75,6 @@ dem::ShearCellSpec bench_spec(const BenchOptions& o, std::string& scene_file) {
   return s;
 }
 
-// Times `steps` steps of s (already on its device), counting contacts only on the CPU (on the GPU
-// that would need a synchronisation per step).
-BenchRun time_steps(dem::System& s, int steps, int threads) {
-  const dem::Counters c0 = s.counters();
-  const dem::Timers t0 = s.timers();
-  const bool gpu = s.accelerated();
-  const auto w0 = std::chrono::steady_clock::now();
-  std::int64_t touching = 0;
-  for (int k = 0; k < steps; ++k) {
-    s.step();
-    if (!gpu) touching += s.counters().touching;
-  }
-  if (gpu) (void)s.kinetic_energy();  // a reduction: waits for the device to finish
-  BenchRun r;
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-  r.device = gpu ? "gpu" : "cpu";
-  r.particles = s.size();
-  r.steps = steps;
-  r.threads = threads;
-  const double ps = static_cast<double>(r.particles) * steps;
-  r.particle_steps_per_s = ps / r.seconds;
-  r.ns_per_particle_step = 1e9 * r.seconds / ps;
-  r.split.integrate = s.timers().integrate - t0.integrate;
-  r.split.neighbor = s.timers().neighbor - t0.neighbor;
-  r.split.contacts = s.timers().contacts - t0.contacts;
-  r.split.effects = s.timers().effects - t0.effects;
-  r.rebuilds = s.counters().neighbor_builds - c0.neighbor_builds;
-  r.contacts_per_particle = gpu ? 2.0 * static_cast<double>(s.counters().touching) / static_cast<double>(r.particles)
-                                : 2.0 * static_cast<double>(touching) / ps;
-  r.data_bytes = gpu ? s.accelerator_bytes() : s.particles().bytes() + s.neighbors().bytes() + s.buffer_bytes();
-  r.peak_rss_kib = peak_rss_kib();
-  return r;
-}
-
 int run_bench(const BenchOptions& o) {
   if (o.size_ratio != 0.0 && (o.size_ratio < 1.0 || o.size_ratio > 4.0))
     throw std::invalid_argument("--size-ratio: 1 <= R <= 4");
@@ -138,7 +93,8 @@ int run_bench(const BenchOptions& o) {
                 "timing %d steps\n",
                 base.particles().size(), scene_file.c_str(), spec.bed.size_ratio, gpu ? "GPU" : "CPU",
                 static_cast<long long>(settle_steps), o.warmup, o.steps);
-  std::vector<BenchRun> runs;
+  using dem::measure_throughput;
+  std::vector<dem::ThroughputRun> runs;
   if (gpu) {
     // Prepared on the device (a paper-size bed would take minutes on the CPU), then timed there;
     // with --cpu-steps, the CPU is timed from the same prepared state for the speed-up.
@@ -146,14 +102,14 @@ int run_bench(const BenchOptions& o) {
     base.run(settle_steps);
     base.set_shearing(true);
     base.run(o.warmup);
-    runs.push_back(time_steps(base, o.steps, 0));
+    runs.push_back(measure_throughput(base, o.steps, 0));
     if (o.cpu_steps > 0) {
       base.detach();
       for (int T : o.threads) {
         omp_set_num_threads(T);
         dem::System s = base;
         s.set_threads(T);
-        runs.push_back(time_steps(s, o.cpu_steps, T));
+        runs.push_back(measure_throughput(s, o.cpu_steps, T));
       }
     }
   } else {
@@ -164,7 +120,7 @@ int run_bench(const BenchOptions& o) {
       omp_set_num_threads(T);
       dem::System s = base;  // same warmed-up state for every thread count
       s.set_threads(T);
-      runs.push_back(time_steps(s, o.steps, T));
+      runs.push_back(measure_throughput(s, o.steps, T));
     }
   }
   if (o.json) {
@@ -173,13 +129,13 @@ int run_bench(const BenchOptions& o) {
       << ", \"cpu\": \"" << cpu_name() << "\", \"cores\": " << sysconf(_SC_NPROCESSORS_ONLN) << ", \"gpu\": \""
       << (gpu ? dem::cuda_status().detail : std::string("none")) << "\", \"runs\": [";
     for (std::size_t k = 0; k < runs.size(); ++k) {
-      const BenchRun& r = runs[k];
+      const dem::ThroughputRun& r = runs[k];
       j << (k ? ", " : "") << "{\"device\": \"" << r.device << "\", \"particles\": " << r.particles << ", \"steps\": " << r.steps
         << ", \"threads\": " << r.threads << ", \"seconds\": " << r.seconds
         << ", \"particle_steps_per_s\": " << r.particle_steps_per_s
         << ", \"ns_per_particle_step\": " << r.ns_per_particle_step
         << ", \"bytes_per_particle\": " << static_cast<double>(r.data_bytes) / static_cast<double>(r.particles)
-        << ", \"peak_rss_bytes\": " << r.peak_rss_kib * 1024 << ", \"neighbor_builds\": " << r.rebuilds
+        << ", \"peak_rss_bytes\": " << peak_rss_kib() * 1024 << ", \"neighbor_builds\": " << r.rebuilds
         << ", \"contacts_per_particle\": " << r.contacts_per_particle << ", \"time_split_s\": {\"contacts\": "
         << r.split.contacts << ", \"neighbor\": " << r.split.neighbor << ", \"effects\": " << r.split.effects
         << ", \"integration\": " << r.split.integrate << ", \"outside_sections\": "
@@ -190,7 +146,7 @@ int run_bench(const BenchOptions& o) {
   } else {
     std::printf("  CPU: %s, %ld cores online (shared machine: repeat and take the median)\n", cpu_name().c_str(),
                 sysconf(_SC_NPROCESSORS_ONLN));
-    for (const BenchRun& r : runs) {
+    for (const dem::ThroughputRun& r : runs) {
       const double tot = r.seconds;
       if (r.device == "gpu")
         std::printf("  GPU (%s): %.2f M particle-steps/s (%.2f ns per particle-step), %.2f s\n",
@@ -207,7 +163,7 @@ int run_bench(const BenchOptions& o) {
       std::printf("    %lld neighbour rebuilds, %.2f contacts per particle, data %.0f bytes per particle "
                   "(peak RSS of the process %.1f MiB)\n",
                   static_cast<long long>(r.rebuilds), r.contacts_per_particle,
-                  static_cast<double>(r.data_bytes) / static_cast<double>(r.particles), static_cast<double>(r.peak_rss_kib) / 1024.0);
+                  static_cast<double>(r.data_bytes) / static_cast<double>(r.particles), static_cast<double>(peak_rss_kib()) / 1024.0);
     }
   }
   return kExitOk;
