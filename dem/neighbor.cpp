@@ -166,12 +166,8 @@ void build_neighbor_list(Particles& p, const Box& box, NeighborList& nl) {
         const std::int32_t hi = forward ? p.id[b] : p.id[a];
         double* xi = &nl.xi[3 * e];
         xi[0] = xi[1] = xi[2] = 0.0;
-        for (std::int32_t q = hist.start[lo]; q < hist.start[lo + 1]; ++q)
-          if (hist.partner[static_cast<std::size_t>(q)] == hi) {
-            const double sign = forward ? 1.0 : -1.0;
-            for (std::size_t c = 0; c < 3; ++c) xi[c] = sign * hist.xi[3 * static_cast<std::size_t>(q) + c];
-            break;
-          }
+        carried_spring(hist.start.data(), hist.partner.data(), hist.xi.data(), static_cast<std::int32_t>(lo), hi,
+                       forward ? 1.0 : -1.0, xi);
       }
     }
   }

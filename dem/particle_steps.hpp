@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 
 #include "dem/contact.hpp"
 #include "dem/effects.hpp"
@@ -98,6 +99,21 @@ SEGFLOW_HD ContactResult pair_contact(const ContactLaw& law, const ParticleView&
 
 // m_a m_b / (m_a + m_b), the pair's reduced mass, fixed when the pair is listed.
 SEGFLOW_HD double reduced_mass(double m_a, double m_b) { return m_a * m_b / (m_a + m_b); }
+
+// A rebuild carries each pair's tangential spring by particle ids: the old contacts are kept as
+// rows (start, partner id, spring) and a new entry looks its partner up in its row. Writes
+// sign x the old spring into xi and returns true when found; leaves xi as it is otherwise. (The
+// CPU's rows are by the lower id with springs from lower to higher, sign -1 for the other
+// direction; the CUDA engine's by the old row of the entry's own particle, sign 1.)
+SEGFLOW_HD bool carried_spring(const std::int32_t* start, const std::int32_t* partner, const double* old_xi,
+                               std::int32_t row, std::int32_t partner_id, double sign, double* xi) {
+  for (std::int32_t q = start[row]; q < start[row + 1]; ++q)
+    if (partner[q] == partner_id) {
+      for (int c = 0; c < 3; ++c) xi[c] = sign * old_xi[3 * q + c];
+      return true;
+    }
+  return false;
+}
 
 // A particle's contact with a flat wall (effects.hpp): the floor (z = 0, at rest) or the lid
 // (z = H, moving with lid_v now and lid_pv predicted); gap = z - z_wall, |gap| < r (touching);

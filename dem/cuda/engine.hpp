@@ -425,20 +425,9 @@ class DeviceEngine final : public Accelerator {
           if (out_j) {
             out_j[count] = b;
             out_m[count] = reduced_mass(v.mass[a], v.mass[bb]);
-            double s0 = 0.0, s1 = 0.0, s2 = 0.0;
-            if (have_old) {
-              const std::int32_t idb = v.id[bb];
-              for (std::int32_t e = ostart[row]; e < ostart[row + 1]; ++e)
-                if (opartner[e] == idb) {
-                  s0 = oxi[3 * e];
-                  s1 = oxi[3 * e + 1];
-                  s2 = oxi[3 * e + 2];
-                  break;
-                }
-            }
-            out_xi[3 * count] = s0;
-            out_xi[3 * count + 1] = s1;
-            out_xi[3 * count + 2] = s2;
+            double* s = out_xi + 3 * count;
+            s[0] = s[1] = s[2] = 0.0;
+            if (have_old) carried_spring(ostart, opartner, oxi, row, v.id[bb], 1.0, s);
           }
           ++count;
         }
