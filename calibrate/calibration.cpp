@@ -80,13 +80,16 @@ void write_calibration(const fs::path& dir, const io::Scene& scene, const std::v
   io::write_provenance(w, scene.resolved_toml(), io::command_line());
   // /runs: every DEM run as it came out (one bed each)
   {
-    std::vector<double> c, R, gd, Fl, sl, Fs, ss, wall, dmean, dtau, zst, kst;
+    std::vector<double> c, R, gd, Fl, sl, Fs, ss, wall, dmean, dtau, zst, kst, bl, bw, bd;
     std::vector<std::int64_t> seed, ok, own_ok, mixture;
     for (std::size_t k = 0; k < pts.size(); ++k) {
       const PointResult r = runs[k].value_or(PointResult{});
       c.push_back(r.c_l);
       R.push_back(pts[k].size_ratio);
       gd.push_back(pts[k].shear_rate);
+      bl.push_back(pts[k].box_length);
+      bw.push_back(pts[k].box_width);
+      bd.push_back(pts[k].box_depth);
       Fl.push_back(r.F_hat_l);
       sl.push_back(r.se_l);
       Fs.push_back(r.F_hat_s);
@@ -109,6 +112,9 @@ void write_calibration(const fs::path& dir, const io::Scene& scene, const std::v
     w.write("/runs/size_ratio", R, "1");
     w.write("/runs/shear_rate", gd, "1/s");
     w.write("/runs/seed", seed, "1");
+    w.write("/runs/box_length", bl, "d_l");
+    w.write("/runs/box_width", bw, "d_l");
+    w.write("/runs/box_depth", bd, "d_l");
     w.write("/runs/point", mixture, "1");
     w.write("/runs/F_hat_l", Fl, "1");
     w.write("/runs/sigma_autocorr_l", sl, "1");
@@ -354,8 +360,13 @@ int run_calibration(const CalibrationRequest& o) {
       const SweepPoint& p = pts[k];
       const bool finished = read_point(p).has_value();
       done += finished ? 1 : 0;
-      std::printf("  run %zu/%zu  R = %g  gammadot = %g  c_l = %g  seed %lld: %s\n", k + 1, pts.size(), p.size_ratio,
-                  p.shear_rate, p.c_l, static_cast<long long>(p.seed), finished ? "done before (same scene)" : "to run");
+      // a sweep with its dilute end in another box (calibrate.dilute_box) says which box each run has
+      char box[64] = "";
+      if (scene.has("calibrate.dilute_box"))
+        std::snprintf(box, sizeof box, "  box %g x %g x %g d_l", p.box_length, p.box_width, p.box_depth);
+      std::printf("  run %zu/%zu  R = %g  gammadot = %g  c_l = %g  seed %lld%s: %s\n", k + 1, pts.size(), p.size_ratio,
+                  p.shear_rate, p.c_l, static_cast<long long>(p.seed), box,
+                  finished ? "done before (same scene)" : "to run");
     }
     std::printf("segflow calibrate --dry-run: valid; %zu of %zu runs to do into %s (nothing was run or written)\n",
                 pts.size() - done, pts.size(), dir.string().c_str());

@@ -56,6 +56,21 @@ std::vector<SweepPoint> sweep_points(const io::SceneOptions& opt, const fs::path
   const std::int64_t replicas = base.integer("calibrate.replicas"), seed0 = base.integer("dem.seed");
   if (seed0 + replicas - 1 > 2147483647)
     throw base.error("calibrate.replicas", "seeds dem.seed ... dem.seed + replicas - 1 run past 2147483647");
+  // The dilute end in its own box: both keys or neither.
+  const bool dilute = base.has("calibrate.dilute_below");
+  if (dilute != base.has("calibrate.dilute_box"))
+    throw base.error(dilute ? "calibrate.dilute_below" : "calibrate.dilute_box",
+                     std::string("needs ") + (dilute ? "calibrate.dilute_box" : "calibrate.dilute_below") +
+                         " too (which mixtures run in which box)");
+  std::vector<double> dilute_box;
+  double dilute_below = 0.0;
+  if (dilute) {
+    dilute_box = base.real_list("calibrate.dilute_box");
+    dilute_below = base.real("calibrate.dilute_below");
+    if (dilute_box.size() != 3)
+      throw base.error("calibrate.dilute_box", "needs three numbers: length, width and depth in d_l (it has " +
+                                                   std::to_string(dilute_box.size()) + ")");
+  }
   std::vector<SweepPoint> pts;
   for (double R : Rs)
     for (double gd : gds)
@@ -66,6 +81,11 @@ std::vector<SweepPoint> sweep_points(const io::SceneOptions& opt, const fs::path
           o.overrides.push_back("dem.flow.shear_rate=" + fmt(gd));
           o.overrides.push_back("dem.c_l=" + fmt(c));
           o.overrides.push_back("dem.seed=" + std::to_string(seed0 + k));
+          if (dilute && c < dilute_below) {
+            o.overrides.push_back("dem.box.length=" + fmt(dilute_box[0]));
+            o.overrides.push_back("dem.box.width=" + fmt(dilute_box[1]));
+            o.overrides.push_back("dem.box.depth=" + fmt(dilute_box[2]));
+          }
           const io::Scene s = io::load_scene(o);
           // before any run starts; a spring released at shear onset measures no force
           if (validate_dem && dem::shear_cell_spec(s).release_spring_at_shear)
@@ -78,6 +98,9 @@ std::vector<SweepPoint> sweep_points(const io::SceneOptions& opt, const fs::path
           p.replica = k;
           p.seed = seed0 + k;
           p.window_start = s.real("dem.run.average_start");
+          p.box_length = s.real("dem.box.length");
+          p.box_width = s.real("dem.box.width");
+          p.box_depth = s.real("dem.box.depth");
           p.scene_text = s.resolved_toml();
           p.hash = point_hash(p.scene_text);
           p.dir = out_dir / "points" /

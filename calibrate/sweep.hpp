@@ -26,6 +26,8 @@ struct SweepPoint {
   double size_ratio = 2.0, c_l = 0.5, shear_rate = 10.0;
   std::int64_t replica = 0, seed = 1;
   double window_start = 0.0;  // dem.run.average_start [s after shear onset]
+  double box_length = 0.0, box_width = 0.0, box_depth = 0.0;  // the point's box [d_l] (calibrate.dilute_box below
+                                                              // calibrate.dilute_below, dem.box otherwise)
   std::string scene_text;  // the point's resolved scene (what its DEM run reads)
   std::string hash;        // of the physics in scene_text (not of [calibrate] or [output])
   std::filesystem::path dir;

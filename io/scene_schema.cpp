@@ -107,6 +107,12 @@ KeySpec optional(KeySpec k) {
   return k;
 }
 
+// A list whose values may repeat (coefficients, covariances, a box's sides).
+KeySpec repeats_allowed(KeySpec k) {
+  k.unique_items = false;
+  return k;
+}
+
 // The key's default holds unless `other` is given; giving both is refused.
 KeySpec alternative_to(KeySpec k, std::string other) {
   k.alternative = std::move(other);
@@ -139,6 +145,11 @@ const Schema& scene_schema() {
                               0.0, kMaxShearRate, true, false)),
       integer("calibrate.replicas", "independent beds (seeds dem.seed, dem.seed + 1, ...) per point: their scatter "
               "is the point's error", 3, 1, 1000),
+      optional(real("calibrate.dilute_below", "", "mixtures with c_l below this run in calibrate.dilute_box "
+                    "(a dilute end measured in a larger box than the rest of the sweep)", std::nullopt, 0.0, 1.0, true, true)),
+      repeats_allowed(optional(real_list("calibrate.dilute_box", "d_l", "length, width, depth of the box for c_l < "
+                                         "calibrate.dilute_below (replacing dem.box.length, width, depth there)", {},
+                                         0.0, std::nullopt, true, false))),
       real("calibrate.study_concentration", "", "the mixture's c_l of segflow calibrate --study", 0.5, 0.0, 1.0, true, true),
       integer("calibrate.jobs", "points run at once on this machine", 1, 1, 256),
       integer("calibrate.threads_per_point", "OpenMP threads of each point's DEM run", 1, 1, 256),
@@ -320,10 +331,6 @@ const Schema& closure_file_schema() {
 }
 
 const Schema& drag_file_schema() {
-  const auto repeats_allowed = [](KeySpec k) {
-    k.unique_items = false;  // coefficients and covariances may repeat a value
-    return k;
-  };
   static const Schema schema("segflow drag file", {
       choice("drag.model", "c_d(c_l, I) of the Stokes-like drag K = rho g d_l^2 gammadot / (6 c_d mu(I) p)", "stokes_cd",
              {"stokes_cd"}),

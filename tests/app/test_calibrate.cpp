@@ -121,6 +121,46 @@ TEST_CASE("calibrate --fit-only on synthetic point files recovers the closure", 
   fs::remove_all(d);
 }
 
+TEST_CASE("a sweep whose box depends on concentration resolves and records each point's box", "[calibrate]") {
+  const fs::path d = fresh_dir("cal_dilute_box");
+  io::SceneOptions opt;
+  opt.scene_path = kTiny;
+  const auto plain = calibrate::sweep_points(opt, d);
+  opt.overrides = {"calibrate.dilute_below=0.5", "calibrate.dilute_box=[5.0, 3.5, 4.0]"};
+  const auto pts = calibrate::sweep_points(opt, d);
+  REQUIRE(pts.size() == 2);
+  // c_l = 0.3 in the dilute box, c_l = 0.7 in the scene's own
+  CHECK(pts[0].c_l == Approx(0.3));
+  CHECK(pts[0].box_length == 5.0);
+  CHECK(pts[0].box_width == 3.5);
+  CHECK(pts[0].box_depth == 4.0);
+  CHECK(pts[1].box_length == 4.0);
+  CHECK(pts[1].box_width == 3.0);
+  CHECK(pts[1].box_depth == 3.0);
+  // the point's own scene says so (its DEM run reads it), and only the dilute point is a new point
+  CHECK_THAT(pts[0].scene_text, Catch::Contains("length = 5"));
+  CHECK(pts[0].hash != plain[0].hash);
+  CHECK(pts[1].hash == plain[1].hash);
+  // the runs record the box they ran in
+  REQUIRE(run("calibrate " + kTiny + " -o " + d.string() +
+              " --set calibrate.dilute_below=0.5 --set 'calibrate.dilute_box=[5.0, 3.5, 4.0]'") == 0);
+  const io::H5Reader r(d / "calibration.h5");
+  const auto length = r.doubles("/runs/box_length"), depth = r.doubles("/runs/box_depth");
+  REQUIRE(length.size() == 2);
+  CHECK(length[0] == 5.0);
+  CHECK(length[1] == 4.0);
+  CHECK(depth[0] == 4.0);
+  CHECK(depth[1] == 3.0);
+  // one key without the other, or a box that is not three numbers: refused, naming the key
+  opt.overrides = {"calibrate.dilute_below=0.5"};
+  CHECK_THROWS_WITH(calibrate::sweep_points(opt, d), Catch::Contains("calibrate.dilute_below"));
+  opt.overrides = {"calibrate.dilute_box=[5.0, 3.5, 4.0]"};
+  CHECK_THROWS_WITH(calibrate::sweep_points(opt, d), Catch::Contains("calibrate.dilute_box"));
+  opt.overrides = {"calibrate.dilute_below=0.5", "calibrate.dilute_box=[5.0, 3.5]"};
+  CHECK_THROWS_WITH(calibrate::sweep_points(opt, d), Catch::Contains("three numbers"));
+  fs::remove_all(d);
+}
+
 TEST_CASE("calibrate resumes: finished points are skipped, a changed parameter reruns exactly its points", "[calibrate]") {
   const fs::path d = fresh_dir("cal_resume");
   REQUIRE(run("calibrate " + kTiny + " -o " + d.string()) == 0);
