@@ -9,6 +9,8 @@
 
 #include "app/commands.hpp"
 #include "continuum/accuracy_cost.hpp"
+#include "continuum/scene_timing.hpp"
+#include "io/closure_setup.hpp"
 #include "io/atomic_file.hpp"
 #include "io/h5.hpp"
 
@@ -22,10 +24,53 @@ namespace {
 struct BenchOptions {
   continuum::AccuracyStudyOptions study;
   bool json = false;
+  bool targets = false;  // time the shipped scenes the speed targets name instead
+  std::string cases;     // folder of the shipped scenes (default: ./cases, else the source tree's)
   std::string output = "results/bench_continuum";
 };
 
+// The shipped scenes the continuum's speed targets are stated for, with the target [s]: the
+// steady tanh solves of `segflow solve SCENE --models tanh`, one thread, best of three.
+struct SceneTarget {
+  const char* scene;
+  double target_seconds;
+};
+constexpr SceneTarget kSceneTargets[] = {{"shear_layer_1d", 0.002}, {"tumbler_2d", 1.0}, {"heap_2d", 0.3}};
+
+int run_targets(const BenchOptions& o) {
+  std::ostringstream csv;
+  csv.precision(6);
+  csv << "scene,cells_x,cells_z,method,steps,seconds,target_seconds,segregation_index\n";
+  if (o.json) std::printf("{\"machine_note\": \"wall times on the machine that ran this\", \"scenes\": [\n");
+  bool first = true;
+  for (const SceneTarget& t : kSceneTargets) {
+    SceneOptions so;
+    so.scene_path = (shipped_cases_folder(o.cases) / (std::string(t.scene) + ".toml")).string();
+    so.overrides = {"closure.models=[\"tanh\"]"};
+    const io::Scene scene = load_scene(so);
+    const io::ClosureSetup cs = io::closures_from_scene(scene);
+    const continuum::SceneTiming r = continuum::time_scene(scene, cs.closures.front(), 3);
+    csv << t.scene << "," << r.nx << "," << r.nz << "," << r.method << "," << r.steps << "," << r.seconds << ","
+        << t.target_seconds << "," << r.segregation_index << "\n";
+    if (o.json)
+      std::printf("%s  {\"scene\": \"%s\", \"cells_x\": %d, \"cells_z\": %d, \"method\": \"%s\", \"steps\": %d, "
+                  "\"seconds\": %.6g, \"target_seconds\": %.6g}", first ? "" : ",\n", t.scene, r.nx, r.nz, r.method.c_str(),
+                  r.steps, r.seconds, t.target_seconds);
+    else
+      std::printf("  %-15s %4d x %-4d %-8s %4d steps  %9.4f s (best of 3)  target %.3g s%s\n", t.scene, r.nx, r.nz,
+                  r.method.c_str(), r.steps, r.seconds, t.target_seconds, r.seconds <= t.target_seconds ? "  met" : "");
+    first = false;
+    std::fflush(stdout);
+  }
+  if (o.json) std::printf("\n]}\n");
+  fs::create_directories(o.output);
+  io::write_text_atomic(fs::path(o.output) / "bench_continuum_scenes.csv", csv.str());
+  if (!o.json) std::printf("\nresults: %s/bench_continuum_scenes.csv\n", o.output.c_str());
+  return kExitOk;
+}
+
 int run_bench(const BenchOptions& o) {
+  if (o.targets) return run_targets(o);
   auto log_row = [&](const AccuracyRow& r) {
     if (!o.json)
       std::printf("  %-16s %-9s %-8s %4d x %-5d rtol %.0e  error(%s) %-10.3e  %8.4f s  %6ld steps%s\n", r.scene.c_str(),
@@ -119,6 +164,10 @@ void register_bench_continuum(CLI::App& app, int& status) {
       ->delimiter(',')
       ->check(CLI::IsMember({"shear_layer_h20", "chute_1d", "heap_2d"}))
       ->capture_default_str();
+  cmd->add_flag("--targets", o.targets,
+                "instead: time the shipped scenes of the speed targets (shear_layer_1d, tumbler_2d, heap_2d; tanh, "
+                "one thread, best of three) against their targets");
+  cmd->add_option("--cases", o.cases, "folder of the shipped scenes (default: ./cases, else the source tree's)");
   cmd->add_option("-o,--output", o.output, "output folder")->capture_default_str();
   cmd->callback([&status] { status = run_guarded([] { return run_bench(o); }); });
 }

@@ -10,6 +10,6 @@ segflow_target_defaults(segflow_continuum)
 # The continuum stage of a scene: the scene -> solver mapping, one closure's prediction with its
 # band and Monte Carlo check, and the fields file. Its own target because it reads scenes and
 # writes HDF5 through segflow_io; the solver above depends on closures/ only.
-add_library(segflow_continuum_scene STATIC scene_setup.cpp prediction.cpp fields_file.cpp)
+add_library(segflow_continuum_scene STATIC scene_setup.cpp prediction.cpp fields_file.cpp scene_timing.cpp)
 target_link_libraries(segflow_continuum_scene PUBLIC segflow_continuum segflow_io)
 segflow_target_defaults(segflow_continuum_scene)

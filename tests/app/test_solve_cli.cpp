@@ -108,3 +108,36 @@ TEST_CASE("segregate: the shipped DEM profiles give back the shipped ranking, a 
   CHECK_THAT(bad.output, Catch::Contains("dem.restoring_spring.acts"));
   CHECK_FALSE(fs::exists(dir / "bad"));
 }
+
+TEST_CASE("bench continuum --targets times the three target scenes and writes their rows", "[cli][bench]") {
+  namespace fs = std::filesystem;
+  // the shipped scenes on coarse grids, resolved into a cases folder of their own
+  const fs::path dir = segflow::testing::fresh_dir("bench_targets"), cases = dir / "cases";
+  fs::create_directories(cases);
+  const std::string bin = SEGFLOW_BIN;
+  for (const char* s : {"shear_layer_1d", "tumbler_2d", "heap_2d"}) {
+    const std::string grid = std::string(s) == "shear_layer_1d"
+                                 ? " --set continuum.solver.cells_z=40"
+                                 : " --set continuum.solver.cells_x=16 --set continuum.solver.cells_z=8";
+    const auto r = segflow::testing::run_command(bin + " scene check " + SEGFLOW_SOURCE_DIR + "/cases/" + s + ".toml" +
+                                                 grid + " 2>/dev/null");
+    REQUIRE(r.status == 0);
+    std::ofstream(cases / (std::string(s) + ".toml")) << r.output;
+  }
+  const auto run = segflow::testing::run_command(bin + " bench continuum --targets --cases " + cases.string() + " -o " +
+                                                 (dir / "out").string());
+  INFO(run.output);
+  REQUIRE(run.status == 0);
+  std::ifstream csv(dir / "out" / "bench_continuum_scenes.csv");
+  std::string line, all;
+  int rows = 0;
+  std::getline(csv, line);
+  CHECK(line.rfind("scene,cells_x,cells_z,method,steps,seconds,target_seconds", 0) == 0);
+  while (std::getline(csv, line)) {
+    ++rows;
+    all += line + "\n";
+  }
+  CHECK(rows == 3);
+  CHECK_THAT(all, Catch::Contains("tumbler_2d,16,8,"));
+  CHECK_THAT(all, Catch::Contains("shear_layer_1d,1,40,"));
+}
