@@ -29,19 +29,20 @@ template <class F>
 void for_each_boundary_face(const Physics& p, F&& f) {
   if (!p.has(Term::advection)) return;
   const Grid& g = p.grid;
-  const double column_width = g.nx > 1 ? g.dx() : 1.0;
+  // the grid's constants once: the advection term calls this at every right-hand side
+  const double column_width = g.nx > 1 ? g.dx() : 1.0, dz = g.dz(), inv_dz = 1.0 / dz, inv_dx = 1.0 / g.dx();
   if (!p.w_z.empty())
     for (int i = 0; i < g.nx; ++i) {
       const double* w = p.w_z.data() + static_cast<std::size_t>(i) * static_cast<std::size_t>(g.nz + 1);
-      if (w[0] != 0.0) f(BoundaryFace{g.index(i, 0), w[0], column_width, 1.0 / g.dz(), false});
-      if (w[g.nz] != 0.0) f(BoundaryFace{g.index(i, g.nz - 1), -w[g.nz], column_width, 1.0 / g.dz(), false});
+      if (w[0] != 0.0) f(BoundaryFace{g.index(i, 0), w[0], column_width, inv_dz, false});
+      if (w[g.nz] != 0.0) f(BoundaryFace{g.index(i, g.nz - 1), -w[g.nz], column_width, inv_dz, false});
     }
   if (p.has_x_flux && !p.u_x.empty())
     for (int j = 0; j < g.nz; ++j) {
       const double u0 = p.u_x[static_cast<std::size_t>(g.index(0, j))];
       const double un = p.u_x[static_cast<std::size_t>(g.index(g.nx, j))];
-      if (u0 != 0.0) f(BoundaryFace{g.index(0, j), u0, g.dz(), 1.0 / g.dx(), true});
-      if (un != 0.0) f(BoundaryFace{g.index(g.nx - 1, j), -un, g.dz(), 1.0 / g.dx(), false});
+      if (u0 != 0.0) f(BoundaryFace{g.index(0, j), u0, dz, inv_dx, true});
+      if (un != 0.0) f(BoundaryFace{g.index(g.nx - 1, j), -un, dz, inv_dx, false});
     }
 }
 
