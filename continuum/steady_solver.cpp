@@ -34,7 +34,7 @@ int residual(N_Vector uu, N_Vector gg, void* ud) {
   const std::size_t n = p->c_n.size();
   for (std::size_t k = 0; k < n; ++k) {
     g[k] = u[k] - p->c_n[k] - p->dtau * g[k];
-    if (!std::isfinite(g[k])) return 1;  // recoverable: KINSOL backtracks
+    if (!std::isfinite(g[k])) return 1;  // recoverable: KINSOL halves the Newton step
   }
   return 0;
 }
@@ -53,6 +53,17 @@ int precond_solve(N_Vector, N_Vector, N_Vector, N_Vector, N_Vector vv, void* ud)
   p->line.solve(p->scratch.data(), v, p->dtau);
   return 0;
 }
+
+// Full Newton steps first, no line search: the pseudo step is the globalization (Kelley & Keyes
+// 1998). Where the limited reconstruction makes G(u) non-smooth a line search rejects good steps:
+// on the van Leer tumbler it backtracked 445 times and held dtau below 1 s for 90 pseudo steps
+// (102 steps, 771 Newton iterations); with full steps it takes 26 steps and 347 iterations. A
+// full-step solve that does not converge in kFullStepIters is retried once at the same dtau with
+// KINSOL's line search (kLineSearchIters), and only if that fails too is dtau cut. The very steep
+// fluxes need the retry: the R = 4 volume-weighted column (F_l0 = 64) fails full steps at
+// dtau ~ 0.06 s again and again and stalls without it. The caps are measured on the tumbler:
+// 20 or 50 full-step iterations give 31 or 37 pseudo steps where 30 give 26.
+constexpr int kFullStepIters = 30, kLineSearchIters = 12;
 
 void check(int flag, const char* what) {
   if (flag < 0) throw std::runtime_error(std::string("SUNDIALS ") + what + " failed with flag " + std::to_string(flag));
@@ -145,7 +156,6 @@ SteadySolution solve_steady(const Operator& model, const Numerics& num, const st
   check(KINSetLinearSolver(o.kin, o.LS, nullptr), "KINSetLinearSolver");
   check(KINSetPreconditioner(o.kin, precond_setup, precond_solve), "KINSetPreconditioner");
   check(KINSetMaxSetupCalls(o.kin, 1), "KINSetMaxSetupCalls");  // the preconditioner follows the iterate
-  check(KINSetNumMaxIters(o.kin, 12), "KINSetNumMaxIters");
   check(KINSetScaledStepTol(o.kin, 1e-15), "KINSetScaledStepTol");
 
   const bool closed = model.closed_domain();
@@ -154,6 +164,7 @@ SteadySolution solve_steady(const Operator& model, const Numerics& num, const st
   double d_prev = rms_distance(f, rate);
   double* u = N_VGetArrayPointer(o.u);
   double* fs = N_VGetArrayPointer(o.fscale);
+  bool line_search = false;  // the retry of a pseudo step whose full-step solve failed
   while (out.pseudo_steps < opt.max_steps) {
     ps.c_n = out.c;
     std::copy(out.c.begin(), out.c.end(), u);
@@ -164,7 +175,8 @@ SteadySolution solve_steady(const Operator& model, const Numerics& num, const st
     const double start = ps.dtau * out.distance;
     check(KINSetFuncNormTol(o.kin, std::max(0.5 * num.steady_tol, 1e-2 * std::min(start, out.distance))),
           "KINSetFuncNormTol");
-    const int flag = KINSol(o.kin, o.u, KIN_LINESEARCH, o.uscale, o.fscale);
+    check(KINSetNumMaxIters(o.kin, line_search ? kLineSearchIters : kFullStepIters), "KINSetNumMaxIters");
+    const int flag = KINSol(o.kin, o.u, line_search ? KIN_LINESEARCH : KIN_NONE, o.uscale, o.fscale);
     long v = 0;
     KINGetNumNonlinSolvIters(o.kin, &v);
     out.newton_iters += v;
@@ -180,6 +192,8 @@ SteadySolution solve_steady(const Operator& model, const Numerics& num, const st
     for (int k = 0; k < n && finite; ++k) finite = std::isfinite(u[k]);
     if (!finite) {
       ++out.failed_solves;
+      line_search = !line_search;
+      if (line_search) continue;  // the same step again, with a line search
       ps.dtau *= 0.25;
       if (ps.dtau < 1e-8 * tau0) {
         out.stall_reason = "the pseudo step shrank below 1e-8 of its start (KINSOL: " +
@@ -188,6 +202,7 @@ SteadySolution solve_steady(const Operator& model, const Numerics& num, const st
       }
       continue;
     }
+    line_search = false;
     out.c.assign(u, u + n);
     if (closed) keep_mass(out.c, ps.c_n);
     out.pseudo_time += ps.dtau;

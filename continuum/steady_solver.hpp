@@ -3,17 +3,18 @@
 // evolution relaxation (Mulder & van Leer, J. Comput. Phys. 59, 1985). Each pseudo step is one
 // backward-Euler step in a pseudo time,
 //   G(u) = u - c_n - dtau_n L(u) = 0,
-// solved by KINSOL's inexact Newton with GMRES, right-preconditioned by the line preconditioner
-// P = I - dtau_n (J_z + J_west) (continuum/line_preconditioner.hpp), Jacobian-vector products by
-// difference quotients of the full reconstructed scheme. The pseudo step grows as the distance to
-// steady state falls, measured as the root mean square d of |L_k| / |J_kk| (the march's stopping
-// measure is its maximum):
+// solved by KINSOL's inexact Newton (full steps; a line search only to retry a failed solve) with
+// GMRES, right-preconditioned by the line preconditioner P = I - dtau_n (J_z + J_west)
+// (continuum/line_preconditioner.hpp), Jacobian-vector products by difference quotients of the
+// full reconstructed scheme. The pseudo step grows as the distance to steady state falls,
+// measured as the root mean square d of |L_k| / |J_kk| (the march's stopping measure is its
+// maximum):
 //   dtau_{n+1} = dtau_n clamp(d_{n-1} / d_n, 1, 10),
-// and shrinks fourfold only after a failed Newton solve. (With the two-sided rule, min(10, ratio),
-// a front moving through the R = 4 volume-weighted column made d rise and fall by half and held
-// dtau there for 300 pseudo steps; the solves themselves never failed.) As dtau -> infinity the step is Newton on
-// L(u) = 0 itself, converging quadratically; a small dtau early keeps the iterate on the
-// physical path, so it finds the state the march would reach. Backward Euler conserves a closed
+// and shrinks fourfold only after a failed Newton solve and its retry. (With the two-sided rule,
+// min(10, ratio), a front moving through the R = 4 volume-weighted column made d rise and fall by
+// half and held dtau there for 300 pseudo steps; the solves themselves never failed.) As
+// dtau -> infinity the step is Newton on L(u) = 0 itself, converging quadratically; a small dtau
+// early keeps the iterate on the physical path, so it finds the state the march would reach. Backward Euler conserves a closed
 // domain's mass up to each solve's residual (sum_k G_k = mass change when sum_k L_k = 0); that
 // drift is measured and reported like the march's.
 //
