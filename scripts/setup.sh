@@ -18,8 +18,9 @@ packages=(cmake g++ make pkg-config git libsundials-dev libsuitesparse-dev libei
           openmpi-bin libopenmpi-dev)                     # mpirun sweeps (segflow calibrate)
 
 # The test suite's browser check of the report (tests/browser/check_report.py) needs headless
-# Chromium: installed for `test` only (about 350 MB; measured 29 s to install here).
-[ "$mode" = "test" ] && packages+=(chromium)
+# Chromium (about 350 MB; measured 29 s to install here), its LAMMPS checks Debian's lammps (the
+# 2022 package, lmp; 13.6 MB to fetch, 70 MB installed, 15 s here): installed for `test` only.
+[ "$mode" = "test" ] && packages+=(chromium lammps)
 
 missing=()
 for p in "${packages[@]}"; do

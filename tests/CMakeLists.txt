@@ -30,18 +30,21 @@ catch_discover_tests(segflow_continuum_tests)
 # DEM tests: their own executable so the DEM builds and runs apart from the rest.
 add_executable(segflow_dem_tests
   dem/test_contact.cpp dem/test_integrator.cpp dem/test_neighbor.cpp dem/test_effects.cpp dem/test_physics.cpp
-  dem/test_checkpoint.cpp dem/test_statistics.cpp dem/test_backend.cpp dem/test_bumpy.cpp dem/test_free_segregation.cpp dem/test_transport.cpp)
+  dem/test_checkpoint.cpp dem/test_statistics.cpp dem/test_backend.cpp dem/test_bumpy.cpp dem/test_free_segregation.cpp dem/test_transport.cpp dem/test_lammps.cpp)
 target_link_libraries(segflow_dem_tests PRIVATE segflow_test_main segflow_dem segflow_dem_scene segflow_dem_checkpoint segflow_dem_gpu segflow_io Catch2::Catch2)
 target_include_directories(segflow_dem_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(segflow_dem_tests PRIVATE
   SEGFLOW_BIN="$<TARGET_FILE:segflow>" SEGFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(segflow_dem_tests segflow)
 segflow_target_defaults(segflow_dem_tests)
-catch_discover_tests(segflow_dem_tests TEST_SPEC "~[physics]~[gpu]"
+catch_discover_tests(segflow_dem_tests TEST_SPEC "~[physics]~[gpu]~[lammps]"
                      PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED: a CUDA device is present")
 # The CUDA backend on the device: reported as skipped where no GPU is present.
 catch_discover_tests(segflow_dem_tests TEST_SPEC "[gpu]" PROPERTIES LABELS gpu TIMEOUT 600
                      SKIP_REGULAR_EXPRESSION "SKIPPED: no CUDA device")
+# Through LAMMPS (Debian's lammps package): reported as skipped where lmp is not installed.
+catch_discover_tests(segflow_dem_tests TEST_SPEC "[lammps]" PROPERTIES LABELS lammps TIMEOUT 300
+                     SKIP_REGULAR_EXPRESSION "SKIPPED: lmp not found")
 # The end-to-end shear cell (a few minutes on 2 cores): label "physics" so CI can schedule it.
 catch_discover_tests(segflow_dem_tests TEST_SPEC "[physics]" PROPERTIES LABELS physics TIMEOUT 600)
 
