@@ -15,6 +15,8 @@
 #include <unistd.h>
 
 #include "dem/lammps_contact.hpp"
+#include "dem/system.hpp"
+#include "tests/dem/helpers.hpp"
 
 using namespace segflow::dem;
 
@@ -123,55 +125,101 @@ namespace {
 
 bool have_lmp() { return std::system("command -v lmp > /dev/null 2>&1") == 0; }
 
-// A large and a small sphere touching at t = 0, approaching head-on at 2 v0, integrated by LAMMPS
-// with the law's pair lines at dt = t_c / n_c; contact time from the interpolated sign change of
-// the gap, restitution from the separation speed after the contact.
-Oscillator lammps_head_on(const ContactLaw& law, int n_c, const std::filesystem::path& dir) {
-  const double d_l = 0.004, d_s = 0.002, v0 = 0.5;
-  const std::vector<LammpsType> types = lammps_types(d_l, d_s, 1000.0, 0.0);
+// Two spheres (diameters d_a at x = 0.05 and d_b touching it on +x) approach head-on at 2 v0 while
+// sliding past each other at 2 v_t along y; the state after they part.
+struct Impact {
+  double d_a, d_b, v0, v_t;
+};
+struct AfterImpact {
+  double contact_time = 0.0;   // [s]
+  double restitution = 0.0;    // separation speed over approach speed [-]
+  double vy_a = 0.0, wz_a = 0.0;  // a's tangential velocity and spin [m/s, rad/s]
+};
+
+// Interpolated time at which the gap turns positive between steps k - 1 and k.
+double parting_time(const std::vector<double>& gap, double dt) {
+  for (std::size_t k = 1; k < gap.size(); ++k)
+    if (gap[k - 1] < 0.0 && gap[k] >= 0.0)
+      return dt * (static_cast<double>(k - 1) + gap[k - 1] / (gap[k - 1] - gap[k]));
+  return 0.0;
+}
+
+// The impact integrated by LAMMPS with the law's pair lines at dt = t_c / n_c (atom types: a, b).
+AfterImpact lammps_impact(const ContactLaw& law, const Impact& im, int n_c, const std::filesystem::path& dir) {
+  const std::vector<LammpsType> types = {LammpsType{0.5 * im.d_a, 1000.0}, LammpsType{0.5 * im.d_b, 1000.0}};
   std::filesystem::create_directories(dir);
-  const double dt = t_c / n_c;
+  const double dt = t_c / n_c, touch = 0.5 * (im.d_a + im.d_b);
   {
-    std::ofstream in(dir / "in.two_spheres");
+    std::ofstream in(dir / "in.impact");
     in.precision(17);
     in << "units si\natom_style sphere\natom_modify map array\nboundary p p p\ncomm_modify vel yes\n"
        << "region box block 0 0.1 0 0.1 0 0.1\ncreate_box 2 box\n"
        << "create_atoms 1 single 0.05 0.05 0.05\n"
-       << "create_atoms 2 single " << 0.05 + 0.5 * (d_l + d_s) << " 0.05 0.05\n"
-       << "set atom 1 diameter " << d_l << " density 1000\n"
-       << "set atom 2 diameter " << d_s << " density 1000\n"
-       << "group a id 1\ngroup b id 2\nvelocity a set " << v0 << " 0 0\nvelocity b set " << -v0 << " 0 0\n"
+       << "create_atoms 2 single " << 0.05 + touch << " 0.05 0.05\n"
+       << "set atom 1 diameter " << im.d_a << " density 1000\n"
+       << "set atom 2 diameter " << im.d_b << " density 1000\n"
+       << "group a id 1\ngroup b id 2\nvelocity a set " << im.v0 << " " << im.v_t << " 0\nvelocity b set " << -im.v0
+       << " " << -im.v_t << " 0\n"
        << lammps_pair_lines(law, types)
        << "neighbor 0.001 bin\nneigh_modify delay 0 every 1 check yes\nfix 1 all nve/sphere\n"
        << "timestep " << dt << "\n"
-       << "variable gap equal \"x[2]-x[1]-" << 0.5 * (d_l + d_s) << "\"\n"
-       << "variable v1 equal vx[1]\nvariable v2 equal vx[2]\n"
-       << "thermo_style custom step v_gap v_v1 v_v2\nthermo_modify format float %.17g\nthermo 1\n"
+       << "variable gap equal \"sqrt((x[2]-x[1])^2+(y[2]-y[1])^2+(z[2]-z[1])^2)-" << touch << "\"\n"
+       << "variable v1 equal vx[1]\nvariable v2 equal vx[2]\nvariable vy1 equal vy[1]\ncompute spin all property/atom omegaz\nvariable wz1 equal c_spin[1]\n"
+       << "thermo_style custom step v_gap v_v1 v_v2 v_vy1 v_wz1\nthermo_modify format float %.17g\nthermo 1\n"
        << "run " << 3 * n_c << "\n";
   }
-  const std::string cmd = "cd '" + dir.string() + "' && lmp -in in.two_spheres -log log.lammps -screen none";
+  const std::string cmd = "cd '" + dir.string() + "' && lmp -in in.impact -log log.lammps -screen none";
   REQUIRE(std::system(cmd.c_str()) == 0);
   std::ifstream log(dir / "log.lammps");
   std::string line;
   while (std::getline(log, line) && line.find("Step v_gap") == std::string::npos) {
   }
-  std::vector<double> gap, v1, v2;
+  std::vector<double> gap;
   long step = 0;
-  double g = 0, a = 0, b = 0;
-  while (std::getline(log, line) && std::sscanf(line.c_str(), "%ld %lf %lf %lf", &step, &g, &a, &b) == 4) {
+  double g = 0, v1 = 0, v2 = 0, vy = 0, wz = 0;
+  AfterImpact out;
+  while (std::getline(log, line) &&
+         std::sscanf(line.c_str(), "%ld %lf %lf %lf %lf %lf", &step, &g, &v1, &v2, &vy, &wz) == 6) {
     gap.push_back(g);
-    v1.push_back(a);
-    v2.push_back(b);
+    out.restitution = (v2 - v1) / (2.0 * im.v0);
+    out.vy_a = vy;
+    out.wz_a = wz;
   }
   REQUIRE(gap.size() == static_cast<std::size_t>(3 * n_c + 1));
-  for (std::size_t k = 1; k < gap.size(); ++k)
-    if (gap[k - 1] < 0.0 && gap[k] >= 0.0) {
-      const double t0 = static_cast<double>(k - 1) * dt, t1 = static_cast<double>(k) * dt;
-      const double t = t0 + (t1 - t0) * gap[k - 1] / (gap[k - 1] - gap[k]);
-      return {t, (v2.back() - v1.back()) / (2.0 * v0)};
-    }
-  FAIL("the spheres never separated in LAMMPS");
-  return {0.0, 0.0};
+  out.contact_time = parting_time(gap, dt);
+  REQUIRE(out.contact_time > 0.0);
+  return out;
+}
+
+// The same impact in segflow's own DEM (System), with the same law and step.
+AfterImpact segflow_impact(bool spring, double friction, const Impact& im, int n_c) {
+  Particles p;
+  p.add(0.05, 0.05, 0.05, im.d_a, 1000.0, kLarge);
+  p.add(0.05 + 0.5 * (im.d_a + im.d_b), 0.05, 0.05, im.d_b, 1000.0, kSmall);
+  p.vx[0] = im.v0;
+  p.vy[0] = im.v_t;
+  p.vx[1] = -im.v0;
+  p.vy[1] = -im.v_t;
+  Effects fx;
+  fx.contacts = true;
+  Physics ph = testing::default_physics();
+  ph.friction = friction;
+  ph.tangential_spring = spring;
+  System s(std::move(p), Box{0.1, 0.1}, fx, ph, testing::default_numerics(4e-4, n_c));
+  const double dt = t_c / n_c;
+  std::vector<double> gap{-testing::overlap(s, testing::index_of(s, 0), testing::index_of(s, 1))};
+  for (int k = 0; k < 3 * n_c; ++k) {
+    s.step();
+    gap.push_back(-testing::overlap(s, testing::index_of(s, 0), testing::index_of(s, 1)));
+  }
+  const Particles& q = s.particles();
+  const std::size_t a = testing::index_of(s, 0), b = testing::index_of(s, 1);
+  AfterImpact out;
+  out.contact_time = parting_time(gap, dt);
+  out.restitution = (q.vx[b] - q.vx[a]) / (2.0 * im.v0);
+  out.vy_a = q.vy[a];
+  out.wz_a = q.wz[a];
+  return out;
 }
 
 }  // namespace
@@ -187,10 +235,11 @@ TEST_CASE("two spheres colliding in LAMMPS through the pair lines give the scene
     return;
   }
   const std::filesystem::path root = std::filesystem::temp_directory_path() / ("segflow_lammps_" + std::to_string(::getpid()));
+  const Impact head_on{0.004, 0.002, 0.5, 0.0};
   for (bool spring : {true, false}) {
     const ContactLaw law = contact_law(t_c, e, mu, t_c / 50.0, spring);
-    const Oscillator c50 = lammps_head_on(law, 50, root / (spring ? "spring50" : "viscous50"));
-    const Oscillator c100 = lammps_head_on(law, 100, root / (spring ? "spring100" : "viscous100"));
+    const AfterImpact c50 = lammps_impact(law, head_on, 50, root / (spring ? "spring50" : "viscous50"));
+    const AfterImpact c100 = lammps_impact(law, head_on, 100, root / (spring ? "spring100" : "viscous100"));
     INFO((spring ? "spring" : "viscous") << ": n_c = 50: t = " << c50.contact_time << " s, e = " << c50.restitution
                                         << "; n_c = 100: t = " << c100.contact_time << " s, e = " << c100.restitution);
     CHECK(c100.contact_time == Approx(t_c).epsilon(0.015));
@@ -200,5 +249,37 @@ TEST_CASE("two spheres colliding in LAMMPS through the pair lines give the scene
     CHECK(rt == Approx(2.0).margin(0.3));
     CHECK(re == Approx(2.0).margin(0.3));
   }
+  std::filesystem::remove_all(root);
+}
+
+// The tangential part, engine against engine: an oblique impact of a large and a small sphere,
+// sticking (mu = 10: the tangential spring and dashpot decide the outcome) and sliding (mu = 0.5
+// at a fast slip: the Coulomb cap does), with each tangential law, run by LAMMPS and by segflow's
+// System at the same step (n_c = 100). The spin and the tangential velocity after the impact agree
+// within 2 % of the initial slip: the engines' known differences (the dashpots' time level, first
+// order in dt, and pair granular's lever arm R - delta/2) are below that.
+TEST_CASE("an oblique impact gives the same tangential outcome in LAMMPS and in segflow", "[lammps]") {
+  if (!have_lmp()) {
+    std::cout << "SKIPPED: lmp not found (Debian: apt-get install lammps)" << std::endl;
+    WARN("SKIPPED: lmp not found (Debian: apt-get install lammps)");
+    return;
+  }
+  const std::filesystem::path root = std::filesystem::temp_directory_path() / ("segflow_lammps_oblique_" + std::to_string(::getpid()));
+  const int n_c = 100;
+  for (bool spring : {true, false})
+    for (double friction : {10.0, 0.5}) {
+      const Impact im{0.004, 0.002, 0.5, friction > 1.0 ? 0.05 : 1.0};
+      const ContactLaw law = contact_law(t_c, e, friction, t_c / n_c, spring);
+      const AfterImpact l = lammps_impact(law, im, n_c, root / ((spring ? "spring_mu" : "viscous_mu") + std::to_string(friction)));
+      const AfterImpact s = segflow_impact(spring, friction, im, n_c);
+      const double w_scale = im.v_t / (0.5 * im.d_a);
+      INFO((spring ? "spring" : "viscous") << ", mu = " << friction << ": LAMMPS vy " << l.vy_a << " wz " << l.wz_a
+                                          << " t " << l.contact_time << "; segflow vy " << s.vy_a << " wz " << s.wz_a
+                                          << " t " << s.contact_time);
+      CHECK(l.vy_a == Approx(s.vy_a).margin(0.02 * im.v_t));
+      CHECK(l.wz_a == Approx(s.wz_a).margin(0.02 * w_scale));
+      CHECK(std::fabs(s.wz_a) > 0.1 * w_scale);  // the impact did spin the sphere: a tangential force acted
+      CHECK(l.contact_time == Approx(s.contact_time).epsilon(0.015));
+    }
   std::filesystem::remove_all(root);
 }
