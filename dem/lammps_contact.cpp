@@ -11,9 +11,10 @@ double LammpsType::mass() const {
   return density * 4.0 / 3.0 * pi * radius * radius * radius;
 }
 
-LammpsPairCoefficients lammps_pair_coefficients(const ContactLaw& law, const LammpsType& a, const LammpsType& b) {
-  const double m_a = a.mass(), m_b = b.mass();
-  const double m_eff = m_a * m_b / (m_a + m_b);
+namespace {
+
+// The law's coefficients for a contact of effective mass m_eff.
+LammpsPairCoefficients coefficients(const ContactLaw& law, double m_eff) {
   // the kernels' per-pair scale (contact_force): s^2 on the springs, s on the dashpots
   const double s2 = law.m_ref > 0.0 ? law.m_ref / m_eff : 1.0;
   const double s1 = std::sqrt(s2);
@@ -27,22 +28,49 @@ LammpsPairCoefficients lammps_pair_coefficients(const ContactLaw& law, const Lam
   return c;
 }
 
+// The granular model's arguments, as pair_coeff and fix wall/gran granular both take them.
+std::string model_arguments(const LammpsPairCoefficients& c) {
+  char text[384];
+  if (c.history)
+    std::snprintf(text, sizeof text, "hooke %.17g %.17g tangential linear_history %.17g %.17g %.17g damping velocity",
+                  c.k_n, c.eta_n, c.k_t, c.x_t, c.mu);
+  else
+    std::snprintf(text, sizeof text, "hooke %.17g %.17g tangential linear_nohistory %.17g %.17g damping velocity", c.k_n,
+                  c.eta_n, c.x_t, c.mu);
+  return text;
+}
+
+}  // namespace
+
+LammpsPairCoefficients lammps_pair_coefficients(const ContactLaw& law, const LammpsType& a, const LammpsType& b) {
+  const double m_a = a.mass(), m_b = b.mass();
+  return coefficients(law, m_a * m_b / (m_a + m_b));
+}
+
+// A flat wall is a partner of infinite mass: m_eff is the sphere's own (as the CPU's walls take it).
+LammpsPairCoefficients lammps_wall_coefficients(const ContactLaw& law, const LammpsType& t) {
+  return coefficients(law, t.mass());
+}
+
 std::string lammps_pair_lines(const ContactLaw& law, const std::vector<LammpsType>& types) {
   std::string out = "pair_style granular\n";
-  char line[512];
   for (std::size_t i = 0; i < types.size(); ++i)
-    for (std::size_t j = i; j < types.size(); ++j) {
-      const LammpsPairCoefficients c = lammps_pair_coefficients(law, types[i], types[j]);
-      if (c.history)
-        std::snprintf(line, sizeof line,
-                      "pair_coeff %zu %zu hooke %.17g %.17g tangential linear_history %.17g %.17g %.17g damping velocity\n",
-                      i + 1, j + 1, c.k_n, c.eta_n, c.k_t, c.x_t, c.mu);
-      else
-        std::snprintf(line, sizeof line,
-                      "pair_coeff %zu %zu hooke %.17g %.17g tangential linear_nohistory %.17g %.17g damping velocity\n",
-                      i + 1, j + 1, c.k_n, c.eta_n, c.x_t, c.mu);
-      out += line;
-    }
+    for (std::size_t j = i; j < types.size(); ++j)
+      out += "pair_coeff " + std::to_string(i + 1) + " " + std::to_string(j + 1) + " " +
+             model_arguments(lammps_pair_coefficients(law, types[i], types[j])) + "\n";
+  return out;
+}
+
+std::string lammps_floor_lines(const ContactLaw& law, const std::vector<LammpsType>& types, double z_floor) {
+  std::string out;
+  char z[32];
+  std::snprintf(z, sizeof z, "%.17g", z_floor);
+  for (std::size_t i = 0; i < types.size(); ++i) {
+    const std::string t = std::to_string(i + 1);
+    out += "group type" + t + " type " + t + "\n";
+    out += "fix floor" + t + " type" + t + " wall/gran granular " + model_arguments(lammps_wall_coefficients(law, types[i])) +
+           " zplane " + z + " NULL\n";
+  }
   return out;
 }
 

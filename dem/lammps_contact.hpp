@@ -41,9 +41,16 @@ struct LammpsPairCoefficients {
 
 LammpsPairCoefficients lammps_pair_coefficients(const ContactLaw& law, const LammpsType& a, const LammpsType& b);
 
+// The coefficients of a type's contact with a flat wall (m_eff: the sphere's mass).
+LammpsPairCoefficients lammps_wall_coefficients(const ContactLaw& law, const LammpsType& t);
+
 // "pair_style granular" and one pair_coeff line for every I <= J (types numbered from 1 in the
 // order given), numbers written to round-trip a double.
 std::string lammps_pair_lines(const ContactLaw& law, const std::vector<LammpsType>& types);
+
+// The floor at z = z_floor for every type: a group per type and one fix wall/gran granular each,
+// since the wall's coefficients follow the sphere's mass (the box must not be periodic in z).
+std::string lammps_floor_lines(const ContactLaw& law, const std::vector<LammpsType>& types, double z_floor);
 
 // The atom types of a bidisperse bed (large, then small), or std::invalid_argument naming
 // dem.material.spread when the diameters spread (allowed: 0 for the LAMMPS engine).

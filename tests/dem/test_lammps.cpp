@@ -121,9 +121,62 @@ TEST_CASE("LAMMPS pair lines carry each pair's coefficients, and a diameter spre
   }
 }
 
+TEST_CASE("LAMMPS floor lines: one wall fix per type whose coefficients collide in t_c with e", "[dem][contact][lammps_input]") {
+  const std::vector<LammpsType> types = lammps_types(0.004, 0.002, 1000.0, 0.0);
+  const ContactLaw law = contact_law(t_c, e, mu, t_c / 20.0, true);
+  std::istringstream in(lammps_floor_lines(law, types, 0.0));
+  std::string group, fix;
+  for (std::size_t k = 0; k < types.size(); ++k) {
+    REQUIRE(std::getline(in, group));
+    REQUIRE(std::getline(in, fix));
+    const std::string t = std::to_string(k + 1);
+    CHECK(group == "group type" + t + " type " + t);
+    double k_n = 0, eta = 0;
+    const std::string head = "fix floor" + t + " type" + t + " wall/gran granular hooke %lf %lf tangential";
+    REQUIRE(std::sscanf(fix.c_str(), head.c_str(), &k_n, &eta) == 2);
+    CHECK(fix.substr(fix.size() - 14) == " zplane 0 NULL");
+    const Oscillator o = oscillator(k_n, eta, types[k].mass());
+    CHECK(o.contact_time == Approx(t_c).epsilon(1e-12));
+    CHECK(o.restitution == Approx(e).epsilon(1e-12));
+  }
+  CHECK_FALSE(std::getline(in, group));
+}
+
 namespace {
 
-bool have_lmp() { return std::system("command -v lmp > /dev/null 2>&1") == 0; }
+// A scratch folder for one test's LAMMPS runs, or an empty path (and the test reported as skipped)
+// where lmp is not installed.
+std::filesystem::path lammps_scratch(const std::string& name) {
+  if (std::system("command -v lmp > /dev/null 2>&1") != 0) {
+    std::cout << "SKIPPED: lmp not found (Debian: apt-get install lammps)" << std::endl;
+    WARN("SKIPPED: lmp not found (Debian: apt-get install lammps)");
+    return {};
+  }
+  return std::filesystem::temp_directory_path() / (name + "_" + std::to_string(::getpid()));
+}
+
+// Runs lmp on dir/input and returns its thermo rows (every step: the step, then `columns` values).
+std::vector<std::vector<double>> run_lammps(const std::filesystem::path& dir, const std::string& input, int columns) {
+  const std::string cmd = "cd '" + dir.string() + "' && lmp -in " + input + " -log log.lammps -screen none";
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  std::ifstream log(dir / "log.lammps");
+  std::string line;
+  while (std::getline(log, line)) {  // to the thermo header, "Step v_..."
+    const std::size_t p = line.find_first_not_of(' ');
+    if (p != std::string::npos && line.compare(p, 5, "Step ") == 0) break;
+  }
+  std::vector<std::vector<double>> rows;
+  while (std::getline(log, line)) {
+    std::istringstream fields(line);
+    std::vector<double> row(static_cast<std::size_t>(columns));
+    long step = 0;
+    if (!(fields >> step)) break;
+    for (double& v : row)
+      if (!(fields >> v)) return rows;
+    rows.push_back(row);
+  }
+  return rows;
+}
 
 // Two spheres (diameters d_a at x = 0.05 and d_b touching it on +x) approach head-on at 2 v0 while
 // sliding past each other at 2 v_t along y; the state after they part.
@@ -168,22 +221,14 @@ AfterImpact lammps_impact(const ContactLaw& law, const Impact& im, int n_c, cons
        << "thermo_style custom step v_gap v_v1 v_v2 v_vy1 v_wz1\nthermo_modify format float %.17g\nthermo 1\n"
        << "run " << 3 * n_c << "\n";
   }
-  const std::string cmd = "cd '" + dir.string() + "' && lmp -in in.impact -log log.lammps -screen none";
-  REQUIRE(std::system(cmd.c_str()) == 0);
-  std::ifstream log(dir / "log.lammps");
-  std::string line;
-  while (std::getline(log, line) && line.find("Step v_gap") == std::string::npos) {
-  }
+  const std::vector<std::vector<double>> rows = run_lammps(dir, "in.impact", 5);
   std::vector<double> gap;
-  long step = 0;
-  double g = 0, v1 = 0, v2 = 0, vy = 0, wz = 0;
   AfterImpact out;
-  while (std::getline(log, line) &&
-         std::sscanf(line.c_str(), "%ld %lf %lf %lf %lf %lf", &step, &g, &v1, &v2, &vy, &wz) == 6) {
-    gap.push_back(g);
-    out.restitution = (v2 - v1) / (2.0 * im.v0);
-    out.vy_a = vy;
-    out.wz_a = wz;
+  for (const auto& r : rows) {  // gap, vx1, vx2, vy1, wz1
+    gap.push_back(r[0]);
+    out.restitution = (r[2] - r[1]) / (2.0 * im.v0);
+    out.vy_a = r[3];
+    out.wz_a = r[4];
   }
   REQUIRE(gap.size() == static_cast<std::size_t>(3 * n_c + 1));
   out.contact_time = parting_time(gap, dt);
@@ -229,12 +274,8 @@ AfterImpact segflow_impact(bool spring, double friction, const Impact& im, int n
 // error in dt. The pair lines are right when those errors shrink in proportion to dt (halve from
 // n_c = 50 to 100) and are within 1.5 % at n_c = 100.
 TEST_CASE("two spheres colliding in LAMMPS through the pair lines give the scene's t_c and e", "[lammps]") {
-  if (!have_lmp()) {
-    std::cout << "SKIPPED: lmp not found (Debian: apt-get install lammps)" << std::endl;
-    WARN("SKIPPED: lmp not found (Debian: apt-get install lammps)");
-    return;
-  }
-  const std::filesystem::path root = std::filesystem::temp_directory_path() / ("segflow_lammps_" + std::to_string(::getpid()));
+  const std::filesystem::path root = lammps_scratch("segflow_lammps_");
+  if (root.empty()) return;
   const Impact head_on{0.004, 0.002, 0.5, 0.0};
   for (bool spring : {true, false}) {
     const ContactLaw law = contact_law(t_c, e, mu, t_c / 50.0, spring);
@@ -259,12 +300,8 @@ TEST_CASE("two spheres colliding in LAMMPS through the pair lines give the scene
 // within 2 % of the initial slip: the engines' known differences (the dashpots' time level, first
 // order in dt, and pair granular's lever arm R - delta/2) are below that.
 TEST_CASE("an oblique impact gives the same tangential outcome in LAMMPS and in segflow", "[lammps]") {
-  if (!have_lmp()) {
-    std::cout << "SKIPPED: lmp not found (Debian: apt-get install lammps)" << std::endl;
-    WARN("SKIPPED: lmp not found (Debian: apt-get install lammps)");
-    return;
-  }
-  const std::filesystem::path root = std::filesystem::temp_directory_path() / ("segflow_lammps_oblique_" + std::to_string(::getpid()));
+  const std::filesystem::path root = lammps_scratch("segflow_lammps_oblique_");
+  if (root.empty()) return;
   const int n_c = 100;
   for (bool spring : {true, false})
     for (double friction : {10.0, 0.5}) {
@@ -281,5 +318,72 @@ TEST_CASE("an oblique impact gives the same tangential outcome in LAMMPS and in 
       CHECK(std::fabs(s.wz_a) > 0.1 * w_scale);  // the impact did spin the sphere: a tangential force acted
       CHECK(l.contact_time == Approx(s.contact_time).epsilon(0.015));
     }
+  std::filesystem::remove_all(root);
+}
+
+namespace {
+
+// A sphere of each type resting on the floor at t = 0 and moving into it at v0, integrated by
+// LAMMPS with the law's floor lines: its contact time and restitution.
+std::vector<AfterImpact> lammps_on_floor(const ContactLaw& law, int n_c, const std::filesystem::path& dir) {
+  const std::vector<LammpsType> types = lammps_types(0.004, 0.002, 1000.0, 0.0);
+  const double v0 = 0.5, dt = t_c / n_c;
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream in(dir / "in.floor");
+    in.precision(17);
+    in << "units si\natom_style sphere\natom_modify map array\nboundary p p f\ncomm_modify vel yes\n"
+       << "region box block 0 0.1 0 0.1 0 0.1\ncreate_box 2 box\n"
+       << "create_atoms 1 single 0.03 0.05 " << types[0].radius << "\n"
+       << "create_atoms 2 single 0.07 0.05 " << types[1].radius << "\n"
+       << "set atom 1 diameter " << 2.0 * types[0].radius << " density 1000\n"
+       << "set atom 2 diameter " << 2.0 * types[1].radius << " density 1000\n"
+       << "velocity all set 0 0 " << -v0 << "\n"
+       << lammps_pair_lines(law, types) << lammps_floor_lines(law, types, 0.0)
+       << "neighbor 0.001 bin\nneigh_modify delay 0 every 1 check yes\nfix 1 all nve/sphere\n"
+       << "timestep " << dt << "\n"
+       << "variable gap1 equal \"z[1]-" << types[0].radius << "\"\nvariable gap2 equal \"z[2]-" << types[1].radius
+       << "\"\nvariable vz1 equal vz[1]\nvariable vz2 equal vz[2]\n"
+       << "thermo_style custom step v_gap1 v_gap2 v_vz1 v_vz2\nthermo_modify format float %.17g\nthermo 1\n"
+       << "run " << 3 * n_c << "\n";
+  }
+  const std::vector<std::vector<double>> rows = run_lammps(dir, "in.floor", 4);
+  std::vector<double> gap1, gap2;
+  double v1 = 0, v2 = 0;
+  for (const auto& r : rows) {  // gap1, gap2, vz1, vz2
+    gap1.push_back(r[0]);
+    gap2.push_back(r[1]);
+    v1 = r[2];
+    v2 = r[3];
+  }
+  REQUIRE(gap1.size() == static_cast<std::size_t>(3 * n_c + 1));
+  AfterImpact a, b;
+  a.contact_time = parting_time(gap1, dt);
+  b.contact_time = parting_time(gap2, dt);
+  a.restitution = v1 / v0;
+  b.restitution = v2 / v0;
+  return {a, b};
+}
+
+}  // namespace
+
+// The floor as LAMMPS walls (one fix per type, the wall's m_eff the sphere's mass): both types
+// converge on t_c and e at first order in dt. The wall's lag in e is larger than the pairs'
+// (measured at n_c = 100: -1.96 % against -0.35 %), so e is held to 2.5 % there; that the errors
+// halve with dt is what shows the coefficients right.
+TEST_CASE("spheres of both types on the LAMMPS floor give the scene's t_c and e", "[lammps]") {
+  const std::filesystem::path root = lammps_scratch("segflow_lammps_floor_");
+  if (root.empty()) return;
+  const ContactLaw law = contact_law(t_c, e, mu, t_c / 50.0, true);
+  const std::vector<AfterImpact> f50 = lammps_on_floor(law, 50, root / "n50");
+  const std::vector<AfterImpact> f100 = lammps_on_floor(law, 100, root / "n100");
+  for (std::size_t k = 0; k < 2; ++k) {
+    INFO("type " << k + 1 << ": n_c = 50: t = " << f50[k].contact_time << " s, e = " << f50[k].restitution
+                 << "; n_c = 100: t = " << f100[k].contact_time << " s, e = " << f100[k].restitution);
+    CHECK(f100[k].contact_time == Approx(t_c).epsilon(0.015));
+    CHECK(f100[k].restitution == Approx(e).epsilon(0.025));
+    CHECK(std::fabs(f50[k].contact_time - t_c) / std::fabs(f100[k].contact_time - t_c) == Approx(2.0).margin(0.3));
+    CHECK(std::fabs(f50[k].restitution - e) / std::fabs(f100[k].restitution - e) == Approx(2.0).margin(0.3));
+  }
   std::filesystem::remove_all(root);
 }
