@@ -55,15 +55,19 @@ int precond_solve(N_Vector, N_Vector, N_Vector, N_Vector, N_Vector vv, void* ud)
 }
 
 // Full Newton steps first, no line search: the pseudo step is the globalization (Kelley & Keyes
-// 1998). Where the limited reconstruction makes G(u) non-smooth a line search rejects good steps:
-// on the van Leer tumbler it backtracked 445 times and held dtau below 1 s for 90 pseudo steps
-// (102 steps, 771 Newton iterations); with full steps it takes 26 steps and 347 iterations. A
-// full-step solve that does not converge in kFullStepIters is retried once at the same dtau with
-// KINSOL's line search (kLineSearchIters), and only if that fails too is dtau cut. The very steep
-// fluxes need the retry: the R = 4 volume-weighted column (F_l0 = 64) fails full steps at
-// dtau ~ 0.06 s again and again and stalls without it. The caps are measured on the tumbler:
-// 20 or 50 full-step iterations give 31 or 37 pseudo steps where 30 give 26.
+// 1998), and where the limited reconstruction makes G(u) non-smooth a line search rejects steps the
+// pseudo-time term would have kept (docs/performance.md, the continuum solver). A full-step solve
+// that does not converge, or ends outside [0, 1] by more than its own tolerance, is retried once at
+// the same dtau with KINSOL's line search, and only if that fails too is dtau cut. Steep fluxes need the
+// retry (the R = 4 volume-weighted hard case stalls without it). The caps are the tumbler's
+// measured best (30 full-step iterations against 20 or 50).
 constexpr int kFullStepIters = 30, kLineSearchIters = 12;
+// The steady state is bounded, so a converged iterate further outside [0, 1] than this is not
+// taken as the answer (the caller then marches). Only the end is checked: the loose early solves
+// of steep fluxes overshoot by more on their way (rejecting those stalls the R = 4
+// volume-weighted hard case), and converged states do leave [0, 1] by a little where a boundary
+// layer is far below a cell (2e-7 measured at h/lambda = 1e4, 1/50 cell).
+constexpr double kOvershoot = 1e-6;
 
 void check(int flag, const char* what) {
   if (flag < 0) throw std::runtime_error(std::string("SUNDIALS ") + what + " failed with flag " + std::to_string(flag));
@@ -173,8 +177,8 @@ SteadySolution solve_steady(const Operator& model, const Numerics& num, const st
     for (int k = 0; k < n; ++k) fs[k] = 1.0 / (1.0 + ps.dtau * rate[static_cast<std::size_t>(k)]);
     // inexact early steps: a hundredth of the step's own starting residual, never below the goal
     const double start = ps.dtau * out.distance;
-    check(KINSetFuncNormTol(o.kin, std::max(0.5 * num.steady_tol, 1e-2 * std::min(start, out.distance))),
-          "KINSetFuncNormTol");
+    const double solve_tol = std::max(0.5 * num.steady_tol, 1e-2 * std::min(start, out.distance));
+    check(KINSetFuncNormTol(o.kin, solve_tol), "KINSetFuncNormTol");
     check(KINSetNumMaxIters(o.kin, line_search ? kLineSearchIters : kFullStepIters), "KINSetNumMaxIters");
     const int flag = KINSol(o.kin, o.u, line_search ? KIN_LINESEARCH : KIN_NONE, o.uscale, o.fscale);
     long v = 0;
@@ -188,12 +192,17 @@ SteadySolution solve_steady(const Operator& model, const Numerics& num, const st
     out.prec_setups += v;
     KINGetNumBacktrackOps(o.kin, &v);
     out.backtracks += v;
-    bool finite = flag >= 0;
-    for (int k = 0; k < n && finite; ++k) finite = std::isfinite(u[k]);
-    if (!finite) {
+    bool accepted = flag >= 0;
+    for (int k = 0; k < n && accepted; ++k)
+      accepted = std::isfinite(u[k]);
+    if (!accepted) {
+      if (!line_search) {  // the same step again, with a line search
+        ++out.retried_solves;
+        line_search = true;
+        continue;
+      }
       ++out.failed_solves;
-      line_search = !line_search;
-      if (line_search) continue;  // the same step again, with a line search
+      line_search = false;
       ps.dtau *= 0.25;
       if (ps.dtau < 1e-8 * tau0) {
         out.stall_reason = "the pseudo step shrank below 1e-8 of its start (KINSOL: " +
@@ -202,6 +211,7 @@ SteadySolution solve_steady(const Operator& model, const Numerics& num, const st
       }
       continue;
     }
+    const bool retried = line_search;
     line_search = false;
     out.c.assign(u, u + n);
     if (closed) keep_mass(out.c, ps.c_n);
@@ -213,11 +223,16 @@ SteadySolution solve_steady(const Operator& model, const Numerics& num, const st
     out.distance_history.push_back(out.distance);
     if (progress) progress(out.pseudo_time, out.distance);
     if (out.distance <= num.steady_tol) {
-      out.converged = true;
+      const auto [lo, hi] = std::minmax_element(out.c.begin(), out.c.end());
+      out.converged = *lo >= -kOvershoot && *hi <= 1.0 + kOvershoot;
+      if (!out.converged)
+        out.stall_reason = "the steady iterate left [0, 1] (c from " + std::to_string(*lo) + " to " +
+                           std::to_string(*hi) + ")";
       return out;
     }
     const double d_rms = rms_distance(f, rate);
-    ps.dtau *= std::clamp(d_prev / std::max(d_rms, 1e-300), 1.0, 10.0);
+    // a step that needed the line search holds dtau: growing it invites the next failure
+    if (!retried) ps.dtau *= std::clamp(d_prev / std::max(d_rms, 1e-300), 1.0, 10.0);
     d_prev = d_rms;
   }
   out.stall_reason = "no steady state after " + std::to_string(opt.max_steps) + " pseudo steps (distance " +
