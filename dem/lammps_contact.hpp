@@ -14,7 +14,7 @@
 //
 // Where LAMMPS's integration differs in detail (measured in tests/dem/test_lammps.cpp, stated in
 // docs/lammps.md): its velocity Verlet evaluates the dashpots with the half-step velocities
-// v(n+1/2), where segflow uses the predicted v*(n+1) (contact.hpp), a first-order lag in dt; and
+// v(n+1/2), where segflow uses the predicted v*(n+1) (contact.hpp), a lag first order in dt; and
 // pair granular applies the tangential force at the overlap's centre, lever arm R - delta/2, where
 // segflow uses R.
 #pragma once
@@ -49,7 +49,8 @@ LammpsPairCoefficients lammps_wall_coefficients(const ContactLaw& law, const Lam
 std::string lammps_pair_lines(const ContactLaw& law, const std::vector<LammpsType>& types);
 
 // The floor at z = z_floor for every type: a group per type and one fix wall/gran granular each,
-// since the wall's coefficients follow the sphere's mass (the box must not be periodic in z).
+// since the wall's coefficients follow the sphere's mass (the box must not be periodic in z). The
+// groups are static: write these lines after the atoms exist.
 std::string lammps_floor_lines(const ContactLaw& law, const std::vector<LammpsType>& types, double z_floor);
 
 // The atom types of a bidisperse bed (large, then small), or std::invalid_argument naming

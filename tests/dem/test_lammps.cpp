@@ -131,10 +131,14 @@ TEST_CASE("LAMMPS floor lines: one wall fix per type whose coefficients collide 
     REQUIRE(std::getline(in, fix));
     const std::string t = std::to_string(k + 1);
     CHECK(group == "group type" + t + " type " + t);
-    double k_n = 0, eta = 0;
-    const std::string head = "fix floor" + t + " type" + t + " wall/gran granular hooke %lf %lf tangential";
-    REQUIRE(std::sscanf(fix.c_str(), head.c_str(), &k_n, &eta) == 2);
+    double k_n = 0, eta = 0, k_t = 0, x_t = 0, m = 0;
+    const std::string form = "fix floor" + t + " type" + t +
+                             " wall/gran granular hooke %lf %lf tangential linear_history %lf %lf %lf damping velocity";
+    REQUIRE(std::sscanf(fix.c_str(), form.c_str(), &k_n, &eta, &k_t, &x_t, &m) == 5);
     CHECK(fix.substr(fix.size() - 14) == " zplane 0 NULL");
+    CHECK(k_t == Approx(2.0 / 7.0 * k_n).epsilon(1e-12));
+    CHECK(x_t == Approx(0.5).epsilon(1e-12));
+    CHECK(m == mu);
     const Oscillator o = oscillator(k_n, eta, types[k].mass());
     CHECK(o.contact_time == Approx(t_c).epsilon(1e-12));
     CHECK(o.restitution == Approx(e).epsilon(1e-12));
@@ -189,11 +193,20 @@ struct AfterImpact {
   double vy_a = 0.0, wz_a = 0.0;  // a's tangential velocity and spin [m/s, rad/s]
 };
 
-// Interpolated time at which the gap turns positive between steps k - 1 and k.
-double parting_time(const std::vector<double>& gap, double dt) {
-  for (std::size_t k = 1; k < gap.size(); ++k)
-    if (gap[k - 1] < 0.0 && gap[k] >= 0.0)
-      return dt * (static_cast<double>(k - 1) + gap[k - 1] / (gap[k - 1] - gap[k]));
+// Every run starts kGap0 apart and closes it within a few steps, so the contact begins between two
+// steps in both engines (starting exactly at touching leaves it to round-off whether the first
+// step already feels the dashpot: LAMMPS tests pairs with r < r_a + r_b, walls with r <= r).
+constexpr double kGap0 = 1e-5;  // [m]
+
+// The duration of the first contact in a gap series sampled every dt: from the interpolated sign
+// change into overlap to the one out of it (0 if it never parts).
+double contact_duration(const std::vector<double>& gap, double dt) {
+  double t_in = -1.0;
+  for (std::size_t k = 1; k < gap.size(); ++k) {
+    const double t = dt * (static_cast<double>(k - 1) + gap[k - 1] / (gap[k - 1] - gap[k]));
+    if (t_in < 0.0 && gap[k - 1] > 0.0 && gap[k] <= 0.0) t_in = t;
+    else if (t_in >= 0.0 && gap[k - 1] < 0.0 && gap[k] >= 0.0) return t - t_in;
+  }
   return 0.0;
 }
 
@@ -208,7 +221,7 @@ AfterImpact lammps_impact(const ContactLaw& law, const Impact& im, int n_c, cons
     in << "units si\natom_style sphere\natom_modify map array\nboundary p p p\ncomm_modify vel yes\n"
        << "region box block 0 0.1 0 0.1 0 0.1\ncreate_box 2 box\n"
        << "create_atoms 1 single 0.05 0.05 0.05\n"
-       << "create_atoms 2 single " << 0.05 + touch << " 0.05 0.05\n"
+       << "create_atoms 2 single " << 0.05 + touch + kGap0 << " 0.05 0.05\n"
        << "set atom 1 diameter " << im.d_a << " density 1000\n"
        << "set atom 2 diameter " << im.d_b << " density 1000\n"
        << "group a id 1\ngroup b id 2\nvelocity a set " << im.v0 << " " << im.v_t << " 0\nvelocity b set " << -im.v0
@@ -231,7 +244,7 @@ AfterImpact lammps_impact(const ContactLaw& law, const Impact& im, int n_c, cons
     out.wz_a = r[4];
   }
   REQUIRE(gap.size() == static_cast<std::size_t>(3 * n_c + 1));
-  out.contact_time = parting_time(gap, dt);
+  out.contact_time = contact_duration(gap, dt);
   REQUIRE(out.contact_time > 0.0);
   return out;
 }
@@ -240,7 +253,7 @@ AfterImpact lammps_impact(const ContactLaw& law, const Impact& im, int n_c, cons
 AfterImpact segflow_impact(bool spring, double friction, const Impact& im, int n_c) {
   Particles p;
   p.add(0.05, 0.05, 0.05, im.d_a, 1000.0, kLarge);
-  p.add(0.05 + 0.5 * (im.d_a + im.d_b), 0.05, 0.05, im.d_b, 1000.0, kSmall);
+  p.add(0.05 + 0.5 * (im.d_a + im.d_b) + kGap0, 0.05, 0.05, im.d_b, 1000.0, kSmall);
   p.vx[0] = im.v0;
   p.vy[0] = im.v_t;
   p.vx[1] = -im.v0;
@@ -260,7 +273,7 @@ AfterImpact segflow_impact(bool spring, double friction, const Impact& im, int n
   const Particles& q = s.particles();
   const std::size_t a = testing::index_of(s, 0), b = testing::index_of(s, 1);
   AfterImpact out;
-  out.contact_time = parting_time(gap, dt);
+  out.contact_time = contact_duration(gap, dt);
   out.restitution = (q.vx[b] - q.vx[a]) / (2.0 * im.v0);
   out.vy_a = q.vy[a];
   out.wz_a = q.wz[a];
@@ -269,36 +282,66 @@ AfterImpact segflow_impact(bool spring, double friction, const Impact& im, int n
 
 }  // namespace
 
-// LAMMPS evaluates the dashpots with v(n+1/2) where segflow uses the predicted v*(n+1): a lag of
-// dt/2 that stiffens the contact by 1 + eta_n dt / (2 m_eff), so its t_c and e carry a first-order
-// error in dt. The pair lines are right when those errors shrink in proportion to dt (halve from
-// n_c = 50 to 100) and are within 1.5 % at n_c = 100.
+// LAMMPS's integration of a normal collision, written out: velocity Verlet (nve/sphere) whose
+// force at x(n+1) uses the half-step velocity v(n+1/2), for the gap g of a pair (or of a sphere
+// and the floor) closing at speed w0 from g0 > 0; F = k delta + eta delta' on m_eff while
+// delta = -g > 0. The reference the LAMMPS runs are held to: same coefficients, same scheme, the
+// same contact-time measurement, an independent implementation.
+Oscillator lammps_scheme(double k, double eta, double m, double g0, double w0, double dt) {
+  double g = g0, w = -w0, a = 0.0;
+  std::vector<double> gap{g};
+  for (int step = 0; step < 100000; ++step) {
+    w += 0.5 * dt * a;  // half kick
+    g += dt * w;        // drift
+    const double delta = -g;
+    a = delta > 0.0 ? (k * delta - eta * w) / m : 0.0;  // delta' = -w (the half-step velocity)
+    w += 0.5 * dt * a;  // closing kick
+    gap.push_back(g);
+    if (gap.size() > 3 && g > 0.0 && gap[gap.size() - 2] < 0.0) {
+      for (int more = 0; more < 3; ++more) gap.push_back(g += dt * w);  // free flight after parting
+      return {contact_duration(gap, dt), w / w0};
+    }
+  }
+  return {0.0, 0.0};
+}
+
+// Two spheres head-on in LAMMPS: the contact time and restitution of the reference scheme above
+// with the pair's coefficients (to 1e-6: the coefficients mean in LAMMPS what the mapping says),
+// and that scheme converging on the scene's t_c and e as dt -> 0 (LAMMPS's half-step dashpots lag
+// by dt/2: an error first order in dt, a few per cent at n_c = 100, 0.3 % at n_c = 1 000).
 TEST_CASE("two spheres colliding in LAMMPS through the pair lines give the scene's t_c and e", "[lammps]") {
   const std::filesystem::path root = lammps_scratch("segflow_lammps_");
   if (root.empty()) return;
   const Impact head_on{0.004, 0.002, 0.5, 0.0};
-  for (bool spring : {true, false}) {
-    const ContactLaw law = contact_law(t_c, e, mu, t_c / 50.0, spring);
-    const AfterImpact c50 = lammps_impact(law, head_on, 50, root / (spring ? "spring50" : "viscous50"));
-    const AfterImpact c100 = lammps_impact(law, head_on, 100, root / (spring ? "spring100" : "viscous100"));
-    INFO((spring ? "spring" : "viscous") << ": n_c = 50: t = " << c50.contact_time << " s, e = " << c50.restitution
-                                        << "; n_c = 100: t = " << c100.contact_time << " s, e = " << c100.restitution);
-    CHECK(c100.contact_time == Approx(t_c).epsilon(0.015));
-    CHECK(c100.restitution == Approx(e).epsilon(0.015));
-    const double rt = std::fabs(c50.contact_time - t_c) / std::fabs(c100.contact_time - t_c);
-    const double re = std::fabs(c50.restitution - e) / std::fabs(c100.restitution - e);
-    CHECK(rt == Approx(2.0).margin(0.3));
-    CHECK(re == Approx(2.0).margin(0.3));
-  }
+  const std::vector<LammpsType> types = lammps_types(head_on.d_a, head_on.d_b, 1000.0, 0.0);
+  for (bool spring : {true, false})
+    for (int n_c : {50, 100}) {
+      const ContactLaw law = contact_law(t_c, e, mu, t_c / n_c, spring);
+      const AfterImpact l = lammps_impact(law, head_on, n_c, root / ((spring ? "spring" : "viscous") + std::to_string(n_c)));
+      const LammpsPairCoefficients c = lammps_pair_coefficients(law, types[0], types[1]);
+      const double m = m_eff(types[0], types[1]);
+      const Oscillator r = lammps_scheme(c.k_n, c.eta_n, m, kGap0, 2.0 * head_on.v0, t_c / n_c);
+      INFO((spring ? "spring" : "viscous") << ", n_c = " << n_c << ": LAMMPS t = " << l.contact_time << " s, e = "
+                                          << l.restitution << "; reference t = " << r.contact_time << ", e = " << r.restitution);
+      CHECK(l.contact_time == Approx(r.contact_time).epsilon(1e-6));
+      CHECK(l.restitution == Approx(r.restitution).epsilon(1e-6));
+    }
+  const ContactLaw law = contact_law(t_c, e, mu, t_c / 1000.0, true);
+  const LammpsPairCoefficients c = lammps_pair_coefficients(law, types[0], types[1]);
+  const Oscillator fine = lammps_scheme(c.k_n, c.eta_n, m_eff(types[0], types[1]), kGap0, 2.0 * head_on.v0, t_c / 1000.0);
+  CHECK(fine.contact_time == Approx(t_c).epsilon(0.005));
+  CHECK(fine.restitution == Approx(e).epsilon(0.005));
   std::filesystem::remove_all(root);
 }
 
 // The tangential part, engine against engine: an oblique impact of a large and a small sphere,
 // sticking (mu = 10: the tangential spring and dashpot decide the outcome) and sliding (mu = 0.5
 // at a fast slip: the Coulomb cap does), with each tangential law, run by LAMMPS and by segflow's
-// System at the same step (n_c = 100). The spin and the tangential velocity after the impact agree
-// within 2 % of the initial slip: the engines' known differences (the dashpots' time level, first
-// order in dt, and pair granular's lever arm R - delta/2) are below that.
+// System at the same step (n_c = 100). The spin agrees within 1 % and the tangential velocity
+// within 0.05 % of the slip (measured: 0.3 % and 0.006 %; the engines' known differences are the
+// dashpots' time level, first order in dt, and pair granular's lever arm R - delta/2), and the
+// other tangential law's outcome lies outside those bands, so a swapped law or a wrong damping
+// multiplier would fail.
 TEST_CASE("an oblique impact gives the same tangential outcome in LAMMPS and in segflow", "[lammps]") {
   const std::filesystem::path root = lammps_scratch("segflow_lammps_oblique_");
   if (root.empty()) return;
@@ -309,13 +352,16 @@ TEST_CASE("an oblique impact gives the same tangential outcome in LAMMPS and in 
       const ContactLaw law = contact_law(t_c, e, friction, t_c / n_c, spring);
       const AfterImpact l = lammps_impact(law, im, n_c, root / ((spring ? "spring_mu" : "viscous_mu") + std::to_string(friction)));
       const AfterImpact s = segflow_impact(spring, friction, im, n_c);
-      const double w_scale = im.v_t / (0.5 * im.d_a);
+      const AfterImpact other = segflow_impact(!spring, friction, im, n_c);
+      const double slip = 2.0 * im.v_t;
       INFO((spring ? "spring" : "viscous") << ", mu = " << friction << ": LAMMPS vy " << l.vy_a << " wz " << l.wz_a
                                           << " t " << l.contact_time << "; segflow vy " << s.vy_a << " wz " << s.wz_a
-                                          << " t " << s.contact_time);
-      CHECK(l.vy_a == Approx(s.vy_a).margin(0.02 * im.v_t));
-      CHECK(l.wz_a == Approx(s.wz_a).margin(0.02 * w_scale));
-      CHECK(std::fabs(s.wz_a) > 0.1 * w_scale);  // the impact did spin the sphere: a tangential force acted
+                                          << " t " << s.contact_time << "; the other law vy " << other.vy_a << " wz "
+                                          << other.wz_a);
+      CHECK(l.wz_a == Approx(s.wz_a).epsilon(0.01));
+      CHECK(l.vy_a == Approx(s.vy_a).margin(5e-4 * slip));
+      CHECK(std::fabs(other.wz_a - l.wz_a) > 0.01 * std::fabs(s.wz_a));
+      CHECK(std::fabs(other.vy_a - l.vy_a) > 5e-4 * slip);
       CHECK(l.contact_time == Approx(s.contact_time).epsilon(0.015));
     }
   std::filesystem::remove_all(root);
@@ -334,8 +380,8 @@ std::vector<AfterImpact> lammps_on_floor(const ContactLaw& law, int n_c, const s
     in.precision(17);
     in << "units si\natom_style sphere\natom_modify map array\nboundary p p f\ncomm_modify vel yes\n"
        << "region box block 0 0.1 0 0.1 0 0.1\ncreate_box 2 box\n"
-       << "create_atoms 1 single 0.03 0.05 " << types[0].radius << "\n"
-       << "create_atoms 2 single 0.07 0.05 " << types[1].radius << "\n"
+       << "create_atoms 1 single 0.03 0.05 " << types[0].radius + kGap0 << "\n"
+       << "create_atoms 2 single 0.07 0.05 " << types[1].radius + kGap0 << "\n"
        << "set atom 1 diameter " << 2.0 * types[0].radius << " density 1000\n"
        << "set atom 2 diameter " << 2.0 * types[1].radius << " density 1000\n"
        << "velocity all set 0 0 " << -v0 << "\n"
@@ -358,8 +404,8 @@ std::vector<AfterImpact> lammps_on_floor(const ContactLaw& law, int n_c, const s
   }
   REQUIRE(gap1.size() == static_cast<std::size_t>(3 * n_c + 1));
   AfterImpact a, b;
-  a.contact_time = parting_time(gap1, dt);
-  b.contact_time = parting_time(gap2, dt);
+  a.contact_time = contact_duration(gap1, dt);
+  b.contact_time = contact_duration(gap2, dt);
   a.restitution = v1 / v0;
   b.restitution = v2 / v0;
   return {a, b};
@@ -367,23 +413,26 @@ std::vector<AfterImpact> lammps_on_floor(const ContactLaw& law, int n_c, const s
 
 }  // namespace
 
-// The floor as LAMMPS walls (one fix per type, the wall's m_eff the sphere's mass): both types
-// converge on t_c and e at first order in dt. The wall's lag in e is larger than the pairs'
-// (measured at n_c = 100: -1.96 % against -0.35 %), so e is held to 2.5 % there; that the errors
-// halve with dt is what shows the coefficients right.
+// The floor as LAMMPS walls (one fix per type, the wall's m_eff the sphere's mass): each type's
+// rebound is the reference scheme's with its wall coefficients, for both tangential laws.
 TEST_CASE("spheres of both types on the LAMMPS floor give the scene's t_c and e", "[lammps]") {
   const std::filesystem::path root = lammps_scratch("segflow_lammps_floor_");
   if (root.empty()) return;
-  const ContactLaw law = contact_law(t_c, e, mu, t_c / 50.0, true);
-  const std::vector<AfterImpact> f50 = lammps_on_floor(law, 50, root / "n50");
-  const std::vector<AfterImpact> f100 = lammps_on_floor(law, 100, root / "n100");
-  for (std::size_t k = 0; k < 2; ++k) {
-    INFO("type " << k + 1 << ": n_c = 50: t = " << f50[k].contact_time << " s, e = " << f50[k].restitution
-                 << "; n_c = 100: t = " << f100[k].contact_time << " s, e = " << f100[k].restitution);
-    CHECK(f100[k].contact_time == Approx(t_c).epsilon(0.015));
-    CHECK(f100[k].restitution == Approx(e).epsilon(0.025));
-    CHECK(std::fabs(f50[k].contact_time - t_c) / std::fabs(f100[k].contact_time - t_c) == Approx(2.0).margin(0.3));
-    CHECK(std::fabs(f50[k].restitution - e) / std::fabs(f100[k].restitution - e) == Approx(2.0).margin(0.3));
-  }
+  const std::vector<LammpsType> types = lammps_types(0.004, 0.002, 1000.0, 0.0);
+  const double v0 = 0.5;
+  for (bool spring : {true, false})
+    for (int n_c : {50, 100}) {
+      const ContactLaw law = contact_law(t_c, e, mu, t_c / n_c, spring);
+      const std::vector<AfterImpact> f = lammps_on_floor(law, n_c, root / ((spring ? "spring" : "viscous") + std::to_string(n_c)));
+      for (std::size_t k = 0; k < 2; ++k) {
+        const LammpsPairCoefficients c = lammps_wall_coefficients(law, types[k]);
+        const Oscillator r = lammps_scheme(c.k_n, c.eta_n, types[k].mass(), kGap0, v0, t_c / n_c);
+        INFO((spring ? "spring" : "viscous") << ", n_c = " << n_c << ", type " << k + 1 << ": LAMMPS t = " << f[k].contact_time
+                                            << " s, e = " << f[k].restitution << "; reference t = " << r.contact_time
+                                            << ", e = " << r.restitution);
+        CHECK(f[k].contact_time == Approx(r.contact_time).epsilon(1e-6));
+        CHECK(f[k].restitution == Approx(r.restitution).epsilon(1e-6));
+      }
+    }
   std::filesystem::remove_all(root);
 }
