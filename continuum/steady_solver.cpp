@@ -57,10 +57,10 @@ int precond_solve(N_Vector, N_Vector, N_Vector, N_Vector, N_Vector vv, void* ud)
 // Full Newton steps first, no line search: the pseudo step is the globalization (Kelley & Keyes
 // 1998), and where the limited reconstruction makes G(u) non-smooth a line search rejects steps the
 // pseudo-time term would have kept (docs/performance.md, the continuum solver). A full-step solve
-// that does not converge, or ends outside [0, 1] by more than its own tolerance, is retried once at
-// the same dtau with KINSOL's line search, and only if that fails too is dtau cut. Steep fluxes need the
-// retry (the R = 4 volume-weighted hard case stalls without it). The caps are the tumbler's
-// measured best (30 full-step iterations against 20 or 50).
+// that does not converge is retried once at the same dtau with KINSOL's line search, and only if
+// that fails too is dtau cut. Steep fluxes need the retry (the R = 4 volume-weighted hard case
+// stalls without it). The caps are the tumbler's measured best (30 full-step iterations against
+// 20 or 50).
 constexpr int kFullStepIters = 30, kLineSearchIters = 12;
 // The steady state is bounded, so a converged iterate further outside [0, 1] than this is not
 // taken as the answer (the caller then marches). Only the end is checked: the loose early solves
@@ -192,10 +192,9 @@ SteadySolution solve_steady(const Operator& model, const Numerics& num, const st
     out.prec_setups += v;
     KINGetNumBacktrackOps(o.kin, &v);
     out.backtracks += v;
-    bool accepted = flag >= 0;
-    for (int k = 0; k < n && accepted; ++k)
-      accepted = std::isfinite(u[k]);
-    if (!accepted) {
+    bool finite = flag >= 0;
+    for (int k = 0; k < n && finite; ++k) finite = std::isfinite(u[k]);
+    if (!finite) {
       if (!line_search) {  // the same step again, with a line search
         ++out.retried_solves;
         line_search = true;

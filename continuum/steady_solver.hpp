@@ -16,8 +16,8 @@
 // steps; the solves themselves never failed.) As dtau -> infinity the step is Newton on L(u) = 0
 // itself, converging quadratically; a small dtau early keeps the iterate on the physical path, so
 // it finds the state the march would reach. Backward Euler conserves a closed domain's mass up to
-// each solve's residual (sum_k G_k = mass change when sum_k L_k = 0); that
-// drift is measured and reported like the march's.
+// each solve's residual (sum_k G_k = mass change when sum_k L_k = 0); that drift is measured and
+// reported like the march's.
 //
 // It stops when d <= Numerics::steady_tol (converged), or gives up (stalled) after max_steps
 // pseudo steps or when dtau has shrunk below 1e-8 of its start; the caller then marches.
