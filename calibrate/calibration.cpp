@@ -70,12 +70,22 @@ std::string per_R(const char* root, double R) {
   return b;
 }
 
+// What the coverage checks of one size ratio's tanh fit found (calibrate/coverage.hpp).
+struct SeedGroupCheck {
+  std::size_t group = 0;      // seeds per calibration
+  double partitions = 0.0;    // how many partitions the pool's seeds have (all taken up to 300)
+  SplitFitCoverage measured, if_right;
+};
+struct FitCoverage {
+  std::vector<HeldOutScatter> held_out;
+  std::optional<SplitFitCoverage> split, split_if_right;
+  std::vector<SeedGroupCheck> seed_groups;
+};
+
 void write_calibration(const fs::path& dir, const io::Scene& scene, const std::vector<SweepPoint>& pts,
                        const std::vector<std::optional<PointResult>>& runs, const std::vector<MeasuredPoint>& measured,
                        const std::map<double, std::vector<FitResult>>& fits,
-                       const std::map<double, std::vector<HeldOutScatter>>& held_out,
-                       const std::map<double, SplitFitCoverage>& split_cov,
-                       const std::map<double, SplitFitCoverage>& split_null) {
+                       const std::map<double, FitCoverage>& coverage) {
   io::H5Writer w(dir / "calibration.h5");
   io::write_provenance(w, scene.resolved_toml(), io::command_line());
   // /runs: every DEM run as it came out (one bed each)
@@ -223,42 +233,81 @@ void write_calibration(const fs::path& dir, const io::Scene& scene, const std::v
       w.write(g + "/covariance", f.covariance, "1", {f.values.size(), f.values.size()});
     }
   }
-  for (const auto& [Rv, rows] : held_out) {
+  for (const auto& [Rv, cov] : coverage) {
     const std::string g = per_R("/coverage", Rv);
-    std::vector<double> cs, z2, lo, hi;
-    std::vector<std::int64_t> beds;
-    for (const HeldOutScatter& h : rows) {
-      cs.push_back(h.c_l);
-      beds.push_back(static_cast<std::int64_t>(h.beds));
-      z2.push_back(h.mean_z2);
-      lo.push_back(h.lo);
-      hi.push_back(h.hi);
-    }
-    w.write(g + "/c_l", cs, "1");
-    w.write(g + "/beds", beds, "1");
-    w.write(g + "/mean_z2_l", z2, "1");
-    w.write(g + "/range_lo", lo, "1");
-    w.write(g + "/range_hi", hi, "1");
-    w.attribute(g, "definition",
-                std::string("each bed held out of the error model in turn: z = (F_j - mean of the others) / "
-                            "sqrt(sigma_bed^2 + sigma_mean^2) with the pooled scale estimated without it; mean_z2 ~ "
-                            "F(n - 1, nu of the other mixtures) where the model is right, range_lo/hi its central 95 % "
-                            "(calibrate/coverage.hpp)"));
-  }
-  for (const auto& [Rv, cov] : split_cov) {
-    const std::string gname = per_R("/coverage", Rv);
-    if (held_out.count(Rv) == 0) w.group(gname);
-    for (std::size_t k = 0; k < cov.names.size(); ++k) {
-      w.attribute(gname, "split_rms_z_" + cov.names[k], cov.rms_z[k]);
-      w.attribute(gname, "split_share_beyond_2_" + cov.names[k], cov.share_beyond_2[k]);
-    }
-    w.attribute(gname, "splits", static_cast<std::int64_t>(cov.splits));
-    if (const auto it = split_null.find(Rv); it != split_null.end())
-      for (std::size_t k = 0; k < it->second.names.size(); ++k)
-      {
-        w.attribute(gname, "split_rms_z_if_right_" + it->second.names[k], it->second.rms_z[k]);
-        w.attribute(gname, "split_rms_z_if_right_spread_" + it->second.names[k], it->second.rms_z_spread[k]);
+    w.group(g);
+    if (!cov.held_out.empty()) {
+      std::vector<double> cs, z2, lo, hi;
+      std::vector<std::int64_t> beds;
+      for (const HeldOutScatter& h : cov.held_out) {
+        cs.push_back(h.c_l);
+        beds.push_back(static_cast<std::int64_t>(h.beds));
+        z2.push_back(h.mean_z2);
+        lo.push_back(h.lo);
+        hi.push_back(h.hi);
       }
+      w.write(g + "/c_l", cs, "1");
+      w.write(g + "/beds", beds, "1");
+      w.write(g + "/mean_z2_l", z2, "1");
+      w.write(g + "/range_lo", lo, "1");
+      w.write(g + "/range_hi", hi, "1");
+      w.attribute(g, "definition",
+                  std::string("each bed held out of the error model in turn: z = (F_j - mean of the others) / "
+                              "sqrt(sigma_bed^2 + sigma_mean^2) with the pooled scale estimated without it; mean_z2 ~ "
+                              "F(n - 1, nu of the other mixtures) where the model is right, range_lo/hi its central 95 % "
+                              "(calibrate/coverage.hpp)"));
+    }
+    if (cov.split) {
+      for (std::size_t k = 0; k < cov.split->names.size(); ++k) {
+        w.attribute(g, "split_rms_z_" + cov.split->names[k], cov.split->rms_z[k]);
+        w.attribute(g, "split_share_beyond_2_" + cov.split->names[k], cov.split->share_beyond_2[k]);
+      }
+      w.attribute(g, "splits", static_cast<std::int64_t>(cov.split->splits));
+    }
+    if (cov.split_if_right)
+      for (std::size_t k = 0; k < cov.split_if_right->names.size(); ++k) {
+        w.attribute(g, "split_rms_z_if_right_" + cov.split_if_right->names[k], cov.split_if_right->rms_z[k]);
+        w.attribute(g, "split_rms_z_if_right_spread_" + cov.split_if_right->names[k],
+                    cov.split_if_right->rms_z_spread[k]);
+      }
+    if (!cov.seed_groups.empty() && !cov.seed_groups.front().measured.names.empty()) {
+      // one row per group size: the disjoint seed-group calibrations against their stated errors
+      const std::string sg = g + "/seed_groups";
+      std::vector<std::int64_t> group, pairs;
+      std::vector<double> partitions;
+      for (const SeedGroupCheck& row : cov.seed_groups) {
+        group.push_back(static_cast<std::int64_t>(row.group));
+        pairs.push_back(row.measured.splits);
+        partitions.push_back(row.partitions);
+      }
+      w.write(sg + "/group", group, "1");
+      w.write(sg + "/pairs", pairs, "1");
+      w.write(sg + "/partitions_possible", partitions, "1");
+      const std::vector<std::string>& names = cov.seed_groups.front().measured.names;
+      for (std::size_t k = 0; k < names.size(); ++k) {
+        std::vector<double> rms, beyond, mx, rms_right, spread, beyond_right;
+        for (const SeedGroupCheck& row : cov.seed_groups) {
+          rms.push_back(row.measured.rms_z[k]);
+          beyond.push_back(row.measured.share_beyond_2[k]);
+          mx.push_back(row.measured.max_abs_z[k]);
+          rms_right.push_back(row.if_right.rms_z.empty() ? NAN : row.if_right.rms_z[k]);
+          spread.push_back(row.if_right.rms_z_spread.empty() ? NAN : row.if_right.rms_z_spread[k]);
+          beyond_right.push_back(row.if_right.share_beyond_2.empty() ? NAN : row.if_right.share_beyond_2[k]);
+        }
+        w.write(sg + "/rms_z_" + names[k], rms, "1");
+        w.write(sg + "/share_beyond_2_" + names[k], beyond, "1");
+        w.write(sg + "/max_abs_z_" + names[k], mx, "1");
+        w.write(sg + "/rms_z_if_right_" + names[k], rms_right, "1");
+        w.write(sg + "/rms_z_if_right_spread_" + names[k], spread, "1");
+        w.write(sg + "/share_beyond_2_if_right_" + names[k], beyond_right, "1");
+      }
+      w.attribute(sg, "definition",
+                  std::string("the pool's seeds partitioned into disjoint groups of `group` seeds (all partitions up to "
+                              "300, else 300 at random), each group calibrated on its own, every pair of groups of a "
+                              "partition compared: z = (p_A - p_B) / sqrt(sigma_A^2 + sigma_B^2); rms z ~ the if_right "
+                              "value (synthetic pools drawn from the fit) where the stated errors cover a rerun "
+                              "(calibrate/coverage.hpp)"));
+    }
   }
   w.commit();
 }
@@ -286,9 +335,46 @@ std::optional<SplitFitCoverage> report_split_coverage(const std::vector<MixtureB
   return cov;
 }
 
-// The point errors of one fit against the beds held out of them (calibrate/coverage.hpp).
-std::vector<HeldOutScatter> report_held_out(const std::vector<MeasuredPoint>& list, const FitResult* fit,
-                                            std::optional<SplitFitCoverage>& split, SplitFitCoverage& null_cov) {
+// The fit's errors against disjoint calibrations of the pool's seeds, `group` seeds each, for
+// every group size from 2 to half the seeds, beside the same check on synthetic pools.
+std::vector<SeedGroupCheck> report_seed_groups(const std::vector<MixtureBeds>& beds, const FitResult* fit, double k) {
+  std::vector<SeedGroupCheck> rows;
+  if (!fit || beds.size() < 3) return rows;
+  std::vector<std::int64_t> seeds;
+  for (const MixtureBeds& b : beds) seeds.insert(seeds.end(), b.seed.begin(), b.seed.end());
+  std::sort(seeds.begin(), seeds.end());
+  seeds.erase(std::unique(seeds.begin(), seeds.end()), seeds.end());
+  for (std::size_t g = 2; 2 * g <= seeds.size(); ++g) {
+    SeedGroupCheck c;
+    c.group = g;
+    c.partitions = seed_partition_count(seeds.size(), g);
+    c.measured = seed_group_coverage(beds, Model::tanh, g, 300, 10 + g);
+    if (c.measured.splits == 0) continue;
+    c.if_right = seed_group_null(beds, Model::tanh, fit->closure, k, g, 20, 30, 20 + g);
+    rows.push_back(c);
+  }
+  if (rows.empty()) return rows;
+  std::printf("    tanh fit errors against disjoint calibrations of the pool's %zu seeds (each group of seeds calibrated on\n"
+              "    its own, every pair of groups compared; rms z of their difference over the combined stated error,\n"
+              "    beside the same check on synthetic pools drawn from this fit with k = %.2f, where the errors are right):\n",
+              seeds.size(), k);
+  for (const SeedGroupCheck& c : rows) {
+    std::printf("      %zu seeds a calibration, %d pairs from %s%.0f partitions:", c.group, c.measured.splits,
+                c.partitions > 300 ? "300 random of " : "all ", c.partitions);
+    for (std::size_t q = 0; q < c.measured.names.size(); ++q)
+      std::printf("  %s rms z = %.2f (%.2f +- %.2f if right), |z| > 2 in %.1f %%, max |z| %.2f", c.measured.names[q].c_str(),
+                  c.measured.rms_z[q], c.if_right.rms_z.empty() ? NAN : c.if_right.rms_z[q],
+                  c.if_right.rms_z_spread.empty() ? NAN : c.if_right.rms_z_spread[q], 100.0 * c.measured.share_beyond_2[q],
+                  c.measured.max_abs_z[q]);
+    std::printf("\n");
+  }
+  return rows;
+}
+
+// The point errors of one fit against the beds held out of them, and the fit's errors against
+// disjoint parts of the beds (calibrate/coverage.hpp).
+FitCoverage report_coverage(const std::vector<MeasuredPoint>& list, const FitResult* fit) {
+  FitCoverage out;
   std::vector<MixtureBeds> beds;
   double k = 1.0;
   for (const MeasuredPoint& m : list)
@@ -297,14 +383,18 @@ std::vector<HeldOutScatter> report_held_out(const std::vector<MeasuredPoint>& li
       if (m.scale_l.dof > 0) k = m.scale_l.k;
     }
   const std::vector<HeldOutScatter> rows = held_out_scatter(beds);
-  split = report_split_coverage(beds, fit, k, &null_cov);
-  if (rows.empty()) return rows;
+  SplitFitCoverage null_cov;
+  out.split = report_split_coverage(beds, fit, k, &null_cov);
+  if (out.split) out.split_if_right = null_cov;
+  out.seed_groups = report_seed_groups(beds, fit, k);
+  out.held_out = rows;
+  if (rows.empty()) return out;
   std::printf("    point errors against held-out beds (each bed left out of the error model in turn; mean z^2 is 1\n"
               "    where sigma is right and stays inside the range shown 95 %% of the time):\n");
   for (const HeldOutScatter& h : rows)
     std::printf("      c_l = %.3f  %zu beds  mean z^2 = %5.2f  [%.2f, %.2f]%s\n", h.c_l, h.beds, h.mean_z2, h.lo, h.hi,
                 h.within() ? "" : (h.mean_z2 > h.hi ? "  ABOVE: sigma too small here" : "  BELOW: sigma too large here"));
-  return rows;
+  return out;
 }
 
 // The stationarity of each fit's runs, judged together (calibrate/stationarity.hpp).
@@ -459,8 +549,7 @@ int run_calibration(const CalibrationRequest& o) {
   }
 
   std::map<double, std::vector<FitResult>> fits;
-  std::map<double, std::vector<HeldOutScatter>> held_out;
-  std::map<double, SplitFitCoverage> split_cov, split_null;
+  std::map<double, FitCoverage> coverage;
   fs::create_directories(dir);
   bool wrote_closure = false;
   for (const auto& [R, list] : by_R) {
@@ -524,16 +613,11 @@ int run_calibration(const CalibrationRequest& o) {
                     "(direct estimates of F_l0, F_s0 where c_i < c_i,crit)\n",
                     lo->c_l, lo->large.mean, lo->large.sigma, hi->c_l, hi->small.mean, hi->small.sigma);
     }
-    std::optional<SplitFitCoverage> split;
-    SplitFitCoverage null_cov;
     const FitResult* tanh_fit = nullptr;
     for (const FitResult& f : fits[R])
       if (f.closure.model() == Model::tanh && f.species == FitSpecies::large) tanh_fit = &f;
-    if (auto rows = report_held_out(list, tanh_fit, split, null_cov); !rows.empty()) held_out[R] = std::move(rows);
-    if (split) {
-      split_cov[R] = *split;
-      split_null[R] = null_cov;
-    }
+    FitCoverage cov = report_coverage(list, tanh_fit);
+    if (!cov.held_out.empty() || cov.split || !cov.seed_groups.empty()) coverage[R] = std::move(cov);
     if (R <= closures::builtin_model_max_R) {
       const auto b = closures::builtin_intruder_limits(R);
       const auto bc = closures::tanh_critical(b);
@@ -555,7 +639,7 @@ int run_calibration(const CalibrationRequest& o) {
       }
     }
   }
-  write_calibration(dir, scene, pts, runs, measured, fits, held_out, split_cov, split_null);
+  write_calibration(dir, scene, pts, runs, measured, fits, coverage);
   std::printf("\nresults: %s\n", (dir / "calibration.h5").string().c_str());
   if (wrote_closure) std::printf("         %s (R = %g)\n", (dir / "closure.toml").string().c_str(), by_R.begin()->first);
   else std::printf("  WARNING: no closure could be fitted, so no closure.toml was written\n");

@@ -69,19 +69,20 @@ std::vector<HeldOutScatter> held_out_scatter(const std::vector<MixtureBeds>& mix
 
 namespace {
 
-// One half of a split calibrated as the sweep calibrates (replicas -> pooled scale -> fit).
-closures::FitResult fit_half(const std::vector<MixtureBeds>& mixtures, const std::vector<std::vector<bool>>& half_a,
-                             bool take_a, closures::Model model) {
+// One calibration of the beds that `member` marks (member[p][j]: bed j of mixture p), made as the
+// sweep makes it (replicas -> pooled scale -> fit).
+closures::FitResult fit_subset(const std::vector<MixtureBeds>& mixtures, const std::vector<std::vector<bool>>& member,
+                               closures::Model model) {
   std::vector<ReplicaStats> st;
   std::vector<double> c;
   for (std::size_t p = 0; p < mixtures.size(); ++p) {
     std::vector<double> F, se;
     for (std::size_t j = 0; j < mixtures[p].F.size(); ++j)
-      if (half_a[p][j] == take_a) {
+      if (member[p][j]) {
         F.push_back(mixtures[p].F[j]);
         se.push_back(mixtures[p].se[j]);
       }
-    if (F.empty()) throw std::invalid_argument("fit_halves: a half holds no bed of the mixture at c_l = " +
+    if (F.empty()) throw std::invalid_argument("coverage: a calibration holds no bed of the mixture at c_l = " +
                                                std::to_string(mixtures[p].c_l));
     st.push_back(combine_replicas(F, se));
     c.push_back(mixtures[p].c_l);
@@ -97,66 +98,55 @@ closures::FitResult fit_half(const std::vector<MixtureBeds>& mixtures, const std
   return closures::fit_closure(model, pts, closures::FitSpecies::large);
 }
 
-}  // namespace
-
-HalfFits fit_halves(const std::vector<MixtureBeds>& mixtures, const std::vector<std::vector<bool>>& half_a,
-                    closures::Model model) {
-  if (half_a.size() != mixtures.size()) throw std::invalid_argument("fit_halves: one split per mixture needed");
-  HalfFits h;
-  h.a = fit_half(mixtures, half_a, true, model);
-  h.b = fit_half(mixtures, half_a, false, model);
-  for (std::size_t k = 0; k < h.a.values.size(); ++k)
-    h.z.push_back((h.a.values[k] - h.b.values[k]) / std::hypot(h.a.errors[k], h.b.errors[k]));
-  return h;
+std::vector<double> pair_z(const closures::FitResult& a, const closures::FitResult& b) {
+  std::vector<double> z;
+  for (std::size_t k = 0; k < a.values.size(); ++k)
+    z.push_back((a.values[k] - b.values[k]) / std::hypot(a.errors[k], b.errors[k]));
+  return z;
 }
 
-SplitFitCoverage split_fit_coverage(const std::vector<MixtureBeds>& mixtures, closures::Model model, int splits,
-                                    std::uint64_t seed) {
-  if (splits < 1) throw std::invalid_argument("split_fit_coverage needs at least one split");
-  for (const MixtureBeds& m : mixtures)
-    if (m.F.size() < 4)
-      throw std::invalid_argument("split_fit_coverage: the mixture at c_l = " + std::to_string(m.c_l) + " has " +
-                                  std::to_string(m.F.size()) + " beds; two halves of two or more need four");
-  std::mt19937_64 rng(seed);
-  SplitFitCoverage out;
-  std::vector<double> sum_z2;
-  std::vector<int> beyond;
-  for (int s = 0; s < splits; ++s) {
-    std::vector<std::vector<bool>> half_a;
-    for (const MixtureBeds& m : mixtures) {
-      std::vector<std::size_t> idx(m.F.size());
-      std::iota(idx.begin(), idx.end(), 0);
-      std::shuffle(idx.begin(), idx.end(), rng);
-      std::vector<bool> a(m.F.size(), false);
-      for (std::size_t j = 0; j < m.F.size() / 2; ++j) a[idx[j]] = true;
-      half_a.push_back(a);
+// rms z, the share beyond 2 and the largest |z| over the comparisons added.
+class ZTally {
+ public:
+  void add(const std::vector<std::string>& names, const std::vector<double>& z) {
+    if (names_.empty()) {
+      names_ = names;
+      sum_z2_.assign(z.size(), 0.0);
+      beyond_.assign(z.size(), 0);
+      max_.assign(z.size(), 0.0);
     }
-    HalfFits h;
-    try {
-      h = fit_halves(mixtures, half_a, model);
-    } catch (const std::invalid_argument&) {
-      continue;  // a half the model cannot fit
+    for (std::size_t k = 0; k < z.size(); ++k) {
+      sum_z2_[k] += z[k] * z[k];
+      beyond_[k] += std::fabs(z[k]) > 2.0;
+      max_[k] = std::max(max_[k], std::fabs(z[k]));
     }
-    if (out.names.empty()) {
-      out.names = h.a.names;
-      sum_z2.assign(h.z.size(), 0.0);
-      beyond.assign(h.z.size(), 0);
-    }
-    for (std::size_t k = 0; k < h.z.size(); ++k) {
-      sum_z2[k] += h.z[k] * h.z[k];
-      beyond[k] += std::fabs(h.z[k]) > 2.0;
-    }
-    ++out.splits;
+    ++n_;
   }
-  for (std::size_t k = 0; k < sum_z2.size(); ++k) {
-    out.rms_z.push_back(std::sqrt(sum_z2[k] / out.splits));
-    out.share_beyond_2.push_back(static_cast<double>(beyond[k]) / out.splits);
+  SplitFitCoverage result() const {
+    SplitFitCoverage out;
+    out.names = names_;
+    out.splits = n_;
+    for (std::size_t k = 0; k < sum_z2_.size(); ++k) {
+      out.rms_z.push_back(std::sqrt(sum_z2_[k] / n_));
+      out.share_beyond_2.push_back(static_cast<double>(beyond_[k]) / n_);
+      out.max_abs_z.push_back(max_[k]);
+    }
+    return out;
   }
-  return out;
-}
 
-SplitFitCoverage split_fit_null(const std::vector<MixtureBeds>& mixtures, closures::Model model,
-                                const closures::Closure& truth, double k, int sims, int splits, std::uint64_t seed) {
+ private:
+  std::vector<std::string> names_;
+  std::vector<double> sum_z2_, max_;
+  std::vector<int> beyond_;
+  int n_ = 0;
+};
+
+// What a coverage procedure gives on `sims` synthetic pools drawn from `truth` with every bed
+// scattering k times its own error: its rms z pooled over all comparisons, and its spread
+// between pools.
+template <class Procedure>
+SplitFitCoverage coverage_null(const std::vector<MixtureBeds>& mixtures, const closures::Closure& truth, double k,
+                               int sims, std::uint64_t seed, Procedure procedure) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> n01(0.0, 1.0);
   SplitFitCoverage out;
@@ -166,7 +156,7 @@ SplitFitCoverage split_fit_null(const std::vector<MixtureBeds>& mixtures, closur
     std::vector<MixtureBeds> synthetic = mixtures;
     for (MixtureBeds& m : synthetic)
       for (std::size_t j = 0; j < m.F.size(); ++j) m.F[j] = truth.F_l(m.c_l) + k * m.se[j] * n01(rng);
-    const SplitFitCoverage c = split_fit_coverage(synthetic, model, splits, rng());
+    const SplitFitCoverage c = procedure(synthetic, rng());
     if (c.splits == 0) continue;
     if (out.names.empty()) {
       out.names = c.names;
@@ -174,12 +164,14 @@ SplitFitCoverage split_fit_null(const std::vector<MixtureBeds>& mixtures, closur
       beyond.assign(c.rms_z.size(), 0.0);
       sum_r.assign(c.rms_z.size(), 0.0);
       sum_r2.assign(c.rms_z.size(), 0.0);
+      out.max_abs_z.assign(c.rms_z.size(), 0.0);
     }
     for (std::size_t q = 0; q < c.rms_z.size(); ++q) {
       sum_z2[q] += c.rms_z[q] * c.rms_z[q] * c.splits;
       beyond[q] += c.share_beyond_2[q] * c.splits;
       sum_r[q] += c.rms_z[q];
       sum_r2[q] += c.rms_z[q] * c.rms_z[q];
+      out.max_abs_z[q] = std::max(out.max_abs_z[q], c.max_abs_z[q]);
     }
     out.splits += c.splits;
     ++pools;
@@ -191,6 +183,178 @@ SplitFitCoverage split_fit_null(const std::vector<MixtureBeds>& mixtures, closur
     out.rms_z_spread.push_back(pools > 1 ? std::sqrt(std::max(0.0, (sum_r2[q] - pools * m * m) / (pools - 1))) : NAN);
   }
   return out;
+}
+
+// Every partition of `items` into groups of `group` with `rest` items left over, each as its
+// groups (sorted within); calls `visit` on each until it returns false.
+template <class Visit>
+bool for_each_partition(std::vector<std::int64_t> items, std::size_t group, std::size_t rest,
+                        std::vector<std::vector<std::int64_t>>& groups, Visit& visit) {
+  if (items.size() == rest) return visit(groups);
+  if (items.size() < group) return true;
+  // the first item either is left over (while rest remain to leave) or opens the next group
+  const std::int64_t first = items.front();
+  std::vector<std::int64_t> others(items.begin() + 1, items.end());
+  if (rest > 0 && !for_each_partition(others, group, rest - 1, groups, visit)) return false;
+  // choose group - 1 companions of `first` among `others` (combinations in index order)
+  std::vector<std::size_t> pick(group - 1);
+  std::iota(pick.begin(), pick.end(), 0);
+  if (group - 1 > others.size()) return true;
+  while (true) {
+    std::vector<std::int64_t> g{first}, remaining;
+    std::size_t q = 0;
+    for (std::size_t i = 0; i < others.size(); ++i) {
+      if (q < pick.size() && pick[q] == i) {
+        g.push_back(others[i]);
+        ++q;
+      } else {
+        remaining.push_back(others[i]);
+      }
+    }
+    groups.push_back(g);
+    const bool go_on = for_each_partition(remaining, group, rest, groups, visit);
+    groups.pop_back();
+    if (!go_on) return false;
+    // next combination
+    std::size_t i = pick.size();
+    while (i > 0 && pick[i - 1] == others.size() - pick.size() + i - 1) --i;
+    if (i == 0) break;
+    ++pick[i - 1];
+    for (std::size_t j = i; j < pick.size(); ++j) pick[j] = pick[j - 1] + 1;
+  }
+  return true;
+}
+
+}  // namespace
+
+HalfFits fit_halves(const std::vector<MixtureBeds>& mixtures, const std::vector<std::vector<bool>>& half_a,
+                    closures::Model model) {
+  if (half_a.size() != mixtures.size()) throw std::invalid_argument("fit_halves: one split per mixture needed");
+  std::vector<std::vector<bool>> half_b = half_a;
+  for (std::size_t p = 0; p < mixtures.size(); ++p) {
+    if (half_a[p].size() != mixtures[p].F.size())
+      throw std::invalid_argument("fit_halves: the split of the mixture at c_l = " + std::to_string(mixtures[p].c_l) +
+                                  " does not cover its beds");
+    half_b[p].flip();
+  }
+  HalfFits h;
+  h.a = fit_subset(mixtures, half_a, model);
+  h.b = fit_subset(mixtures, half_b, model);
+  h.z = pair_z(h.a, h.b);
+  return h;
+}
+
+SplitFitCoverage split_fit_coverage(const std::vector<MixtureBeds>& mixtures, closures::Model model, int splits,
+                                    std::uint64_t seed) {
+  if (splits < 1) throw std::invalid_argument("split_fit_coverage needs at least one split");
+  for (const MixtureBeds& m : mixtures)
+    if (m.F.size() < 4)
+      throw std::invalid_argument("split_fit_coverage: the mixture at c_l = " + std::to_string(m.c_l) + " has " +
+                                  std::to_string(m.F.size()) + " beds; two halves of two or more need four");
+  std::mt19937_64 rng(seed);
+  ZTally tally;
+  for (int s = 0; s < splits; ++s) {
+    std::vector<std::vector<bool>> half_a;
+    for (const MixtureBeds& m : mixtures) {
+      std::vector<std::size_t> idx(m.F.size());
+      std::iota(idx.begin(), idx.end(), 0);
+      std::shuffle(idx.begin(), idx.end(), rng);
+      std::vector<bool> a(m.F.size(), false);
+      for (std::size_t j = 0; j < m.F.size() / 2; ++j) a[idx[j]] = true;
+      half_a.push_back(a);
+    }
+    try {
+      const HalfFits h = fit_halves(mixtures, half_a, model);
+      tally.add(h.a.names, h.z);
+    } catch (const std::invalid_argument&) {
+      continue;  // a half the model cannot fit
+    }
+  }
+  return tally.result();
+}
+
+SplitFitCoverage split_fit_null(const std::vector<MixtureBeds>& mixtures, closures::Model model,
+                                const closures::Closure& truth, double k, int sims, int splits, std::uint64_t seed) {
+  return coverage_null(mixtures, truth, k, sims, seed, [&](const std::vector<MixtureBeds>& pool, std::uint64_t s) {
+    return split_fit_coverage(pool, model, splits, s);
+  });
+}
+
+double seed_partition_count(std::size_t seeds, std::size_t group) {
+  if (group < 1 || seeds < group) return 0.0;
+  const std::size_t m = seeds / group, rest = seeds % group;
+  // C(seeds, rest) (g m)! / ((g!)^m m!), in logs so that large pools do not overflow
+  const double lg = std::lgamma(static_cast<double>(seeds) + 1.0) - std::lgamma(static_cast<double>(rest) + 1.0) -
+                    static_cast<double>(m) * std::lgamma(static_cast<double>(group) + 1.0) -
+                    std::lgamma(static_cast<double>(m) + 1.0);
+  return std::round(std::exp(lg));
+}
+
+SplitFitCoverage seed_group_coverage(const std::vector<MixtureBeds>& mixtures, closures::Model model, std::size_t group,
+                                     int max_partitions, std::uint64_t seed) {
+  if (group < 1 || max_partitions < 1)
+    throw std::invalid_argument("seed_group_coverage needs a group of at least one seed and one partition");
+  std::vector<std::int64_t> seeds;
+  for (const MixtureBeds& m : mixtures) {
+    if (m.seed.size() != m.F.size())
+      throw std::invalid_argument("seed_group_coverage: the mixture at c_l = " + std::to_string(m.c_l) + " has " +
+                                  std::to_string(m.F.size()) + " beds but " + std::to_string(m.seed.size()) + " seeds");
+    seeds.insert(seeds.end(), m.seed.begin(), m.seed.end());
+  }
+  std::sort(seeds.begin(), seeds.end());
+  seeds.erase(std::unique(seeds.begin(), seeds.end()), seeds.end());
+  if (seeds.size() < 2 * group)
+    throw std::invalid_argument("seed_group_coverage: " + std::to_string(seeds.size()) + " seeds make fewer than two groups of " +
+                                std::to_string(group));
+  ZTally tally;
+  // one partition: each group calibrated on its own, every pair of groups compared
+  auto compare = [&](const std::vector<std::vector<std::int64_t>>& groups) {
+    std::vector<closures::FitResult> fits;
+    for (const auto& g : groups) {
+      std::vector<std::vector<bool>> member;
+      for (const MixtureBeds& m : mixtures) {
+        std::vector<bool> in(m.F.size());
+        for (std::size_t j = 0; j < m.F.size(); ++j) in[j] = std::binary_search(g.begin(), g.end(), m.seed[j]);
+        member.push_back(in);
+      }
+      try {
+        fits.push_back(fit_subset(mixtures, member, model));
+      } catch (const std::invalid_argument&) {
+        // a group without a bed at some mixture, or one the model cannot fit: not compared
+      }
+    }
+    for (std::size_t a = 0; a < fits.size(); ++a)
+      for (std::size_t b = a + 1; b < fits.size(); ++b) tally.add(fits[a].names, pair_z(fits[a], fits[b]));
+    return true;
+  };
+  const std::size_t rest = seeds.size() % group;
+  if (seed_partition_count(seeds.size(), group) <= static_cast<double>(max_partitions)) {
+    std::vector<std::vector<std::int64_t>> groups;
+    for_each_partition(seeds, group, rest, groups, compare);
+  } else {
+    std::mt19937_64 rng(seed);
+    for (int t = 0; t < max_partitions; ++t) {
+      std::vector<std::int64_t> order = seeds;
+      std::shuffle(order.begin(), order.end(), rng);
+      std::vector<std::vector<std::int64_t>> groups;
+      for (std::size_t i = 0; i + group <= order.size(); i += group) {
+        std::vector<std::int64_t> g(order.begin() + static_cast<std::ptrdiff_t>(i),
+                                    order.begin() + static_cast<std::ptrdiff_t>(i + group));
+        std::sort(g.begin(), g.end());
+        groups.push_back(g);
+      }
+      compare(groups);
+    }
+  }
+  return tally.result();
+}
+
+SplitFitCoverage seed_group_null(const std::vector<MixtureBeds>& mixtures, closures::Model model,
+                                 const closures::Closure& truth, double k, std::size_t group, int sims, int partitions,
+                                 std::uint64_t seed) {
+  return coverage_null(mixtures, truth, k, sims, seed, [&](const std::vector<MixtureBeds>& pool, std::uint64_t s) {
+    return seed_group_coverage(pool, model, group, partitions, s);
+  });
 }
 
 }  // namespace segflow::calibrate

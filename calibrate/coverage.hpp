@@ -23,10 +23,12 @@
 
 namespace segflow::calibrate {
 
-// The beds of one mixture that passed their checks: each run's mean and its own error.
+// The beds of one mixture that passed their checks: each run's mean, its own error and its bed's
+// seed (the same seed at every mixture is one calibration's replica k; empty: not known).
 struct MixtureBeds {
   double c_l = 0.0;
   std::vector<double> F, se;
+  std::vector<std::int64_t> seed;
 };
 
 struct HeldOutScatter {
@@ -55,7 +57,8 @@ struct SplitFitCoverage {
   std::vector<double> rms_z;            // per parameter, over the splits
   std::vector<double> share_beyond_2;   // share of splits with |z| > 2 (0.046 when right)
   int splits = 0;                       // splits whose two fits succeeded
-  std::vector<double> rms_z_spread;     // split_fit_null: the std of rms z between synthetic pools
+  std::vector<double> rms_z_spread;     // the nulls: the std of rms z between synthetic pools
+  std::vector<double> max_abs_z;        // per parameter, the largest |z| of any split
 };
 // Needs every mixture to have at least four beds (two per half). Throws std::invalid_argument
 // otherwise, or for fewer than one split.
@@ -69,6 +72,28 @@ SplitFitCoverage split_fit_coverage(const std::vector<MixtureBeds>& mixtures, cl
 // inflate the stated errors, a few-bed k is noisy): the measured rms z is read against this.
 SplitFitCoverage split_fit_null(const std::vector<MixtureBeds>& mixtures, closures::Model model,
                                 const closures::Closure& truth, double k, int sims, int splits, std::uint64_t seed);
+
+// The fit's stated errors against disjoint calibrations of `group` seeds each, as a user makes
+// them with `--set dem.seed=1`, `=4`, `=7`: the pool's seeds (those with a bed at every mixture
+// or missing from some, as the sweep left them) are partitioned into floor(S / group) groups of
+// `group` seeds (the S mod group left over unused), every group calibrated on its own (its beds
+// at every mixture, its own pooled scale, its own fit), and each pair of groups of one partition
+// compared as z = (p_A - p_B) / sqrt(sigma_A^2 + sigma_B^2). All partitions are taken when there
+// are at most `max_partitions` of them (280 for nine seeds in threes), else that many at random.
+// Unlike split_fit_coverage a bed's seed stays in one group at every mixture, so a seed that read
+// high (or low) at every concentration would show here. In SplitFitCoverage, `splits` counts the
+// pairs compared; max_abs_z is the largest |z| of any pair.
+SplitFitCoverage seed_group_coverage(const std::vector<MixtureBeds>& mixtures, closures::Model model, std::size_t group,
+                                     int max_partitions, std::uint64_t seed);
+// The number of ways to partition `seeds` seeds into floor(seeds / group) unordered groups of
+// `group` (the rest left over): C(seeds, rest) (g m)! / ((g!)^m m!), m = floor(seeds / group).
+double seed_partition_count(std::size_t seeds, std::size_t group);
+
+// What seed_group_coverage gives where the error model is right (synthetic pools as in
+// split_fit_null, the same seeds).
+SplitFitCoverage seed_group_null(const std::vector<MixtureBeds>& mixtures, closures::Model model,
+                                 const closures::Closure& truth, double k, std::size_t group, int sims, int partitions,
+                                 std::uint64_t seed);
 
 // The two halves' fit of one given split (half_a[p][j]: bed j of mixture p is in half A).
 struct HalfFits {

@@ -2,8 +2,11 @@
 // the held-out check stays inside its 95 % range as often as it promises, and flags a mixture
 // that scatters more than the pooled scale says.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <random>
+#include <set>
 
 #include "calibrate/coverage.hpp"
 #include "calibrate/replicas.hpp"
@@ -111,4 +114,103 @@ TEST_CASE("split-half fit coverage: disjoint halves of synthetic tanh sweeps dif
   mix[3].F.resize(3);
   mix[3].se.resize(3);
   CHECK_THROWS_AS(calibrate::split_fit_coverage(mix, closures::Model::tanh, 10, 1), std::invalid_argument);
+}
+
+namespace {
+
+// A tanh sweep (F_l0 = 1.9, F_s0 = 0.09) of `seeds` beds per mixture, bed j with seed j + 1 and
+// own error 0.004 / c; each bed scatters k times its own error about the truth, and the beds of
+// odd seeds about a truth whose F_l0 is `high` more (seeds that read high at every mixture, in a
+// way the tanh form follows).
+std::vector<calibrate::MixtureBeds> tanh_pool(std::mt19937_64& rng, int seeds, double k, double high) {
+  std::normal_distribution<double> n01(0.0, 1.0);
+  const auto truth = closures::Closure::tanh(1.9, 0.09);
+  const auto truth_high = closures::Closure::tanh(1.9 + high, 0.09);
+  std::vector<calibrate::MixtureBeds> mix;
+  for (double c : {0.03, 0.1, 0.25, 0.4, 0.55, 0.7, 0.85, 0.97}) {
+    calibrate::MixtureBeds m;
+    m.c_l = c;
+    const double se = 0.004 / c;
+    for (int j = 0; j < seeds; ++j) {
+      m.se.push_back(se);
+      m.seed.push_back(j + 1);
+      m.F.push_back(((j + 1) % 2 == 1 ? truth_high : truth).F_l(c) + k * se * n01(rng));
+    }
+    mix.push_back(m);
+  }
+  return mix;
+}
+
+// The partitions of {0, ..., n-1} into groups of g (the rest left over), counted independently
+// of the library: every ordering of the items read as consecutive groups, then canonicalised.
+std::size_t brute_force_partitions(int n, int g) {
+  std::vector<int> order(static_cast<std::size_t>(n));
+  std::iota(order.begin(), order.end(), 0);
+  std::set<std::vector<std::vector<int>>> seen;
+  do {
+    std::vector<std::vector<int>> groups;
+    for (int i = 0; i + g <= n; i += g) {
+      std::vector<int> grp(order.begin() + i, order.begin() + i + g);
+      std::sort(grp.begin(), grp.end());
+      groups.push_back(grp);
+    }
+    std::sort(groups.begin(), groups.end());
+    seen.insert(groups);
+  } while (std::next_permutation(order.begin(), order.end()));
+  return seen.size();
+}
+
+}  // namespace
+
+TEST_CASE("seed groups: every partition of the seeds is compared once, as counted by brute force", "[coverage]") {
+  std::mt19937_64 rng(5);
+  for (auto [n, g] : std::vector<std::pair<int, int>>{{4, 2}, {5, 2}, {6, 2}, {6, 3}, {7, 3}, {8, 4}, {9, 3}}) {
+    const std::size_t count = brute_force_partitions(n, g);
+    CHECK(calibrate::seed_partition_count(static_cast<std::size_t>(n), static_cast<std::size_t>(g)) ==
+          static_cast<double>(count));
+    const auto pool = tanh_pool(rng, n, 1.0, 0.0);
+    const auto cov = calibrate::seed_group_coverage(pool, closures::Model::tanh, static_cast<std::size_t>(g), 1000, 1);
+    const int groups = n / g;
+    INFO(n << " seeds in groups of " << g);
+    CHECK(cov.splits == static_cast<int>(count) * groups * (groups - 1) / 2);
+  }
+}
+
+TEST_CASE("seed groups: right errors give the null's rms z, and seeds that read high everywhere are caught", "[coverage]") {
+  std::mt19937_64 rng(17);
+  const auto truth = closures::Closure::tanh(1.9, 0.09);
+  // right errors: every bed scatters k = 1.5 times its own error, independently
+  {
+    const auto pool = tanh_pool(rng, 9, 1.5, 0.0);
+    const auto cov = calibrate::seed_group_coverage(pool, closures::Model::tanh, 3, 300, 2);
+    const auto null = calibrate::seed_group_null(pool, closures::Model::tanh, truth, 1.5, 3, 30, 30, 3);
+    REQUIRE(cov.splits == 840);
+    for (std::size_t q = 0; q < 2; ++q) {
+      INFO(cov.names[q] << ": rms z " << cov.rms_z[q] << ", if right " << null.rms_z[q] << " +- " << null.rms_z_spread[q]);
+      CHECK(std::fabs(cov.rms_z[q] - null.rms_z[q]) < 3.0 * null.rms_z_spread[q]);
+      CHECK(null.rms_z[q] > 0.7);
+      CHECK(null.rms_z[q] < 1.2);
+    }
+  }
+  // the odd seeds read F_l0 0.08 high (five own errors at c_l = 0.25): per mixture that is
+  // scatter the pooled scale absorbs (the split-half check shuffles each mixture on its own), but
+  // groups that keep their seeds together, odd against even, differ by far more than their errors
+  {
+    double rms_groups = 0.0, rms_split = 0.0;
+    for (int t = 0; t < 5; ++t) {
+      const auto pool = tanh_pool(rng, 8, 1.0, 0.08);
+      rms_groups += calibrate::seed_group_coverage(pool, closures::Model::tanh, 4, 300, 4 + t).rms_z[0] / 5;
+      rms_split += calibrate::split_fit_coverage(pool, closures::Model::tanh, 200, 9 + t).rms_z[0] / 5;
+    }
+    INFO("rms z of F_l0: seed groups " << rms_groups << ", per-mixture halves " << rms_split);
+    CHECK(rms_groups > 1.5 * rms_split);
+  }
+}
+
+TEST_CASE("seed groups refuse beds without seeds and pools too small to split", "[coverage]") {
+  std::mt19937_64 rng(3);
+  auto pool = tanh_pool(rng, 6, 1.0, 0.0);
+  CHECK_THROWS_AS(calibrate::seed_group_coverage(pool, closures::Model::tanh, 4, 10, 1), std::invalid_argument);
+  pool[2].seed.pop_back();
+  CHECK_THROWS_WITH(calibrate::seed_group_coverage(pool, closures::Model::tanh, 3, 10, 1), Catch::Contains("seeds"));
 }
