@@ -194,8 +194,9 @@ void fit_agreement_table(std::ostringstream& o, const Inputs& in) {
     }
     o << "</table>\n<p>z is the difference over the combined stated error (shown where the DEM settings match the "
          "first row's but for seeds and the swept keys): two calibrations of the same scene on "
-         "disjoint beds agree within |z| ≤ 2 in 95 % of reruns where the errors are right (calibrate's split-half "
-         "check in calibration.h5 /coverage measures that for a set of six or more beds per mixture).</p>\n";
+         "disjoint beds agree within |z| ≤ 2 in 95 % of reruns where the errors are right (calibrate measures that "
+         "on a pool of four or more seeds, splitting it into disjoint calibrations every way it can: "
+         "calibration.h5 /coverage/R…/seed_groups).</p>\n";
   }
 }
 
@@ -243,12 +244,13 @@ void section_forces(std::ostringstream& o, const PageInputs& p) {
   for (const Calibration& cal : p.inputs->calibrations)
     for (const Calibration::Fit& f : cal.fits) {
       if (!any) {
-        o << "<h3>Closure fits (weighted least squares to the DEM points)</h3>\n<table><tr><th>R</th><th>model</th>"
-             "<th>species</th><th>parameter</th><th>value</th><th>standard error</th><th>χ²/dof</th><th>points</th></tr>\n";
+        o << "<h3>Closure fits (weighted least squares to the DEM points)</h3>\n<table><tr><th>dataset</th><th>R</th>"
+             "<th>model</th><th>species</th><th>parameter</th><th>value</th><th>standard error</th><th>χ²/dof</th><th>points</th></tr>\n";
         any = true;
       }
       for (std::size_t k = 0; k < f.names.size(); ++k) {
-        o << "<tr>" << cell(num(f.R), true) << cell(f.model) << cell(f.species) << cell(f.names[k])
+        o << "<tr>" << cell(k == 0 ? cal.file : "") << cell(num(f.R), true) << cell(f.model) << cell(f.species)
+          << cell(f.names[k])
           << src_cell(f.values[k], cal.file, f.group + "@" + f.names[k])
           << src_cell(f.errors[k], cal.file, f.group + "@" + f.names[k] + "_error");
         if (k == 0) o << src_cell(f.reduced_chi2, cal.file, f.group + "@reduced_chi2") << cell(std::to_string(f.points), true);
