@@ -72,15 +72,21 @@ std::string per_R(const char* root, double R) {
 
 // What the coverage checks of one size ratio's tanh fit found (calibrate/coverage.hpp).
 struct SeedGroupCheck {
-  std::size_t group = 0;      // seeds per calibration
-  double partitions = 0.0;    // how many partitions the pool's seeds have (all taken up to 300)
-  SplitFitCoverage measured, if_right;
+  std::size_t group = 0;    // seeds per calibration
+  double partitions = 0.0;  // how many partitions the pool's seeds have
+  SeedGroupCoverage measured;
+  SplitFitCoverage if_right;
 };
 struct FitCoverage {
   std::vector<HeldOutScatter> held_out;
   std::optional<SplitFitCoverage> split, split_if_right;
   std::vector<SeedGroupCheck> seed_groups;
 };
+
+// The seed-group check's sampling: partitions drawn where a pool has more than
+// kAllPartitions, and synthetic pools for its reference.
+constexpr int kRandomPartitions = 2000;
+constexpr int kSeedGroupNullPools = 20;
 
 void write_calibration(const fs::path& dir, const io::Scene& scene, const std::vector<SweepPoint>& pts,
                        const std::vector<std::optional<PointResult>>& runs, const std::vector<MeasuredPoint>& measured,
@@ -270,26 +276,34 @@ void write_calibration(const fs::path& dir, const io::Scene& scene, const std::v
         w.attribute(g, "split_rms_z_if_right_spread_" + cov.split_if_right->names[k],
                     cov.split_if_right->rms_z_spread[k]);
       }
-    if (!cov.seed_groups.empty() && !cov.seed_groups.front().measured.names.empty()) {
+    if (!cov.seed_groups.empty() && !cov.seed_groups.front().measured.pairs.names.empty()) {
       // one row per group size: the disjoint seed-group calibrations against their stated errors
       const std::string sg = g + "/seed_groups";
-      std::vector<std::int64_t> group, pairs;
+      std::vector<std::int64_t> group, pairs, taken, all, not_fitted;
       std::vector<double> partitions;
       for (const SeedGroupCheck& row : cov.seed_groups) {
         group.push_back(static_cast<std::int64_t>(row.group));
-        pairs.push_back(row.measured.splits);
+        pairs.push_back(row.measured.pairs.splits);
+        taken.push_back(row.measured.partitions);
+        all.push_back(row.measured.all_partitions ? 1 : 0);
+        not_fitted.push_back(row.measured.groups_not_fitted);
         partitions.push_back(row.partitions);
       }
       w.write(sg + "/group", group, "1");
       w.write(sg + "/pairs", pairs, "1");
+      w.write(sg + "/partitions_taken", taken, "1");
+      w.write(sg + "/all_partitions", all, "1");
       w.write(sg + "/partitions_possible", partitions, "1");
-      const std::vector<std::string>& names = cov.seed_groups.front().measured.names;
+      w.write(sg + "/groups_not_fitted", not_fitted, "1");
+      const std::vector<std::string>& names = cov.seed_groups.front().measured.pairs.names;
       for (std::size_t k = 0; k < names.size(); ++k) {
-        std::vector<double> rms, beyond, mx, rms_right, spread, beyond_right;
+        std::vector<double> rms, beyond, mx, blocks, rms_right, spread, beyond_right;
         for (const SeedGroupCheck& row : cov.seed_groups) {
-          rms.push_back(row.measured.rms_z[k]);
-          beyond.push_back(row.measured.share_beyond_2[k]);
-          mx.push_back(row.measured.max_abs_z[k]);
+          const SplitFitCoverage& m = row.measured.pairs;
+          rms.push_back(m.rms_z[k]);
+          beyond.push_back(m.share_beyond_2[k]);
+          mx.push_back(m.max_abs_z[k]);
+          blocks.push_back(row.measured.z_seed_blocks.empty() ? NAN : row.measured.z_seed_blocks[k]);
           rms_right.push_back(row.if_right.rms_z.empty() ? NAN : row.if_right.rms_z[k]);
           spread.push_back(row.if_right.rms_z_spread.empty() ? NAN : row.if_right.rms_z_spread[k]);
           beyond_right.push_back(row.if_right.share_beyond_2.empty() ? NAN : row.if_right.share_beyond_2[k]);
@@ -297,15 +311,19 @@ void write_calibration(const fs::path& dir, const io::Scene& scene, const std::v
         w.write(sg + "/rms_z_" + names[k], rms, "1");
         w.write(sg + "/share_beyond_2_" + names[k], beyond, "1");
         w.write(sg + "/max_abs_z_" + names[k], mx, "1");
+        w.write(sg + "/z_seed_blocks_" + names[k], blocks, "1");
         w.write(sg + "/rms_z_if_right_" + names[k], rms_right, "1");
         w.write(sg + "/rms_z_if_right_spread_" + names[k], spread, "1");
         w.write(sg + "/share_beyond_2_if_right_" + names[k], beyond_right, "1");
       }
       w.attribute(sg, "definition",
-                  std::string("the pool's seeds partitioned into disjoint groups of `group` seeds (all partitions up to "
-                              "300, else 300 at random), each group calibrated on its own, every pair of groups of a "
-                              "partition compared: z = (p_A - p_B) / sqrt(sigma_A^2 + sigma_B^2); rms z ~ the if_right "
-                              "value (synthetic pools drawn from the fit) where the stated errors cover a rerun "
+                  std::string("the pool's seeds partitioned into disjoint groups of `group` seeds (every partition, "
+                              "else partitions_taken at random), each group calibrated on its own, every pair of "
+                              "groups of a partition compared: z = (p_A - p_B) / sqrt(sigma_A^2 + sigma_B^2); rms z ~ "
+                              "the if_right value (synthetic pools drawn from the fit, the same partitions) where the "
+                              "stated errors cover a rerun; z_seed_blocks: the largest-|z| pair of the partition into "
+                              "consecutive blocks of the sorted seeds (what dem.seed = 1, 4, 7 makes); the checks reuse "
+                              "the pool's beds, they are not independent reruns "
                               "(calibrate/coverage.hpp)"));
     }
   }
@@ -339,34 +357,36 @@ std::optional<SplitFitCoverage> report_split_coverage(const std::vector<MixtureB
 // every group size from 2 to half the seeds, beside the same check on synthetic pools.
 std::vector<SeedGroupCheck> report_seed_groups(const std::vector<MixtureBeds>& beds, const FitResult* fit, double k) {
   std::vector<SeedGroupCheck> rows;
+  const std::size_t seeds = pool_seeds(beds).size();
   if (!fit || beds.size() < 3) return rows;
-  std::vector<std::int64_t> seeds;
-  for (const MixtureBeds& b : beds) seeds.insert(seeds.end(), b.seed.begin(), b.seed.end());
-  std::sort(seeds.begin(), seeds.end());
-  seeds.erase(std::unique(seeds.begin(), seeds.end()), seeds.end());
-  for (std::size_t g = 2; 2 * g <= seeds.size(); ++g) {
+  for (std::size_t g = 2; 2 * g <= seeds; ++g) {
     SeedGroupCheck c;
     c.group = g;
-    c.partitions = seed_partition_count(seeds.size(), g);
-    c.measured = seed_group_coverage(beds, Model::tanh, g, 300, 10 + g);
-    if (c.measured.splits == 0) continue;
-    c.if_right = seed_group_null(beds, Model::tanh, fit->closure, k, g, 20, 30, 20 + g);
+    c.partitions = seed_partition_count(seeds, g);
+    c.measured = seed_group_coverage(beds, Model::tanh, g, kRandomPartitions, 10 + g);
+    if (c.measured.pairs.splits == 0) continue;
+    c.if_right = seed_group_null(beds, Model::tanh, fit->closure, k, g, kSeedGroupNullPools, kRandomPartitions, 20 + g);
     rows.push_back(c);
   }
   if (rows.empty()) return rows;
   std::printf("    tanh fit errors against disjoint calibrations of the pool's %zu seeds (each group of seeds calibrated on\n"
-              "    its own, every pair of groups compared; rms z of their difference over the combined stated error,\n"
-              "    beside the same check on synthetic pools drawn from this fit with k = %.2f, where the errors are right):\n",
-              seeds.size(), k);
+              "    its own, every pair of groups compared: rms z of their difference over the combined stated error,\n"
+              "    beside the same partitions of %d synthetic pools drawn from this fit with k = %.2f, where the errors\n"
+              "    are right; the checks reuse these beds, they are not independent reruns):\n",
+              seeds, kSeedGroupNullPools, k);
   for (const SeedGroupCheck& c : rows) {
-    std::printf("      %zu seeds a calibration, %d pairs from %s%.0f partitions:", c.group, c.measured.splits,
-                c.partitions > 300 ? "300 random of " : "all ", c.partitions);
-    for (std::size_t q = 0; q < c.measured.names.size(); ++q)
-      std::printf("  %s rms z = %.2f (%.2f +- %.2f if right), |z| > 2 in %.1f %%, max |z| %.2f", c.measured.names[q].c_str(),
-                  c.measured.rms_z[q], c.if_right.rms_z.empty() ? NAN : c.if_right.rms_z[q],
-                  c.if_right.rms_z_spread.empty() ? NAN : c.if_right.rms_z_spread[q], 100.0 * c.measured.share_beyond_2[q],
-                  c.measured.max_abs_z[q]);
-    std::printf("\n");
+    const SplitFitCoverage& m = c.measured.pairs;
+    std::printf("      %zu seeds a calibration, %d pairs from %s%d partitions", c.group, m.splits,
+                c.measured.all_partitions ? "all " : "random draws: ", c.measured.partitions);
+    if (c.measured.groups_not_fitted > 0) std::printf(" (%d groups without a fit left out)", c.measured.groups_not_fitted);
+    std::printf(":\n");
+    for (std::size_t q = 0; q < m.names.size(); ++q)
+      std::printf("        %s: rms z = %.2f (%.2f +- %.2f if right), |z| > 2 in %.1f %% (%.1f %% if right), max |z| %.2f, "
+                  "seeds in consecutive blocks: %+.2f\n",
+                  m.names[q].c_str(), m.rms_z[q], c.if_right.rms_z.empty() ? NAN : c.if_right.rms_z[q],
+                  c.if_right.rms_z_spread.empty() ? NAN : c.if_right.rms_z_spread[q], 100.0 * m.share_beyond_2[q],
+                  c.if_right.share_beyond_2.empty() ? NAN : 100.0 * c.if_right.share_beyond_2[q], m.max_abs_z[q],
+                  c.measured.z_seed_blocks.empty() ? NAN : c.measured.z_seed_blocks[q]);
   }
   return rows;
 }

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numeric>
+#include <optional>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -76,16 +78,20 @@ closures::FitResult fit_subset(const std::vector<MixtureBeds>& mixtures, const s
   std::vector<ReplicaStats> st;
   std::vector<double> c;
   for (std::size_t p = 0; p < mixtures.size(); ++p) {
+    const MixtureBeds& m = mixtures[p];
+    const bool own_c = m.bed_c_l.size() == m.F.size();
     std::vector<double> F, se;
-    for (std::size_t j = 0; j < mixtures[p].F.size(); ++j)
+    double c_sum = 0.0;
+    for (std::size_t j = 0; j < m.F.size(); ++j)
       if (member[p][j]) {
-        F.push_back(mixtures[p].F[j]);
-        se.push_back(mixtures[p].se[j]);
+        F.push_back(m.F[j]);
+        se.push_back(m.se[j]);
+        c_sum += own_c ? m.bed_c_l[j] : m.c_l;
       }
     if (F.empty()) throw std::invalid_argument("coverage: a calibration holds no bed of the mixture at c_l = " +
-                                               std::to_string(mixtures[p].c_l));
+                                               std::to_string(m.c_l));
     st.push_back(combine_replicas(F, se));
-    c.push_back(mixtures[p].c_l);
+    c.push_back(c_sum / static_cast<double>(F.size()));  // the mixture's c_l as this calibration measures it
   }
   std::vector<const ReplicaStats*> ptr;
   for (const ReplicaStats& r : st) ptr.push_back(&r);
@@ -164,14 +170,12 @@ SplitFitCoverage coverage_null(const std::vector<MixtureBeds>& mixtures, const c
       beyond.assign(c.rms_z.size(), 0.0);
       sum_r.assign(c.rms_z.size(), 0.0);
       sum_r2.assign(c.rms_z.size(), 0.0);
-      out.max_abs_z.assign(c.rms_z.size(), 0.0);
     }
     for (std::size_t q = 0; q < c.rms_z.size(); ++q) {
       sum_z2[q] += c.rms_z[q] * c.rms_z[q] * c.splits;
       beyond[q] += c.share_beyond_2[q] * c.splits;
       sum_r[q] += c.rms_z[q];
       sum_r2[q] += c.rms_z[q] * c.rms_z[q];
-      out.max_abs_z[q] = std::max(out.max_abs_z[q], c.max_abs_z[q]);
     }
     out.splits += c.splits;
     ++pools;
@@ -187,11 +191,12 @@ SplitFitCoverage coverage_null(const std::vector<MixtureBeds>& mixtures, const c
 
 // Every partition of `items` into groups of `group` with `rest` items left over, each as its
 // groups (sorted within); calls `visit` on each until it returns false.
+// (items.size() - rest stays a multiple of group on the way down, so every branch ends in a
+// complete partition.)
 template <class Visit>
 bool for_each_partition(std::vector<std::int64_t> items, std::size_t group, std::size_t rest,
                         std::vector<std::vector<std::int64_t>>& groups, Visit& visit) {
   if (items.size() == rest) return visit(groups);
-  if (items.size() < group) return true;
   // the first item either is left over (while rest remain to leave) or opens the next group
   const std::int64_t first = items.front();
   std::vector<std::int64_t> others(items.begin() + 1, items.end());
@@ -283,57 +288,92 @@ SplitFitCoverage split_fit_null(const std::vector<MixtureBeds>& mixtures, closur
 double seed_partition_count(std::size_t seeds, std::size_t group) {
   if (group < 1 || seeds < group) return 0.0;
   const std::size_t m = seeds / group, rest = seeds % group;
-  // C(seeds, rest) (g m)! / ((g!)^m m!), in logs so that large pools do not overflow
+  // seeds! / (rest! (group!)^m m!), in logs so that large pools do not overflow
   const double lg = std::lgamma(static_cast<double>(seeds) + 1.0) - std::lgamma(static_cast<double>(rest) + 1.0) -
                     static_cast<double>(m) * std::lgamma(static_cast<double>(group) + 1.0) -
                     std::lgamma(static_cast<double>(m) + 1.0);
   return std::round(std::exp(lg));
 }
 
-SplitFitCoverage seed_group_coverage(const std::vector<MixtureBeds>& mixtures, closures::Model model, std::size_t group,
-                                     int max_partitions, std::uint64_t seed) {
-  if (group < 1 || max_partitions < 1)
-    throw std::invalid_argument("seed_group_coverage needs a group of at least one seed and one partition");
+std::vector<std::vector<std::vector<std::int64_t>>> seed_partitions(const std::vector<std::int64_t>& seeds,
+                                                                    std::size_t group) {
+  if (group < 1) throw std::invalid_argument("seed_partitions: a group needs at least one seed");
+  if (seed_partition_count(seeds.size(), group) > kAllPartitions)
+    throw std::invalid_argument("seed_partitions: " + std::to_string(seeds.size()) + " seeds in groups of " +
+                                std::to_string(group) + " have more than " + std::to_string(kAllPartitions) +
+                                " partitions");
+  std::vector<std::int64_t> sorted = seeds;
+  std::sort(sorted.begin(), sorted.end());
+  std::vector<std::vector<std::vector<std::int64_t>>> all;
+  if (sorted.size() < group) return all;
+  std::vector<std::vector<std::int64_t>> groups;
+  auto collect = [&](const std::vector<std::vector<std::int64_t>>& g) {
+    all.push_back(g);
+    return true;
+  };
+  for_each_partition(sorted, group, sorted.size() % group, groups, collect);
+  return all;
+}
+
+std::vector<std::int64_t> pool_seeds(const std::vector<MixtureBeds>& mixtures) {
   std::vector<std::int64_t> seeds;
-  for (const MixtureBeds& m : mixtures) {
+  for (const MixtureBeds& m : mixtures) seeds.insert(seeds.end(), m.seed.begin(), m.seed.end());
+  std::sort(seeds.begin(), seeds.end());
+  seeds.erase(std::unique(seeds.begin(), seeds.end()), seeds.end());
+  return seeds;
+}
+
+SeedGroupCoverage seed_group_coverage(const std::vector<MixtureBeds>& mixtures, closures::Model model, std::size_t group,
+                                      int random_partitions, std::uint64_t seed) {
+  if (group < 2)
+    throw std::invalid_argument("seed_group_coverage: a calibration needs at least 2 seeds (one bed per mixture has "
+                                "no replica scale)");
+  for (const MixtureBeds& m : mixtures)
     if (m.seed.size() != m.F.size())
       throw std::invalid_argument("seed_group_coverage: the mixture at c_l = " + std::to_string(m.c_l) + " has " +
                                   std::to_string(m.F.size()) + " beds but " + std::to_string(m.seed.size()) + " seeds");
-    seeds.insert(seeds.end(), m.seed.begin(), m.seed.end());
-  }
-  std::sort(seeds.begin(), seeds.end());
-  seeds.erase(std::unique(seeds.begin(), seeds.end()), seeds.end());
+  const std::vector<std::int64_t> seeds = pool_seeds(mixtures);
   if (seeds.size() < 2 * group)
-    throw std::invalid_argument("seed_group_coverage: " + std::to_string(seeds.size()) + " seeds make fewer than two groups of " +
-                                std::to_string(group));
-  ZTally tally;
-  // one partition: each group calibrated on its own, every pair of groups compared
-  auto compare = [&](const std::vector<std::vector<std::int64_t>>& groups) {
-    std::vector<closures::FitResult> fits;
-    for (const auto& g : groups) {
-      std::vector<std::vector<bool>> member;
-      for (const MixtureBeds& m : mixtures) {
-        std::vector<bool> in(m.F.size());
-        for (std::size_t j = 0; j < m.F.size(); ++j) in[j] = std::binary_search(g.begin(), g.end(), m.seed[j]);
-        member.push_back(in);
-      }
-      try {
-        fits.push_back(fit_subset(mixtures, member, model));
-      } catch (const std::invalid_argument&) {
-        // a group without a bed at some mixture, or one the model cannot fit: not compared
-      }
+    throw std::invalid_argument("seed_group_coverage: " + std::to_string(seeds.size()) +
+                                " seeds make fewer than two groups of " + std::to_string(group));
+  // each distinct group is calibrated once, however many partitions hold it
+  std::map<std::vector<std::int64_t>, std::optional<closures::FitResult>> fitted;
+  auto fit_group = [&](const std::vector<std::int64_t>& g) -> const std::optional<closures::FitResult>& {
+    auto it = fitted.find(g);
+    if (it != fitted.end()) return it->second;
+    std::vector<std::vector<bool>> member;
+    for (const MixtureBeds& m : mixtures) {
+      std::vector<bool> in(m.F.size());
+      for (std::size_t j = 0; j < m.F.size(); ++j) in[j] = std::binary_search(g.begin(), g.end(), m.seed[j]);
+      member.push_back(in);
     }
+    std::optional<closures::FitResult> f;
+    try {
+      f = fit_subset(mixtures, member, model);
+    } catch (const std::invalid_argument&) {
+      // a group without a bed at some mixture, or one the model cannot fit
+    }
+    return fitted.emplace(g, std::move(f)).first->second;
+  };
+  SeedGroupCoverage out;
+  ZTally tally;
+  auto compare = [&](const std::vector<std::vector<std::int64_t>>& groups) {
+    std::vector<const closures::FitResult*> fits;
+    for (const auto& g : groups)
+      if (const auto& f = fit_group(g)) fits.push_back(&*f);
     for (std::size_t a = 0; a < fits.size(); ++a)
-      for (std::size_t b = a + 1; b < fits.size(); ++b) tally.add(fits[a].names, pair_z(fits[a], fits[b]));
+      for (std::size_t b = a + 1; b < fits.size(); ++b) tally.add(fits[a]->names, pair_z(*fits[a], *fits[b]));
+    ++out.partitions;
     return true;
   };
   const std::size_t rest = seeds.size() % group;
-  if (seed_partition_count(seeds.size(), group) <= static_cast<double>(max_partitions)) {
+  out.all_partitions = seed_partition_count(seeds.size(), group) <= kAllPartitions;
+  if (out.all_partitions) {
     std::vector<std::vector<std::int64_t>> groups;
     for_each_partition(seeds, group, rest, groups, compare);
   } else {
     std::mt19937_64 rng(seed);
-    for (int t = 0; t < max_partitions; ++t) {
+    for (int t = 0; t < random_partitions; ++t) {
       std::vector<std::int64_t> order = seeds;
       std::shuffle(order.begin(), order.end(), rng);
       std::vector<std::vector<std::int64_t>> groups;
@@ -346,14 +386,37 @@ SplitFitCoverage seed_group_coverage(const std::vector<MixtureBeds>& mixtures, c
       compare(groups);
     }
   }
-  return tally.result();
+  out.pairs = tally.result();
+  for (const auto& [g, f] : fitted) out.groups_not_fitted += f ? 0 : 1;
+  // the partition a user makes with dem.seed = 1, 4, 7, ...: consecutive blocks of the sorted seeds
+  std::vector<const closures::FitResult*> blocks;
+  for (std::size_t i = 0; i + group <= seeds.size(); i += group) {
+    const std::vector<std::int64_t> g(seeds.begin() + static_cast<std::ptrdiff_t>(i),
+                                      seeds.begin() + static_cast<std::ptrdiff_t>(i + group));
+    const auto& f = fit_group(g);
+    if (!f) {
+      blocks.clear();
+      break;
+    }
+    blocks.push_back(&*f);
+  }
+  if (!blocks.empty()) {
+    out.z_seed_blocks.assign(blocks.front()->values.size(), 0.0);
+    for (std::size_t a = 0; a < blocks.size(); ++a)
+      for (std::size_t b = a + 1; b < blocks.size(); ++b) {
+        const std::vector<double> z = pair_z(*blocks[a], *blocks[b]);
+        for (std::size_t q = 0; q < z.size(); ++q)
+          if (std::fabs(z[q]) > std::fabs(out.z_seed_blocks[q])) out.z_seed_blocks[q] = z[q];
+      }
+  }
+  return out;
 }
 
 SplitFitCoverage seed_group_null(const std::vector<MixtureBeds>& mixtures, closures::Model model,
-                                 const closures::Closure& truth, double k, std::size_t group, int sims, int partitions,
-                                 std::uint64_t seed) {
+                                 const closures::Closure& truth, double k, std::size_t group, int sims,
+                                 int random_partitions, std::uint64_t seed) {
   return coverage_null(mixtures, truth, k, sims, seed, [&](const std::vector<MixtureBeds>& pool, std::uint64_t s) {
-    return seed_group_coverage(pool, model, group, partitions, s);
+    return seed_group_coverage(pool, model, group, random_partitions, s).pairs;
   });
 }
 

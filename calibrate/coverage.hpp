@@ -23,12 +23,15 @@
 
 namespace segflow::calibrate {
 
-// The beds of one mixture that passed their checks: each run's mean, its own error and its bed's
-// seed (the same seed at every mixture is one calibration's replica k; empty: not known).
+// The beds of one mixture that passed their checks: each run's mean, its own error, its bed's
+// seed (the same seed at every mixture is one calibration's replica k) and its bed's own c_l
+// (beds of one mixture differ by their integer particle counts). c_l: the mean over the beds.
+// seed, bed_c_l: empty where not known (a subset's c_l is then the mixture's).
 struct MixtureBeds {
   double c_l = 0.0;
   std::vector<double> F, se;
   std::vector<std::int64_t> seed;
+  std::vector<double> bed_c_l;
 };
 
 struct HeldOutScatter {
@@ -58,7 +61,7 @@ struct SplitFitCoverage {
   std::vector<double> share_beyond_2;   // share of splits with |z| > 2 (0.046 when right)
   int splits = 0;                       // splits whose two fits succeeded
   std::vector<double> rms_z_spread;     // the nulls: the std of rms z between synthetic pools
-  std::vector<double> max_abs_z;        // per parameter, the largest |z| of any split
+  std::vector<double> max_abs_z;        // per parameter, the largest |z| of any split (not in the nulls)
 };
 // Needs every mixture to have at least four beds (two per half). Throws std::invalid_argument
 // otherwise, or for fewer than one split.
@@ -74,26 +77,47 @@ SplitFitCoverage split_fit_null(const std::vector<MixtureBeds>& mixtures, closur
                                 const closures::Closure& truth, double k, int sims, int splits, std::uint64_t seed);
 
 // The fit's stated errors against disjoint calibrations of `group` seeds each, as a user makes
-// them with `--set dem.seed=1`, `=4`, `=7`: the pool's seeds (those with a bed at every mixture
-// or missing from some, as the sweep left them) are partitioned into floor(S / group) groups of
-// `group` seeds (the S mod group left over unused), every group calibrated on its own (its beds
-// at every mixture, its own pooled scale, its own fit), and each pair of groups of one partition
-// compared as z = (p_A - p_B) / sqrt(sigma_A^2 + sigma_B^2). All partitions are taken when there
-// are at most `max_partitions` of them (280 for nine seeds in threes), else that many at random.
-// Unlike split_fit_coverage a bed's seed stays in one group at every mixture, so a seed that read
-// high (or low) at every concentration would show here. In SplitFitCoverage, `splits` counts the
-// pairs compared; max_abs_z is the largest |z| of any pair.
-SplitFitCoverage seed_group_coverage(const std::vector<MixtureBeds>& mixtures, closures::Model model, std::size_t group,
-                                     int max_partitions, std::uint64_t seed);
+// them with `--set dem.seed=1`, `=4`, `=7`. The pool's seeds (every seed with a bed at some
+// mixture) are partitioned into floor(S / group) groups of `group` seeds, the S mod group left
+// over unused. Every group is calibrated on its own (its beds at every mixture, its own pooled
+// scale, its own fit), and each pair of groups of one partition is compared:
+//   z = (p_A - p_B) / sqrt(sigma_A^2 + sigma_B^2).
+// Every partition is taken when there are at most kAllPartitions of them (each group fitted once
+// however many partitions hold it), else `random_partitions` drawn at random. Unlike
+// split_fit_coverage a seed stays in one group at every mixture, so seeds that read high (or low)
+// at every concentration would show here. A group without a bed at some mixture, or one the
+// model cannot fit, is not compared; SeedGroupCoverage counts them.
+inline constexpr double kAllPartitions = 20000.0;
+struct SeedGroupCoverage {
+  SplitFitCoverage pairs;        // `splits`: the pairs compared
+  int partitions = 0;            // partitions taken
+  bool all_partitions = false;   // every partition (else a random sample)
+  int groups_not_fitted = 0;     // distinct groups left out (no bed at a mixture, or no fit)
+  std::vector<double> z_seed_blocks;  // per parameter, the partition into consecutive blocks of
+                                      // sorted seeds (1-3 | 4-6 | 7-9): the largest |z| of its pairs,
+                                      // signed; empty if a block could not be fitted
+};
+// Throws std::invalid_argument for a group below 2 seeds (one bed per mixture has no replica
+// scale), seeds that do not match the beds, or fewer than 2 groups' worth of seeds.
+SeedGroupCoverage seed_group_coverage(const std::vector<MixtureBeds>& mixtures, closures::Model model,
+                                      std::size_t group, int random_partitions, std::uint64_t seed);
+
+// Every seed that has a bed at some mixture, sorted.
+std::vector<std::int64_t> pool_seeds(const std::vector<MixtureBeds>& mixtures);
+
 // The number of ways to partition `seeds` seeds into floor(seeds / group) unordered groups of
-// `group` (the rest left over): C(seeds, rest) (g m)! / ((g!)^m m!), m = floor(seeds / group).
+// `group` (the rest left over): seeds! / (rest! (group!)^m m!), m = floor(seeds / group).
 double seed_partition_count(std::size_t seeds, std::size_t group);
+// All of them, each as its groups (sorted within, groups in order of their first seed). Throws
+// std::invalid_argument when there are more than kAllPartitions.
+std::vector<std::vector<std::vector<std::int64_t>>> seed_partitions(const std::vector<std::int64_t>& seeds,
+                                                                    std::size_t group);
 
 // What seed_group_coverage gives where the error model is right (synthetic pools as in
-// split_fit_null, the same seeds).
+// split_fit_null, the same seeds and beds, the same partitions).
 SplitFitCoverage seed_group_null(const std::vector<MixtureBeds>& mixtures, closures::Model model,
-                                 const closures::Closure& truth, double k, std::size_t group, int sims, int partitions,
-                                 std::uint64_t seed);
+                                 const closures::Closure& truth, double k, std::size_t group, int sims,
+                                 int random_partitions, std::uint64_t seed);
 
 // The two halves' fit of one given split (half_a[p][j]: bed j of mixture p is in half A).
 struct HalfFits {

@@ -186,6 +186,7 @@ std::vector<MeasuredPoint> measured_points(const std::vector<SweepPoint>& pts,
   for (MeasuredPoint& m : out) {
     std::vector<double> Fl, sl, Fs, ss;
     std::vector<std::int64_t> seeds;
+    std::vector<double> bed_c;
     double c = 0.0, blk = 0.0, I = 0.0, phi = 0.0;
     for (std::size_t k : m.run_index) {
       ++m.runs;
@@ -203,6 +204,7 @@ std::vector<MeasuredPoint> measured_points(const std::vector<SweepPoint>& pts,
       Fs.push_back(r->F_hat_s);
       ss.push_back(es);
       seeds.push_back(pts[k].seed);
+      bed_c.push_back(r->c_l);
       c += r->c_l;
       blk += r->block_l;
       I += r->inertial_number;
@@ -226,11 +228,11 @@ std::vector<MeasuredPoint> measured_points(const std::vector<SweepPoint>& pts,
     const bool has_s = m.c_l < 1.0 && std::all_of(Fs.begin(), Fs.end(), [](double v) { return std::isfinite(v); });
     if (has_l) {
       m.large = combine_replicas(Fl, sl);
-      m.beds_l = {m.c_l, Fl, sl, seeds};
+      m.beds_l = {m.c_l, Fl, sl, seeds, bed_c};
     }
     if (has_s) {
       m.small = combine_replicas(Fs, ss);
-      m.beds_s = {m.c_l, Fs, ss, seeds};
+      m.beds_s = {m.c_l, Fs, ss, seeds, bed_c};
     }
   }
   // one error scale per fit: the usable mixtures of one size ratio and shear rate

@@ -143,7 +143,7 @@ std::vector<calibrate::MixtureBeds> tanh_pool(std::mt19937_64& rng, int seeds, d
 
 // The partitions of {0, ..., n-1} into groups of g (the rest left over), counted independently
 // of the library: every ordering of the items read as consecutive groups, then canonicalised.
-std::size_t brute_force_partitions(int n, int g) {
+std::set<std::vector<std::vector<int>>> brute_force_partitions(int n, int g) {
   std::vector<int> order(static_cast<std::size_t>(n));
   std::iota(order.begin(), order.end(), 0);
   std::set<std::vector<std::vector<int>>> seen;
@@ -157,37 +157,74 @@ std::size_t brute_force_partitions(int n, int g) {
     std::sort(groups.begin(), groups.end());
     seen.insert(groups);
   } while (std::next_permutation(order.begin(), order.end()));
-  return seen.size();
+  return seen;
 }
 
 }  // namespace
 
-TEST_CASE("seed groups: every partition of the seeds is compared once, as counted by brute force", "[coverage]") {
+TEST_CASE("seed groups: the partitions are every way of splitting the seeds, once each, as brute force finds them",
+          "[coverage]") {
   std::mt19937_64 rng(5);
   for (auto [n, g] : std::vector<std::pair<int, int>>{{4, 2}, {5, 2}, {6, 2}, {6, 3}, {7, 3}, {8, 4}, {9, 3}}) {
-    const std::size_t count = brute_force_partitions(n, g);
-    CHECK(calibrate::seed_partition_count(static_cast<std::size_t>(n), static_cast<std::size_t>(g)) ==
-          static_cast<double>(count));
-    const auto pool = tanh_pool(rng, n, 1.0, 0.0);
-    const auto cov = calibrate::seed_group_coverage(pool, closures::Model::tanh, static_cast<std::size_t>(g), 1000, 1);
-    const int groups = n / g;
     INFO(n << " seeds in groups of " << g);
-    CHECK(cov.splits == static_cast<int>(count) * groups * (groups - 1) / 2);
+    // the library's partitions of seeds 1..n, in the brute force's form (0-based, groups sorted)
+    std::vector<std::int64_t> seeds(static_cast<std::size_t>(n));
+    std::iota(seeds.begin(), seeds.end(), 1);
+    std::set<std::vector<std::vector<int>>> library;
+    std::size_t listed = 0;
+    for (const auto& part : calibrate::seed_partitions(seeds, static_cast<std::size_t>(g))) {
+      std::vector<std::vector<int>> groups;
+      for (const auto& grp : part) {
+        CHECK(grp.size() == static_cast<std::size_t>(g));
+        std::vector<int> q;
+        for (std::int64_t v : grp) q.push_back(static_cast<int>(v - 1));
+        groups.push_back(q);
+      }
+      std::sort(groups.begin(), groups.end());
+      library.insert(groups);
+      ++listed;
+    }
+    const auto brute = brute_force_partitions(n, g);
+    CHECK(listed == brute.size());  // none twice
+    CHECK(library == brute);        // the same partitions
+    CHECK(calibrate::seed_partition_count(static_cast<std::size_t>(n), static_cast<std::size_t>(g)) ==
+          static_cast<double>(brute.size()));
+    // the coverage check compares every pair of groups of every partition
+    const auto pool = tanh_pool(rng, n, 1.0, 0.0);
+    const auto cov = calibrate::seed_group_coverage(pool, closures::Model::tanh, static_cast<std::size_t>(g), 10, 1);
+    const int groups = n / g;
+    CHECK(cov.all_partitions);
+    CHECK(cov.partitions == static_cast<int>(brute.size()));
+    CHECK(cov.pairs.splits == static_cast<int>(brute.size()) * groups * (groups - 1) / 2);
   }
 }
 
-TEST_CASE("seed groups: right errors give the null's rms z, and seeds that read high everywhere are caught", "[coverage]") {
+TEST_CASE("seed groups: a pool with too many partitions is sampled", "[coverage]") {
+  std::mt19937_64 rng(8);
+  const auto pool = tanh_pool(rng, 16, 1.0, 0.0);  // 16 seeds in fours: 2 627 625 partitions
+  CHECK(calibrate::seed_partition_count(16, 4) > calibrate::kAllPartitions);
+  CHECK_THROWS_AS(calibrate::seed_partitions(calibrate::pool_seeds(pool), 4), std::invalid_argument);
+  const auto cov = calibrate::seed_group_coverage(pool, closures::Model::tanh, 4, 40, 2);
+  CHECK_FALSE(cov.all_partitions);
+  CHECK(cov.partitions == 40);
+  CHECK(cov.pairs.splits == 40 * 6);
+}
+
+TEST_CASE("seed groups: right errors give the null's rms z, and seeds that read high everywhere are caught",
+          "[coverage]") {
   std::mt19937_64 rng(17);
   const auto truth = closures::Closure::tanh(1.9, 0.09);
   // right errors: every bed scatters k = 1.5 times its own error, independently
   {
     const auto pool = tanh_pool(rng, 9, 1.5, 0.0);
-    const auto cov = calibrate::seed_group_coverage(pool, closures::Model::tanh, 3, 300, 2);
-    const auto null = calibrate::seed_group_null(pool, closures::Model::tanh, truth, 1.5, 3, 30, 30, 3);
-    REQUIRE(cov.splits == 840);
+    const auto cov = calibrate::seed_group_coverage(pool, closures::Model::tanh, 3, 10, 2);
+    const auto null = calibrate::seed_group_null(pool, closures::Model::tanh, truth, 1.5, 3, 30, 10, 3);
+    REQUIRE(cov.pairs.splits == 840);
+    CHECK(cov.groups_not_fitted == 0);
     for (std::size_t q = 0; q < 2; ++q) {
-      INFO(cov.names[q] << ": rms z " << cov.rms_z[q] << ", if right " << null.rms_z[q] << " +- " << null.rms_z_spread[q]);
-      CHECK(std::fabs(cov.rms_z[q] - null.rms_z[q]) < 3.0 * null.rms_z_spread[q]);
+      INFO(cov.pairs.names[q] << ": rms z " << cov.pairs.rms_z[q] << ", if right " << null.rms_z[q] << " +- "
+                              << null.rms_z_spread[q]);
+      CHECK(std::fabs(cov.pairs.rms_z[q] - null.rms_z[q]) < 3.0 * null.rms_z_spread[q]);
       CHECK(null.rms_z[q] > 0.7);
       CHECK(null.rms_z[q] < 1.2);
     }
@@ -196,21 +233,27 @@ TEST_CASE("seed groups: right errors give the null's rms z, and seeds that read 
   // scatter the pooled scale absorbs (the split-half check shuffles each mixture on its own), but
   // groups that keep their seeds together, odd against even, differ by far more than their errors
   {
-    double rms_groups = 0.0, rms_split = 0.0;
-    for (int t = 0; t < 5; ++t) {
-      const auto pool = tanh_pool(rng, 8, 1.0, 0.08);
-      rms_groups += calibrate::seed_group_coverage(pool, closures::Model::tanh, 4, 300, 4 + t).rms_z[0] / 5;
-      rms_split += calibrate::split_fit_coverage(pool, closures::Model::tanh, 200, 9 + t).rms_z[0] / 5;
-    }
-    INFO("rms z of F_l0: seed groups " << rms_groups << ", per-mixture halves " << rms_split);
-    CHECK(rms_groups > 1.5 * rms_split);
+    const auto pool = tanh_pool(rng, 8, 1.0, 0.08);
+    const auto groups = calibrate::seed_group_coverage(pool, closures::Model::tanh, 4, 10, 4);
+    const auto halves = calibrate::split_fit_coverage(pool, closures::Model::tanh, 200, 9);
+    const auto null = calibrate::seed_group_null(pool, closures::Model::tanh, truth, 1.0, 4, 30, 10, 5);
+    INFO("rms z of F_l0: seed groups " << groups.pairs.rms_z[0] << ", per-mixture halves " << halves.rms_z[0]
+                                       << ", seed groups if right " << null.rms_z[0] << " +- " << null.rms_z_spread[0]);
+    CHECK(groups.pairs.rms_z[0] > null.rms_z[0] + 3.0 * null.rms_z_spread[0]);
+    CHECK(groups.pairs.rms_z[0] > halves.rms_z[0] + 0.5);
+    // the consecutive blocks 1-4 | 5-8 mix odd and even seeds alike: they agree
+    REQUIRE(groups.z_seed_blocks.size() == 2);
+    CHECK(std::fabs(groups.z_seed_blocks[0]) < 3.0);
   }
 }
 
-TEST_CASE("seed groups refuse beds without seeds and pools too small to split", "[coverage]") {
+TEST_CASE("seed groups refuse beds without seeds, groups of one seed and pools too small to split", "[coverage]") {
   std::mt19937_64 rng(3);
   auto pool = tanh_pool(rng, 6, 1.0, 0.0);
-  CHECK_THROWS_AS(calibrate::seed_group_coverage(pool, closures::Model::tanh, 4, 10, 1), std::invalid_argument);
+  CHECK_THROWS_WITH(calibrate::seed_group_coverage(pool, closures::Model::tanh, 4, 10, 1),
+                    Catch::Contains("fewer than two groups"));
+  CHECK_THROWS_WITH(calibrate::seed_group_coverage(pool, closures::Model::tanh, 1, 10, 1),
+                    Catch::Contains("at least 2 seeds"));
   pool[2].seed.pop_back();
-  CHECK_THROWS_WITH(calibrate::seed_group_coverage(pool, closures::Model::tanh, 3, 10, 1), Catch::Contains("seeds"));
+  CHECK_THROWS_WITH(calibrate::seed_group_coverage(pool, closures::Model::tanh, 3, 10, 1), Catch::Contains("beds but"));
 }
