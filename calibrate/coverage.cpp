@@ -42,6 +42,12 @@ std::vector<HeldOutScatter> held_out_scatter(const std::vector<MixtureBeds>& mix
     const MixtureBeds& m = mixtures[p];
     const std::size_t n = m.F.size();
     if (n < 2) continue;
+    double nu_other = 0.0;
+    for (std::size_t q = 0; q < mixtures.size(); ++q)
+      if (q != p && mixtures[q].F.size() >= 2) nu_other += static_cast<double>(mixtures[q].F.size() - 1);
+    // with no other mixture the scale comes from this mixture's own other beds, and the mean z^2
+    // no longer follows F(n - 1, nu_other): there is nothing independent to hold it against
+    if (nu_other == 0.0) continue;
     HeldOutScatter row;
     row.c_l = m.c_l;
     row.beds = n;
@@ -60,9 +66,6 @@ std::vector<HeldOutScatter> held_out_scatter(const std::vector<MixtureBeds>& mix
       const double d = m.F[j] - rest.mean;
       row.mean_z2 += d * d / var / static_cast<double>(n);
     }
-    double nu_other = 0.0;
-    for (std::size_t q = 0; q < mixtures.size(); ++q)
-      if (q != p && mixtures[q].F.size() >= 2) nu_other += static_cast<double>(mixtures[q].F.size() - 1);
     f_range(static_cast<double>(n - 1), nu_other, row.lo, row.hi);
     rows.push_back(row);
   }

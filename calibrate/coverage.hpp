@@ -42,7 +42,8 @@ struct HeldOutScatter {
   bool within() const { return mean_z2 >= lo && mean_z2 <= hi; }
 };
 
-// One row per mixture with two or more beds (others are left out). Throws std::invalid_argument
+// One row per mixture with two or more beds while another mixture has replicas too (a mixture
+// alone has no independent scale to be held against; others are left out). Throws std::invalid_argument
 // for a mixture whose F and se differ in length or hold non-finite values.
 std::vector<HeldOutScatter> held_out_scatter(const std::vector<MixtureBeds>& mixtures);
 

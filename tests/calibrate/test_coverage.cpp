@@ -74,6 +74,13 @@ TEST_CASE("held-out scatter: a mixture that scatters 3x the rest is flagged", "[
   CHECK(double(above) / sweeps > 0.5);
 }
 
+TEST_CASE("held-out scatter needs a second mixture to hold a bed against", "[coverage]") {
+  std::mt19937_64 rng(11);
+  const auto sweep = synthetic_sweep(rng, std::vector<double>(3, 1.0), 5);
+  CHECK(calibrate::held_out_scatter({sweep[0]}).empty());
+  CHECK(calibrate::held_out_scatter({sweep[0], sweep[1]}).size() == 2);
+}
+
 TEST_CASE("held-out scatter refuses mismatched input", "[coverage]") {
   calibrate::MixtureBeds bad;
   bad.F = {1.0, 2.0};
