@@ -58,7 +58,7 @@ int pipeline(const PipelineCli& o) {
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::string> failed;
   std::printf("segflow pipeline: %s -> %s%s\n", cases.string().c_str(), out.string().c_str(),
-              o.no_dem ? " (built-in closure, no DEM)" : " (about 15 minutes on 2 cores)");
+              o.no_dem ? " (built-in closure, no DEM)" : " (about 25 minutes on 2 cores)");
 
   std::string closure_file;
   if (!o.no_dem) {
@@ -111,7 +111,7 @@ void register_pipeline_commands(CLI::App& app, int& status) {
   CLI::App* cmd = app.add_subcommand(
       "pipeline",
       "the main job: quick DEM calibration at R = 2, the 1D chute with every closure, the continuum\n"
-      "accuracy-vs-time benchmark, and the report (about 15 minutes on 2 cores; --no-dem: under a minute)");
+      "accuracy-vs-time benchmark, and the report (about 25 minutes on 2 cores; --no-dem: under a minute)");
   cmd->add_option("-o,--output", cli.output, "results folder")->capture_default_str();
   cmd->add_option("--cases", cli.cases, "folder of the shipped scenes (default: ./cases, else the source tree's)");
   cmd->add_flag("--no-dem", cli.no_dem, "skip the DEM: built-in closure, quick benchmark (under a minute)");
