@@ -62,7 +62,7 @@ int pipeline(const PipelineCli& o) {
 
   std::string closure_file;
   if (!o.no_dem) {
-    const int rc = run_stage("1/4 DEM calibration at R = 2 (quick box; see docs/calibration.md for what it is worth)",
+    const int rc = run_stage("1/4 DEM calibration at R = 2 (the quick box's area, 12 d_l deep; see docs/calibration.md for what it is worth)",
                              {"calibrate", (cases / "calibrate_R2.toml").string(), "-o", (out / "calibrate").string(),
                               "--jobs", std::to_string(o.jobs)});
     if (rc == 0) closure_file = (out / "calibrate" / "closure.toml").string();
@@ -110,7 +110,7 @@ void register_pipeline_commands(CLI::App& app, int& status) {
   static PipelineCli cli;
   CLI::App* cmd = app.add_subcommand(
       "pipeline",
-      "the main job: quick DEM calibration at R = 2, the 1D chute with every closure, the continuum\n"
+      "the main job: DEM calibration at R = 2 (24 runs), the 1D chute with every closure, the continuum\n"
       "accuracy-vs-time benchmark, and the report (about 25 minutes on 2 cores; --no-dem: under a minute)");
   cmd->add_option("-o,--output", cli.output, "results folder")->capture_default_str();
   cmd->add_option("--cases", cli.cases, "folder of the shipped scenes (default: ./cases, else the source tree's)");
