@@ -233,6 +233,18 @@ bool for_each_partition(std::vector<std::int64_t> items, std::size_t group, std:
   return true;
 }
 
+// `order` cut into consecutive groups of `group` (each sorted; the rest left over).
+std::vector<std::vector<std::int64_t>> consecutive_groups(const std::vector<std::int64_t>& order, std::size_t group) {
+  std::vector<std::vector<std::int64_t>> groups;
+  for (std::size_t i = 0; i + group <= order.size(); i += group) {
+    std::vector<std::int64_t> g(order.begin() + static_cast<std::ptrdiff_t>(i),
+                                order.begin() + static_cast<std::ptrdiff_t>(i + group));
+    std::sort(g.begin(), g.end());
+    groups.push_back(g);
+  }
+  return groups;
+}
+
 }  // namespace
 
 HalfFits fit_halves(const std::vector<MixtureBeds>& mixtures, const std::vector<std::vector<bool>>& half_a,
@@ -379,23 +391,14 @@ SeedGroupCoverage seed_group_coverage(const std::vector<MixtureBeds>& mixtures, 
     for (int t = 0; t < random_partitions; ++t) {
       std::vector<std::int64_t> order = seeds;
       std::shuffle(order.begin(), order.end(), rng);
-      std::vector<std::vector<std::int64_t>> groups;
-      for (std::size_t i = 0; i + group <= order.size(); i += group) {
-        std::vector<std::int64_t> g(order.begin() + static_cast<std::ptrdiff_t>(i),
-                                    order.begin() + static_cast<std::ptrdiff_t>(i + group));
-        std::sort(g.begin(), g.end());
-        groups.push_back(g);
-      }
-      compare(groups);
+      compare(consecutive_groups(order, group));
     }
   }
   out.pairs = tally.result();
   for (const auto& [g, f] : fitted) out.groups_not_fitted += f ? 0 : 1;
   // the partition a user makes with dem.seed = 1, 4, 7, ...: consecutive blocks of the sorted seeds
   std::vector<const closures::FitResult*> blocks;
-  for (std::size_t i = 0; i + group <= seeds.size(); i += group) {
-    const std::vector<std::int64_t> g(seeds.begin() + static_cast<std::ptrdiff_t>(i),
-                                      seeds.begin() + static_cast<std::ptrdiff_t>(i + group));
+  for (const auto& g : consecutive_groups(seeds, group)) {
     const auto& f = fit_group(g);
     if (!f) {
       blocks.clear();
