@@ -178,10 +178,17 @@ void add_gain_rows(std::vector<Variant>& v, double Ks, std::initializer_list<dou
                  f == 1.0});
 }
 
+// Whether a stabilizer study takes a form (calibrate.study_stabilizer_forms).
+bool takes_form(const io::Scene& s, const std::string& form) {
+  const std::string forms = s.string("calibrate.study_stabilizer_forms");
+  return forms == "both" || forms == form;
+}
+
 std::vector<Variant> stabilizer_variants(const io::Scene& s) {
   const auto [Ks, m_l] = stabilizer_base(s, "stabilizer");
   std::vector<Variant> v;
-  add_gain_rows(v, Ks, {0.25, 0.5, 1.0, 2.0, 4.0, 16.0});
+  if (takes_form(s, "gain")) add_gain_rows(v, Ks, {0.25, 0.5, 1.0, 2.0, 4.0, 16.0});
+  if (takes_form(s, "mass-scaled"))
   for (double f : {1.0, 4.0, 16.0}) {
     const double tau = m_l / (Ks * f);
     v.push_back({"mass-scaled", "tau_s = " + g6(tau * 1e3) + " ms (K_s x " + g6(f) + " on a large sphere)", tau,
@@ -204,7 +211,8 @@ std::vector<Variant> stabilizer_limit_variants(const io::Scene& s) {
   };
   const double tau0 = std::stod(g3(m_l / Ks));
   std::vector<Variant> v;
-  add_gain_rows(v, Ks, {1.0, 0.5, 0.25, 0.1});
+  if (takes_form(s, "gain")) add_gain_rows(v, Ks, {1.0, 0.5, 0.25, 0.1});
+  if (takes_form(s, "mass-scaled"))
   for (double f : {1.0, 2.0, 10.0})
     v.push_back({"mass-scaled", "tau_s = " + g6(tau0 * f * 1e3) + " ms (m_l / tau_s = " + g6(m_l / (tau0 * f)) + ")",
                  m_l / (tau0 * f), {"dem.shear_stabilizer.relaxation_time=" + g3(tau0 * f)}, false});

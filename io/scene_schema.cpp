@@ -151,6 +151,9 @@ const Schema& scene_schema() {
                                          "calibrate.dilute_below (replacing dem.box.length, width, depth there)", {},
                                          0.0, std::nullopt, true, false))),
       real("calibrate.study_concentration", "", "the mixture's c_l of segflow calibrate --study", 0.5, 0.0, 1.0, true, true),
+      choice("calibrate.study_stabilizer_forms", "the stabilizer forms --study stabilizer and stabilizer_limit take: "
+             "both, or one gain for every particle, or the mass-scaled relaxation time", "both",
+             {"both", "gain", "mass-scaled"}),
       integer("calibrate.jobs", "points run at once on this machine", 1, 1, 256),
       integer("calibrate.threads_per_point", "OpenMP threads of each point's DEM run", 1, 1, 256),
       // ---- continuum ---- (advection-diffusion-segregation, physics.md 4)
