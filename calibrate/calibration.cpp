@@ -29,15 +29,25 @@ using closures::Model;
 
 namespace {
 
+// What a point's sigma is, as calibrate.point_errors forms it (calibrate/replicas.hpp).
+std::string sigma_definition(const io::Scene& scene) {
+  const bool own = point_errors_from_name(scene.string("calibrate.point_errors")) == PointErrors::pooled_or_own;
+  return std::string(own ? "sigma = max(sigma_autocorr, sigma_pooled, sigma_replica)" : "sigma = max(sigma_autocorr, sigma_pooled)") +
+         ": sigma_autocorr = sqrt(sum se_k^2)/n of the runs' autocorrelation errors; sigma_pooled = t_nu(0.8413) k "
+         "sigma_autocorr, k^2 the replicas' variance over n sigma_autocorr^2 pooled over the mixtures of this size ratio "
+         "(nu degrees of freedom, error_scale; calibrate/replicas.hpp); sigma_replica = t_{n-1}(0.8413) std/sqrt(n) of "
+         "this mixture's run means alone" +
+         (own ? std::string(" (a floor: a mixture that scatters more than the pool keeps its own error)")
+              : std::string(" (shown, not used; calibrate.point_errors = pooled)"));
+}
+
 // The points as a table anyone can open: one row per mixture, both errors behind sigma, with the
 // provenance and the scene that made them in '#' comment lines.
 void write_points_csv(const fs::path& file, const io::Scene& scene, const std::vector<MeasuredPoint>& measured) {
   std::ostringstream o;
   o << "# segflow calibration points, segflow " << segflow::version() << " (" << segflow::git_revision() << "), command: "
     << io::command_line()
-    << "\n# sigma = max(sigma_autocorr, sigma_pooled); sigma_pooled = t_nu k sigma_autocorr with k pooled over the "
-       "mixtures of one size ratio (error_scale; calibrate/replicas.hpp); sigma_replica: this mixture's replicas "
-       "alone; empty: no value\n";
+    << "\n# " << sigma_definition(scene) << "; empty: no value\n";
   std::istringstream sc(scene.resolved_toml());
   for (std::string line; std::getline(sc, line);) o << "# scene: " << line << "\n";
   o << "size_ratio,shear_rate,c_l,F_hat_l,sigma_l,sigma_autocorr_l,sigma_replica_l,F_hat_s,sigma_s,sigma_autocorr_s,"
@@ -215,12 +225,7 @@ void write_calibration(const fs::path& dir, const io::Scene& scene, const std::v
   w.write("/points/replicas", nrun, "1");
   w.write("/points/replicas_used", nused, "1");
   write_points_csv(dir / "calibration_points.csv", scene, measured);
-  w.attribute("/points", "sigma_definition",
-              std::string("max(sigma_autocorr, sigma_pooled): sigma_autocorr = sqrt(sum se_k^2)/n of the runs' "
-                          "autocorrelation errors; sigma_pooled = t_nu(0.8413) k sigma_autocorr, k^2 the replicas' "
-                          "variance over n sigma_autocorr^2 pooled over the mixtures of this size ratio (nu degrees of "
-                          "freedom, calibrate/replicas.hpp); sigma_replica = t_{n-1}(0.8413) std/sqrt(n) of this "
-                          "mixture's run means alone (shown, not used: a weight from one or two degrees of freedom moves the fit)"));
+  w.attribute("/points", "sigma_definition", sigma_definition(scene));
   for (const auto& [Rv, list] : fits) {
     const std::string gname = per_R("/fits", Rv);
     for (const FitResult& f : list) {
@@ -259,9 +264,9 @@ void write_calibration(const fs::path& dir, const io::Scene& scene, const std::v
       w.write(g + "/range_hi", hi, "1");
       w.attribute(g, "definition",
                   std::string("each bed held out of the error model in turn: z = (F_j - mean of the others) / "
-                              "sqrt(sigma_bed^2 + sigma_mean^2) with the pooled scale estimated without it; mean_z2 ~ "
-                              "F(n - 1, nu of the other mixtures) where the model is right, range_lo/hi its central 95 % "
-                              "(calibrate/coverage.hpp)"));
+                              "(sigma_bed sqrt(1 + 1/(n - 1))), sigma_bed the mixture's bed scatter as the error model "
+                              "states it from everything but bed j; mean_z2 ~ 1 where the model is right, range_lo/hi "
+                              "its central 95 % from Monte Carlo pools drawn from the model (calibrate/coverage.hpp)"));
     }
     if (cov.split) {
       for (std::size_t k = 0; k < cov.split->names.size(); ++k) {
@@ -333,12 +338,12 @@ void write_calibration(const fs::path& dir, const io::Scene& scene, const std::v
 // The fit's errors against disjoint halves of the beds, where every mixture has four or more,
 // beside what the same procedure gives on synthetic pools drawn from the fit and its error scale.
 std::optional<SplitFitCoverage> report_split_coverage(const std::vector<MixtureBeds>& beds, const FitResult* fit,
-                                                      double k, SplitFitCoverage* null_out) {
+                                                      double k, PointErrors errors, SplitFitCoverage* null_out) {
   if (!fit || beds.size() < 3 || std::any_of(beds.begin(), beds.end(), [](const MixtureBeds& b) { return b.F.size() < 4; }))
     return std::nullopt;
-  const SplitFitCoverage cov = split_fit_coverage(beds, Model::tanh, 400, 1);
+  const SplitFitCoverage cov = split_fit_coverage(beds, Model::tanh, 400, 1, errors);
   if (cov.splits == 0) return std::nullopt;
-  *null_out = split_fit_null(beds, Model::tanh, fit->closure, k, 40, 50, 2);
+  *null_out = split_fit_null(beds, Model::tanh, fit->closure, k, 40, 50, 2, errors);
   std::printf("    tanh fit errors against disjoint halves of the beds (%d random splits, each half calibrated on its\n"
               "    own; rms z of the halves' difference over their combined stated error is ~1 where the errors are right):\n     ",
               cov.splits);
@@ -355,7 +360,8 @@ std::optional<SplitFitCoverage> report_split_coverage(const std::vector<MixtureB
 
 // The fit's errors against disjoint calibrations of the pool's seeds, `group` seeds each, for
 // every group size from 2 to half the seeds, beside the same check on synthetic pools.
-std::vector<SeedGroupCheck> report_seed_groups(const std::vector<MixtureBeds>& beds, const FitResult* fit, double k) {
+std::vector<SeedGroupCheck> report_seed_groups(const std::vector<MixtureBeds>& beds, const FitResult* fit, double k,
+                                               PointErrors errors) {
   std::vector<SeedGroupCheck> rows;
   const std::size_t seeds = pool_seeds(beds).size();
   if (!fit || beds.size() < 3) return rows;
@@ -363,9 +369,9 @@ std::vector<SeedGroupCheck> report_seed_groups(const std::vector<MixtureBeds>& b
     SeedGroupCheck c;
     c.group = g;
     c.partitions = seed_partition_count(seeds, g);
-    c.measured = seed_group_coverage(beds, Model::tanh, g, kRandomPartitions, 10 + g);
+    c.measured = seed_group_coverage(beds, Model::tanh, g, kRandomPartitions, 10 + g, errors);
     if (c.measured.pairs.splits == 0) continue;
-    c.if_right = seed_group_null(beds, Model::tanh, fit->closure, k, g, kSeedGroupNullPools, kRandomPartitions, 20 + g);
+    c.if_right = seed_group_null(beds, Model::tanh, fit->closure, k, g, kSeedGroupNullPools, kRandomPartitions, 20 + g, errors);
     rows.push_back(c);
   }
   if (rows.empty()) return rows;
@@ -393,7 +399,7 @@ std::vector<SeedGroupCheck> report_seed_groups(const std::vector<MixtureBeds>& b
 
 // The point errors of one fit against the beds held out of them, and the fit's errors against
 // disjoint parts of the beds (calibrate/coverage.hpp).
-FitCoverage report_coverage(const std::vector<MeasuredPoint>& list, const FitResult* fit) {
+FitCoverage report_coverage(const std::vector<MeasuredPoint>& list, const FitResult* fit, PointErrors errors) {
   FitCoverage out;
   std::vector<MixtureBeds> beds;
   double k = 1.0;
@@ -404,16 +410,26 @@ FitCoverage report_coverage(const std::vector<MeasuredPoint>& list, const FitRes
     }
   const std::vector<HeldOutScatter> rows = held_out_scatter(beds);
   SplitFitCoverage null_cov;
-  out.split = report_split_coverage(beds, fit, k, &null_cov);
+  out.split = report_split_coverage(beds, fit, k, errors, &null_cov);
   if (out.split) out.split_if_right = null_cov;
-  out.seed_groups = report_seed_groups(beds, fit, k);
+  out.seed_groups = report_seed_groups(beds, fit, k, errors);
   out.held_out = rows;
   if (rows.empty()) return out;
-  std::printf("    point errors against held-out beds (each bed left out of the error model in turn; mean z^2 is 1\n"
-              "    where sigma is right and stays inside the range shown 95 %% of the time):\n");
-  for (const HeldOutScatter& h : rows)
-    std::printf("      c_l = %.3f  %zu beds  mean z^2 = %5.2f  [%.2f, %.2f]%s\n", h.c_l, h.beds, h.mean_z2, h.lo, h.hi,
-                h.within() ? "" : (h.mean_z2 > h.hi ? "  ABOVE: sigma too small here" : "  BELOW: sigma too large here"));
+  std::printf("    the pooled error scale against held-out beds (each bed left out of the scale in turn; mean z^2 is 1\n"
+              "    where one scale holds and stays inside the range shown 95 %% of the time):\n");
+  for (const HeldOutScatter& h : rows) {
+    // the mixture's point: whether its own replicas set its sigma (the floor of "pooled_or_own")
+    const MeasuredPoint* point = nullptr;
+    for (const MeasuredPoint& m : list)
+      if (m.usable() && m.large.n == h.beds && m.beds_l.c_l == h.c_l) point = &m;
+    const bool floored = errors == PointErrors::pooled_or_own && point && point->large.replica_backed() &&
+                         point->large.se_replica > point->large.se_pooled;
+    const char* verdict = h.within()            ? ""
+                          : h.mean_z2 < h.lo    ? "  BELOW: scatters less than the pool says (sigma conservative here)"
+                          : floored             ? "  ABOVE the pool: its own replicas set its sigma (the floor)"
+                                                : "  ABOVE: sigma too small here";
+    std::printf("      c_l = %.3f  %zu beds  mean z^2 = %5.2f  [%.2f, %.2f]%s\n", h.c_l, h.beds, h.mean_z2, h.lo, h.hi, verdict);
+  }
   return out;
 }
 
@@ -460,6 +476,7 @@ int run_calibration(const CalibrationRequest& o) {
   const std::vector<SweepPoint> pts = sweep_points(o.scene, dir);
   const std::int64_t jobs = o.jobs > 0 ? o.jobs : scene.integer("calibrate.jobs");
   const std::int64_t threads = scene.integer("calibrate.threads_per_point");
+  const PointErrors errors = point_errors_from_name(scene.string("calibrate.point_errors"));
   std::printf("segflow calibrate: %s, %zu DEM runs (%lld bed(s) per mixture), %lld at once, %lld thread(s) each\n",
               o.scene.scene_path.c_str(), pts.size(), static_cast<long long>(scene.integer("calibrate.replicas")),
               static_cast<long long>(jobs), static_cast<long long>(threads));
@@ -544,9 +561,10 @@ int run_calibration(const CalibrationRequest& o) {
   if (failed_quality > 0)
     std::printf("\n  WARNING: %zu run(s) fail their quality checks and are left out of their points (flags in "
                 "calibration.h5 /runs)\n", failed_quality);
-  const std::vector<MeasuredPoint> measured = measured_points(pts, runs);
+  const std::vector<MeasuredPoint> measured = measured_points(pts, runs, errors);
   std::map<double, std::vector<MeasuredPoint>> by_R;
-  std::printf("\n  points (mean of the replicas that passed; sigma = max(autocorrelation, pooled replica scale)):\n");
+  std::printf("\n  points (mean of the replicas that passed; sigma = max(autocorrelation, pooled replica scale%s)):\n",
+              errors == PointErrors::pooled_or_own ? ", own replicas" : "");
   for (const MeasuredPoint& m : measured) {
     by_R[m.size_ratio].push_back(m);
     if (!m.usable()) {
@@ -636,7 +654,7 @@ int run_calibration(const CalibrationRequest& o) {
     const FitResult* tanh_fit = nullptr;
     for (const FitResult& f : fits[R])
       if (f.closure.model() == Model::tanh && f.species == FitSpecies::large) tanh_fit = &f;
-    FitCoverage cov = report_coverage(list, tanh_fit);
+    FitCoverage cov = report_coverage(list, tanh_fit, errors);
     if (!cov.held_out.empty() || cov.split || !cov.seed_groups.empty()) coverage[R] = std::move(cov);
     if (R <= closures::builtin_model_max_R) {
       const auto b = closures::builtin_intruder_limits(R);

@@ -16,41 +16,28 @@ namespace segflow::calibrate {
 
 namespace {
 
-// The central 95 % range of F(d1, d2) (d2 = 0: the scale is not estimated, chi^2_d1 / d1).
-void f_range(double d1, double d2, double& lo, double& hi) {
-  if (d2 > 0.0) {
-    lo = closures::f_quantile(0.025, d1, d2);
-    hi = closures::f_quantile(0.975, d1, d2);
-  } else {
-    lo = closures::chi2_quantile(0.025, d1) / d1;
-    hi = closures::chi2_quantile(0.975, d1) / d1;
-  }
-}
-
-}  // namespace
-
-std::vector<HeldOutScatter> held_out_scatter(const std::vector<MixtureBeds>& mixtures) {
-  for (const MixtureBeds& m : mixtures) {
+void check_beds(const std::vector<MixtureBeds>& mixtures) {
+  for (const MixtureBeds& m : mixtures)
     if (m.F.size() != m.se.size())
       throw std::invalid_argument("held_out_scatter: a mixture at c_l = " + std::to_string(m.c_l) + " has " +
                                   std::to_string(m.F.size()) + " means but " + std::to_string(m.se.size()) + " errors");
-  }
+}
+
+// The held-out mean z^2 of every mixture that has a row (NaN for the others), as the header defines it.
+std::vector<double> held_out_mean_z2(const std::vector<MixtureBeds>& mixtures) {
   std::vector<ReplicaStats> full;
   for (const MixtureBeds& m : mixtures) full.push_back(combine_replicas(m.F, m.se));
-  std::vector<HeldOutScatter> rows;
+  std::vector<double> out(mixtures.size(), NAN);
   for (std::size_t p = 0; p < mixtures.size(); ++p) {
     const MixtureBeds& m = mixtures[p];
     const std::size_t n = m.F.size();
     if (n < 2) continue;
-    double nu_other = 0.0;
-    for (std::size_t q = 0; q < mixtures.size(); ++q)
-      if (q != p && mixtures[q].F.size() >= 2) nu_other += static_cast<double>(mixtures[q].F.size() - 1);
-    // with no other mixture the scale comes from this mixture's own other beds, and the mean z^2
-    // no longer follows F(n - 1, nu_other): there is nothing independent to hold it against
-    if (nu_other == 0.0) continue;
-    HeldOutScatter row;
-    row.c_l = m.c_l;
-    row.beds = n;
+    bool other = false;
+    for (std::size_t q = 0; q < mixtures.size(); ++q) other = other || (q != p && mixtures[q].F.size() >= 2);
+    // with no other mixture the scale comes from this mixture's own other beds: there is nothing
+    // independent to hold the bed against
+    if (!other) continue;
+    double z2 = 0.0;
     for (std::size_t j = 0; j < n; ++j) {
       std::vector<double> F, se;
       for (std::size_t i = 0; i < n; ++i)
@@ -61,12 +48,58 @@ std::vector<HeldOutScatter> held_out_scatter(const std::vector<MixtureBeds>& mix
       ReplicaStats rest = combine_replicas(F, se);
       std::vector<const ReplicaStats*> all;
       for (std::size_t q = 0; q < mixtures.size(); ++q) all.push_back(q == p ? &rest : &full[q]);
-      const double k = pooled_error_scale(all).k;
-      const double var = k * k * (m.se[j] * m.se[j] + rest.se_autocorr * rest.se_autocorr);
+      const double sigma_bed = pooled_error_scale(all, PointErrors::pooled).k * rms_error(se);
+      if (!(sigma_bed > 0.0)) {  // runs without an error of their own predict nothing
+        z2 = NAN;
+        break;
+      }
       const double d = m.F[j] - rest.mean;
-      row.mean_z2 += d * d / var / static_cast<double>(n);
+      z2 += d * d / (sigma_bed * sigma_bed * (1.0 + 1.0 / static_cast<double>(n - 1))) / static_cast<double>(n);
     }
-    f_range(static_cast<double>(n - 1), nu_other, row.lo, row.hi);
+    out[p] = z2;
+  }
+  return out;
+}
+
+// The p-quantile of sorted values (linear between order statistics).
+double quantile_sorted(const std::vector<double>& v, double p) {
+  const double at = p * static_cast<double>(v.size() - 1);
+  const std::size_t i = static_cast<std::size_t>(at);
+  if (i + 1 >= v.size()) return v.back();
+  return v[i] + (at - static_cast<double>(i)) * (v[i + 1] - v[i]);
+}
+
+}  // namespace
+
+std::vector<HeldOutScatter> held_out_scatter(const std::vector<MixtureBeds>& mixtures, int sims, std::uint64_t seed) {
+  check_beds(mixtures);
+  if (sims < 40) throw std::invalid_argument("held_out_scatter: at least 40 Monte Carlo pools for a 95 % range");
+  const std::vector<double> measured = held_out_mean_z2(mixtures);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  std::vector<std::vector<double>> null(mixtures.size());
+  std::vector<MixtureBeds> synthetic = mixtures;
+  for (int t = 0; t < sims; ++t) {
+    for (MixtureBeds& m : synthetic) {
+      const double sigma = rms_error(m.se);  // one scale for every mixture (z does not depend on its value)
+      for (double& x : m.F) x = sigma * n01(rng);
+    }
+    const std::vector<double> z2 = held_out_mean_z2(synthetic);
+    for (std::size_t p = 0; p < z2.size(); ++p)
+      if (std::isfinite(z2[p])) null[p].push_back(z2[p]);
+  }
+  std::vector<HeldOutScatter> rows;
+  for (std::size_t p = 0; p < mixtures.size(); ++p) {
+    if (!std::isfinite(measured[p])) continue;
+    std::vector<double>& v = null[p];
+    if (v.empty()) continue;
+    std::sort(v.begin(), v.end());
+    HeldOutScatter row;
+    row.c_l = mixtures[p].c_l;
+    row.beds = mixtures[p].F.size();
+    row.mean_z2 = measured[p];
+    row.lo = quantile_sorted(v, 0.025);
+    row.hi = quantile_sorted(v, 0.975);
     rows.push_back(row);
   }
   return rows;
@@ -77,7 +110,7 @@ namespace {
 // One calibration of the beds that `member` marks (member[p][j]: bed j of mixture p), made as the
 // sweep makes it (replicas -> pooled scale -> fit).
 closures::FitResult fit_subset(const std::vector<MixtureBeds>& mixtures, const std::vector<std::vector<bool>>& member,
-                               closures::Model model) {
+                               closures::Model model, PointErrors errors) {
   std::vector<ReplicaStats> st;
   std::vector<double> c;
   for (std::size_t p = 0; p < mixtures.size(); ++p) {
@@ -98,7 +131,7 @@ closures::FitResult fit_subset(const std::vector<MixtureBeds>& mixtures, const s
   }
   std::vector<const ReplicaStats*> ptr;
   for (const ReplicaStats& r : st) ptr.push_back(&r);
-  const PooledScale scale = pooled_error_scale(ptr);
+  const PooledScale scale = pooled_error_scale(ptr, errors);
   std::vector<closures::ForcePoint> pts;
   for (std::size_t p = 0; p < st.size(); ++p) {
     apply_pooled_scale(st[p], scale);
@@ -163,8 +196,10 @@ SplitFitCoverage coverage_null(const std::vector<MixtureBeds>& mixtures, const c
   int pools = 0;
   for (int t = 0; t < sims; ++t) {
     std::vector<MixtureBeds> synthetic = mixtures;
-    for (MixtureBeds& m : synthetic)
-      for (std::size_t j = 0; j < m.F.size(); ++j) m.F[j] = truth.F_l(m.c_l) + k * m.se[j] * n01(rng);
+    for (MixtureBeds& m : synthetic) {
+      const double sigma = k * rms_error(m.se);  // the beds of a mixture scatter alike (calibrate/replicas.hpp)
+      for (double& x : m.F) x = truth.F_l(m.c_l) + sigma * n01(rng);
+    }
     const SplitFitCoverage c = procedure(synthetic, rng());
     if (c.splits == 0) continue;
     if (out.names.empty()) {
@@ -248,7 +283,7 @@ std::vector<std::vector<std::int64_t>> consecutive_groups(const std::vector<std:
 }  // namespace
 
 HalfFits fit_halves(const std::vector<MixtureBeds>& mixtures, const std::vector<std::vector<bool>>& half_a,
-                    closures::Model model) {
+                    closures::Model model, PointErrors errors) {
   if (half_a.size() != mixtures.size()) throw std::invalid_argument("fit_halves: one split per mixture needed");
   std::vector<std::vector<bool>> half_b = half_a;
   for (std::size_t p = 0; p < mixtures.size(); ++p) {
@@ -258,14 +293,14 @@ HalfFits fit_halves(const std::vector<MixtureBeds>& mixtures, const std::vector<
     half_b[p].flip();
   }
   HalfFits h;
-  h.a = fit_subset(mixtures, half_a, model);
-  h.b = fit_subset(mixtures, half_b, model);
+  h.a = fit_subset(mixtures, half_a, model, errors);
+  h.b = fit_subset(mixtures, half_b, model, errors);
   h.z = pair_z(h.a, h.b);
   return h;
 }
 
 SplitFitCoverage split_fit_coverage(const std::vector<MixtureBeds>& mixtures, closures::Model model, int splits,
-                                    std::uint64_t seed) {
+                                    std::uint64_t seed, PointErrors errors) {
   if (splits < 1) throw std::invalid_argument("split_fit_coverage needs at least one split");
   for (const MixtureBeds& m : mixtures)
     if (m.F.size() < 4)
@@ -284,7 +319,7 @@ SplitFitCoverage split_fit_coverage(const std::vector<MixtureBeds>& mixtures, cl
       half_a.push_back(a);
     }
     try {
-      const HalfFits h = fit_halves(mixtures, half_a, model);
+      const HalfFits h = fit_halves(mixtures, half_a, model, errors);
       tally.add(h.a.names, h.z);
     } catch (const std::invalid_argument&) {
       continue;  // a half the model cannot fit
@@ -294,9 +329,10 @@ SplitFitCoverage split_fit_coverage(const std::vector<MixtureBeds>& mixtures, cl
 }
 
 SplitFitCoverage split_fit_null(const std::vector<MixtureBeds>& mixtures, closures::Model model,
-                                const closures::Closure& truth, double k, int sims, int splits, std::uint64_t seed) {
+                                const closures::Closure& truth, double k, int sims, int splits, std::uint64_t seed,
+                                PointErrors errors) {
   return coverage_null(mixtures, truth, k, sims, seed, [&](const std::vector<MixtureBeds>& pool, std::uint64_t s) {
-    return split_fit_coverage(pool, model, splits, s);
+    return split_fit_coverage(pool, model, splits, s, errors);
   });
 }
 
@@ -339,7 +375,7 @@ std::vector<std::int64_t> pool_seeds(const std::vector<MixtureBeds>& mixtures) {
 }
 
 SeedGroupCoverage seed_group_coverage(const std::vector<MixtureBeds>& mixtures, closures::Model model, std::size_t group,
-                                      int random_partitions, std::uint64_t seed) {
+                                      int random_partitions, std::uint64_t seed, PointErrors errors) {
   if (group < 2)
     throw std::invalid_argument("seed_group_coverage: a calibration needs at least 2 seeds (one bed per mixture has "
                                 "no replica scale)");
@@ -364,7 +400,7 @@ SeedGroupCoverage seed_group_coverage(const std::vector<MixtureBeds>& mixtures, 
     }
     std::optional<closures::FitResult> f;
     try {
-      f = fit_subset(mixtures, member, model);
+      f = fit_subset(mixtures, member, model, errors);
     } catch (const std::invalid_argument&) {
       // a group without a bed at some mixture, or one the model cannot fit
     }
@@ -420,9 +456,9 @@ SeedGroupCoverage seed_group_coverage(const std::vector<MixtureBeds>& mixtures, 
 
 SplitFitCoverage seed_group_null(const std::vector<MixtureBeds>& mixtures, closures::Model model,
                                  const closures::Closure& truth, double k, std::size_t group, int sims,
-                                 int random_partitions, std::uint64_t seed) {
+                                 int random_partitions, std::uint64_t seed, PointErrors errors) {
   return coverage_null(mixtures, truth, k, sims, seed, [&](const std::vector<MixtureBeds>& pool, std::uint64_t s) {
-    return seed_group_coverage(pool, model, group, random_partitions, s).pairs;
+    return seed_group_coverage(pool, model, group, random_partitions, s, errors).pairs;
   });
 }
 

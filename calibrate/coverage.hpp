@@ -1,17 +1,21 @@
-// Whether the point errors cover what new beds show, checked on beds held out of the estimate.
+// Whether one pooled error scale (calibrate/replicas.hpp) predicts what new beds of every mixture
+// show, checked on beds held out of the estimate.
 //
-// Each bed j of each mixture is held out in turn; the error model (calibrate/replicas.hpp) is
-// estimated from everything else (the mixture's other beds and every other mixture of the fit),
-// and the held-out bed is compared with what that model predicts for it:
-//   z_j = (x_j - mean_-j) / sqrt(sigma_bed,j^2 + sigma_mean,-j^2)
-//   sigma_bed,j = k_-j se_j                                  (one bed: its own error times the scale)
-//   sigma_mean,-j = k_-j sqrt(sum_{i != j} se_i^2) / (n - 1)  (the other beds' mean)
-// with k_-j the pooled scale estimated without bed j. Where the model is right, the mean of
-// z_j^2 over a mixture's n beds is the ratio of its replicas' variance to the pooled one (for equal
-// se_j: x_j - mean_-j = n/(n-1) (x_j - mean), so the z_j share the replicas' sum of squares), an F
-// variable with n - 1 and nu_other = sum over the other mixtures of (n_q - 1) degrees of freedom;
-// its central 95 % range is what a correct model stays inside. (Summed over every mixture the
-// check would restate the pooling itself: it is made mixture by mixture.)
+// Each bed j of each mixture is held out in turn; the pooled scale is estimated from everything
+// else (the mixture's other beds and every other mixture of the fit), and the held-out bed is
+// compared with what that scale predicts for it:
+//   z_j = (x_j - mean_-j) / (k_-j rms_-j(se) sqrt(1 + 1/(n - 1)))
+// with k_-j the pooled scale estimated without bed j and rms_-j(se) the other beds' rms run error.
+// The prediction is the same for every bed of a mixture, as the point's sigma is: it rests on the
+// mixture's mean run variance, not on each bed's own error, and the beds of a mixture were measured
+// to scatter alike (calibrate/replicas.hpp, rms_error). Where one scale holds, the mean of z_j^2
+// over a mixture's beds is near 1; its central 95 % range is taken by Monte Carlo: `sims`
+// synthetic pools with the same mixtures, beds and run errors, every bed of mixture p drawn as
+// rms_p(se) N(0, 1) (one scale everywhere; z does not depend on its value), put through the same
+// procedure. A mixture above its range scatters more than the pool says: with calibrate.point_errors
+// = "pooled_or_own" its own replicas set its sigma there (their Student-t interval covers it); with
+// "pooled" its sigma is too small. (Summed over every mixture the check would restate the pooling
+// itself: it is made mixture by mixture.)
 #pragma once
 
 #include <cstddef>
@@ -19,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "calibrate/replicas.hpp"
 #include "closures/fit.hpp"
 
 namespace segflow::calibrate {
@@ -38,14 +43,16 @@ struct HeldOutScatter {
   double c_l = 0.0;
   std::size_t beds = 0;
   double mean_z2 = 0.0;     // held-out mean square z over the mixture's beds
-  double lo = 0.0, hi = 0.0;  // central 95 % range of F(n - 1, nu_other)
+  double lo = 0.0, hi = 0.0;  // central 95 % range where the model is right (Monte Carlo)
   bool within() const { return mean_z2 >= lo && mean_z2 <= hi; }
 };
 
 // One row per mixture with two or more beds while another mixture has replicas too (a mixture
 // alone has no independent scale to be held against; others are left out). Throws std::invalid_argument
 // for a mixture whose F and se differ in length or hold non-finite values.
-std::vector<HeldOutScatter> held_out_scatter(const std::vector<MixtureBeds>& mixtures);
+inline constexpr int kHeldOutSims = 2000;
+std::vector<HeldOutScatter> held_out_scatter(const std::vector<MixtureBeds>& mixtures, int sims = kHeldOutSims,
+                                             std::uint64_t seed = 1);
 
 
 // The fit's stated errors against disjoint halves of the same beds. Every mixture's beds are
@@ -67,7 +74,7 @@ struct SplitFitCoverage {
 // Needs every mixture to have at least four beds (two per half). Throws std::invalid_argument
 // otherwise, or for fewer than one split.
 SplitFitCoverage split_fit_coverage(const std::vector<MixtureBeds>& mixtures, closures::Model model, int splits,
-                                    std::uint64_t seed);
+                                    std::uint64_t seed, PointErrors errors);
 
 // What split_fit_coverage gives where the error model is right, for these mixtures: `sims`
 // synthetic pools with the same concentrations, beds and own errors, each bed drawn as
@@ -75,7 +82,8 @@ SplitFitCoverage split_fit_coverage(const std::vector<MixtureBeds>& mixtures, cl
 // above. The procedure's own rms z is not exactly 1 (the Birge factor and the Student-t factor
 // inflate the stated errors, a few-bed k is noisy): the measured rms z is read against this.
 SplitFitCoverage split_fit_null(const std::vector<MixtureBeds>& mixtures, closures::Model model,
-                                const closures::Closure& truth, double k, int sims, int splits, std::uint64_t seed);
+                                const closures::Closure& truth, double k, int sims, int splits, std::uint64_t seed,
+                                PointErrors errors);
 
 // The fit's stated errors against disjoint calibrations of `group` seeds each, as a user makes
 // them with `--set dem.seed=1`, `=4`, `=7`. The pool's seeds (every seed with a bed at some
@@ -101,7 +109,8 @@ struct SeedGroupCoverage {
 // Throws std::invalid_argument for a group below 2 seeds (one bed per mixture has no replica
 // scale), seeds that do not match the beds, or fewer than 2 groups' worth of seeds.
 SeedGroupCoverage seed_group_coverage(const std::vector<MixtureBeds>& mixtures, closures::Model model,
-                                      std::size_t group, int random_partitions, std::uint64_t seed);
+                                      std::size_t group, int random_partitions, std::uint64_t seed,
+                                      PointErrors errors);
 
 // Every seed that has a bed at some mixture, sorted.
 std::vector<std::int64_t> pool_seeds(const std::vector<MixtureBeds>& mixtures);
@@ -118,7 +127,7 @@ std::vector<std::vector<std::vector<std::int64_t>>> seed_partitions(const std::v
 // split_fit_null, the same seeds and beds, the same partitions).
 SplitFitCoverage seed_group_null(const std::vector<MixtureBeds>& mixtures, closures::Model model,
                                  const closures::Closure& truth, double k, std::size_t group, int sims,
-                                 int random_partitions, std::uint64_t seed);
+                                 int random_partitions, std::uint64_t seed, PointErrors errors);
 
 // The two halves' fit of one given split (half_a[p][j]: bed j of mixture p is in half A).
 struct HalfFits {
@@ -126,6 +135,6 @@ struct HalfFits {
   std::vector<double> z;  // per parameter
 };
 HalfFits fit_halves(const std::vector<MixtureBeds>& mixtures, const std::vector<std::vector<bool>>& half_a,
-                    closures::Model model);
+                    closures::Model model, PointErrors errors);
 
 }  // namespace segflow::calibrate

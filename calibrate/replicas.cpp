@@ -43,8 +43,15 @@ ReplicaStats combine_replicas(const std::vector<double>& means, const std::vecto
   return r;
 }
 
-PooledScale pooled_error_scale(const std::vector<const ReplicaStats*>& points) {
+PointErrors point_errors_from_name(const std::string& name) {
+  if (name == "pooled_or_own") return PointErrors::pooled_or_own;
+  if (name == "pooled") return PointErrors::pooled;
+  throw std::invalid_argument("point errors '" + name + "': allowed are pooled_or_own, pooled");
+}
+
+PooledScale pooled_error_scale(const std::vector<const ReplicaStats*>& points, PointErrors errors) {
   PooledScale s;
+  s.errors = errors;
   double sum = 0.0;
   for (const ReplicaStats* p : points) {
     if (!p || p->n < 2 || !(p->se_autocorr > 0.0)) continue;
@@ -62,7 +69,14 @@ void apply_pooled_scale(ReplicaStats& st, const PooledScale& s) {
   if (s.dof < 1 || st.n == 0) return;
   const double p = 0.5 * (1.0 + closures::one_sigma_coverage());
   st.se_pooled = closures::student_t_quantile(p, s.dof) * s.k * st.se_autocorr;
-  st.sigma = std::max(st.se_autocorr, st.se_pooled);
+  const bool own = s.errors == PointErrors::pooled_or_own && st.replica_backed();
+  st.sigma = std::max({st.se_autocorr, st.se_pooled, own ? st.se_replica : 0.0});
+}
+
+double rms_error(const std::vector<double>& se) {
+  double s = 0.0;
+  for (double e : se) s += e * e;
+  return se.empty() ? 0.0 : std::sqrt(s / static_cast<double>(se.size()));
 }
 
 }  // namespace segflow::calibrate

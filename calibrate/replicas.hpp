@@ -23,18 +23,24 @@
 // its own), and every mixture then gets
 //   se_pooled = t_nu k se_autocorr,p,     sigma = max(se_autocorr, se_pooled).
 // For one mixture se_pooled is its own se_replica exactly; over eight mixtures of two beds it
-// rests on eight degrees of freedom instead of one. The mixture's own se_replica is kept for
-// comparison but is not a weight: a weight estimated from one or two degrees of freedom moves the
-// fit from rerun to rerun. Measured on the main job's four beds at R = 2, fitted as two halves
-// (seeds 1-2 and 3-4): with sigma = max(se_autocorr, se_replica, se_pooled) the halves' F_l0
-// differ by 2.7 of their stated errors, with sigma = max(se_autocorr, se_pooled) by 1.4. Where k
-// differs between mixtures (there, c_l = 0.25 scatters 1.9 times its autocorrelation error while
-// large-rich mixtures scatter less than theirs), the fit's chi^2 sees it and scales the
-// parameter errors (closures/fit.hpp).
+// rests on eight degrees of freedom instead of one.
+//
+// The mixtures do not all share one k: in both nine-bed pools of the main job's scene (8 and
+// 12 d_l deep) c_l = 0.25 scatters about 1.45 times the pooled k (k = 2.0 against 1.32 and 1.39)
+// and the held-out check (calibrate/coverage.hpp) flags it in both. A mixture's own replicas are
+// therefore a floor under its error:
+//   sigma = max(se_autocorr, se_pooled, se_replica)      (calibrate.point_errors = "pooled_or_own")
+// instead of max(se_autocorr, se_pooled) ("pooled"). Where k is common the floor rarely binds (it only ever raises sigma); where a mixture scatters
+// more than the pool says, its own Student-t interval covers it at the nominal 68.3 %. A weight
+// taken from the mixture's own one or two degrees of freedom alone (no pooled term) moves the fit
+// from rerun to rerun (a mixture whose beds happen to agree gets a tiny sigma and pins the fit);
+// the floor cannot shrink a sigma below the pooled one, so that failure is not reintroduced.
+// How the fit's errors hold with it is measured by the seed-group check (docs/calibration.md).
 #pragma once
 
 #include <cmath>
 #include <cstddef>
+#include <string>
 #include <vector>
 
 namespace segflow::calibrate {
@@ -47,7 +53,8 @@ struct ReplicaStats {
   double se_replica = 0.0;      // t_{n-1} scatter / sqrt(n) (0 for n = 1)
   double se_pooled = NAN;       // t_nu k se_autocorr with the fit's pooled k (NaN: not pooled)
   double sigma = 0.0;           // the point's 1-sigma error: max(se_autocorr, se_replica) from
-                                // combine_replicas, max(se_autocorr, se_pooled) after apply_pooled_scale
+                                // combine_replicas, max(se_autocorr, se_pooled, se_replica) after
+                                // apply_pooled_scale
   bool replica_backed() const { return n >= 2; }
 };
 
@@ -60,13 +67,23 @@ ReplicaStats combine_replicas(const std::vector<double>& means, const std::vecto
 // k and nu of the mixtures given (those with n >= 2 and se_autocorr > 0 count; nu = 0: none did,
 // k = 1). k may come out below 1 (replicas that agree better than their own noise); sigma never
 // drops below se_autocorr.
+// How a mixture's sigma is formed from the pooled scale (calibrate.point_errors): the floor of its
+// own replicas (the default, above), or the pooled scale alone.
+enum class PointErrors { pooled_or_own, pooled };
+PointErrors point_errors_from_name(const std::string& name);  // "pooled_or_own" | "pooled"; throws otherwise
 struct PooledScale {
   double k = 1.0;
   int dof = 0;
   std::size_t mixtures = 0;
+  PointErrors errors = PointErrors::pooled_or_own;
 };
-PooledScale pooled_error_scale(const std::vector<const ReplicaStats*>& points);
+PooledScale pooled_error_scale(const std::vector<const ReplicaStats*>& points, PointErrors errors);
 // Sets se_pooled and sigma from the pooled scale (nothing changes when s.dof = 0).
 void apply_pooled_scale(ReplicaStats& st, const PooledScale& s);
+
+// sqrt(mean se_j^2): the run error of a typical bed of a mixture (0 for none). The beds of one
+// mixture scatter alike whatever their own error says (a bed's |x_j - mean| barely follows its
+// se_j: rank correlation 0.14-0.16 over the nine-bed pools; docs/calibration.md).
+double rms_error(const std::vector<double>& se);
 
 }  // namespace segflow::calibrate

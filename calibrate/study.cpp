@@ -228,16 +228,16 @@ struct FormLimit {
 };
 
 // A row's sigma with the error scale pooled over every row of the study.
-double pooled_sigma(const std::vector<Row>& rows, const Row& r) {
+double pooled_sigma(const std::vector<Row>& rows, const Row& r, PointErrors errors) {
   std::vector<const ReplicaStats*> all;
   for (const Row& q : rows)
     if (!q.failed) all.push_back(&q.stats);
   ReplicaStats st = r.stats;
-  apply_pooled_scale(st, pooled_error_scale(all));
+  apply_pooled_scale(st, pooled_error_scale(all, errors));
   return st.sigma;
 }
 
-std::vector<FormLimit> form_limits(const std::vector<Row>& rows) {
+std::vector<FormLimit> form_limits(const std::vector<Row>& rows, PointErrors errors) {
   std::vector<FormLimit> out;
   for (const char* form : {"gain", "mass-scaled"}) {
     std::vector<double> x, y, sig;
@@ -245,7 +245,7 @@ std::vector<FormLimit> form_limits(const std::vector<Row>& rows) {
       if (r.v.dimension == form && !r.failed && std::isfinite(r.F)) {
         x.push_back(r.v.value);
         y.push_back(r.F);
-        sig.push_back(pooled_sigma(rows, r));
+        sig.push_back(pooled_sigma(rows, r, errors));
       }
     try {
       out.push_back({form, extrapolate_to_zero(x, y, sig), x.size()});
@@ -533,7 +533,8 @@ int run_study(const std::string& kind, const io::SceneOptions& opt, std::int64_t
     if (&r == ref) r.bias = r.bias_err = 0.0;
   }
 
-  const std::vector<FormLimit> limits = kind == "stabilizer_limit" ? form_limits(rows) : std::vector<FormLimit>{};
+  const PointErrors errors = point_errors_from_name(scene.string("calibrate.point_errors"));
+  const std::vector<FormLimit> limits = kind == "stabilizer_limit" ? form_limits(rows, errors) : std::vector<FormLimit>{};
 
   std::printf("\n  %-20s %-34s %8s %7s %8s %8s %6s %8s %7s %8s %9s %7s %6s\n", "dimension", "setting", "F_hat_l", "+- sig",
               "autocorr", "replicas", "used", "bias", "+-", "wall s", "s @ 0.05", "Delta", "slope");
@@ -548,7 +549,7 @@ int run_study(const std::string& kind, const io::SceneOptions& opt, std::int64_t
                 f.limit.slope_error, f.limit.chi2, f.limit.dof, f.limit.p_value);
     for (const Row& r : rows)
       if (r.v.dimension == f.form && !r.failed)
-        std::printf("    %-34s  %+.2f sigma from the limit\n", r.v.setting.c_str(), f.limit.z_from_limit(r.F, pooled_sigma(rows, r)));
+        std::printf("    %-34s  %+.2f sigma from the limit\n", r.v.setting.c_str(), f.limit.z_from_limit(r.F, pooled_sigma(rows, r, errors)));
   }
   if (limits.size() == 2)
     std::printf("  the two forms' limits differ by %.2f combined sigma (both reach the no-stabilizer limit where they agree)\n",

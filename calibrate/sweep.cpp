@@ -164,7 +164,7 @@ std::optional<PointResult> read_point(const SweepPoint& p) {
 }
 
 std::vector<MeasuredPoint> measured_points(const std::vector<SweepPoint>& pts,
-                                           const std::vector<std::optional<PointResult>>& results) {
+                                           const std::vector<std::optional<PointResult>>& results, PointErrors errors) {
   std::vector<MeasuredPoint> out;
   for (std::size_t k = 0; k < pts.size(); ++k) {
     const SweepPoint& p = pts[k];
@@ -244,7 +244,7 @@ std::vector<MeasuredPoint> measured_points(const std::vector<SweepPoint>& pts,
       s.push_back(&m.small);
     }
   std::map<std::pair<double, double>, std::pair<PooledScale, PooledScale>> scale;
-  for (const auto& [key, lists] : fit) scale[key] = {pooled_error_scale(lists.first), pooled_error_scale(lists.second)};
+  for (const auto& [key, lists] : fit) scale[key] = {pooled_error_scale(lists.first, errors), pooled_error_scale(lists.second, errors)};
   for (MeasuredPoint& m : out) {
     const auto it = scale.find({m.size_ratio, m.shear_rate});
     if (it == scale.end()) continue;

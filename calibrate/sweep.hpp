@@ -86,9 +86,9 @@ struct MeasuredPoint {
 
 // Groups the runs (results[k] of pts[k]; nullopt: no result) by mixture, in sweep order, and sets
 // each mixture's sigma from the error scale pooled over the mixtures of its size ratio and shear
-// rate (calibrate/replicas.hpp).
+// rate, formed as `errors` says (calibrate/replicas.hpp).
 std::vector<MeasuredPoint> measured_points(const std::vector<SweepPoint>& pts,
-                                           const std::vector<std::optional<PointResult>>& results);
+                                           const std::vector<std::optional<PointResult>>& results, PointErrors errors);
 
 std::filesystem::path point_result_file(const SweepPoint& p);
 std::optional<PointResult> read_point(const SweepPoint& p);  // nullopt: not done (or unreadable)

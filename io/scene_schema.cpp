@@ -150,6 +150,8 @@ const Schema& scene_schema() {
       repeats_allowed(optional(real_list("calibrate.dilute_box", "d_l", "length, width, depth of the box for c_l < "
                                          "calibrate.dilute_below (replacing dem.box.length, width, depth there)", {},
                                          0.0, std::nullopt, true, false))),
+      choice("calibrate.point_errors", "a mixture's sigma: the pooled replica scale with the mixture's own replicas "
+             "as a floor, or the pooled scale alone (calibrate/replicas.hpp)", "pooled_or_own", {"pooled_or_own", "pooled"}),
       real("calibrate.study_concentration", "", "the mixture's c_l of segflow calibrate --study", 0.5, 0.0, 1.0, true, true),
       choice("calibrate.study_stabilizer_forms", "the stabilizer forms --study stabilizer and stabilizer_limit take: "
              "both, or one gain for every particle, or the mass-scaled relaxation time", "both",

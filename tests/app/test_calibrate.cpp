@@ -328,7 +328,7 @@ TEST_CASE("replicas: a point's sigma carries its runs' scatter, pooled over the 
     CHECK(sa[k] == Approx(std::sqrt(2.0) * 0.001 / 2.0));
     CHECK(sr[k] == Approx(own));
     CHECK(sp[k] == Approx(pooled));
-    CHECK(sigma[k] == Approx(pooled));
+    CHECK(sigma[k] == Approx(std::max(pooled, own)));  // the mixture's own replicas are a floor (calibrate.point_errors)
     CHECK(kk[k] == Approx(0.02 / sa[k]));
     CHECK(F[k] == Approx(truth.F_l(r.doubles("/points/c_l")[k])).margin(1e-12));  // the offsets cancel
   }

@@ -12,6 +12,7 @@
 #include "calibrate/replicas.hpp"
 
 using namespace segflow;
+using calibrate::PointErrors;
 
 namespace {
 
@@ -36,15 +37,15 @@ std::vector<calibrate::MixtureBeds> synthetic_sweep(std::mt19937_64& rng, const 
 
 }  // namespace
 
-TEST_CASE("held-out scatter: mean z^2 ~ 1 and inside its 95 % range ~95 % of the time when the model is right",
+TEST_CASE("held-out scatter: mean z^2 ~ 1 and inside its 95 % range ~95 % of the time when one scale holds",
           "[coverage]") {
   std::mt19937_64 rng(2027);
   const std::vector<double> k(8, 1.4);
   double z2 = 0.0;
   int inside = 0, rows = 0;
-  const int sweeps = 1500;
+  const int sweeps = 400;
   for (int t = 0; t < sweeps; ++t) {
-    const auto held = calibrate::held_out_scatter(synthetic_sweep(rng, k, 4));
+    const auto held = calibrate::held_out_scatter(synthetic_sweep(rng, k, 4), 400, rng());
     REQUIRE(held.size() == 8);
     for (const auto& h : held) {
       z2 += h.mean_z2;
@@ -65,9 +66,9 @@ TEST_CASE("held-out scatter: a mixture that scatters 3x the rest is flagged", "[
   std::vector<double> k(8, 1.0);
   k[2] = 3.0;
   int above = 0;
-  const int sweeps = 400;
+  const int sweeps = 200;
   for (int t = 0; t < sweeps; ++t) {
-    const auto held = calibrate::held_out_scatter(synthetic_sweep(rng, k, 6));
+    const auto held = calibrate::held_out_scatter(synthetic_sweep(rng, k, 6), 400, rng());
     above += held[2].mean_z2 > held[2].hi;
   }
   INFO("share of sweeps with c_l = " << 0.03 + 0.94 * 2 / 7 << " flagged: " << double(above) / sweeps);
@@ -106,7 +107,7 @@ TEST_CASE("split-half fit coverage: disjoint halves of synthetic tanh sweeps dif
     }
     mix.push_back(m);
   }
-  const auto cov = calibrate::split_fit_coverage(mix, closures::Model::tanh, 300, 5);
+  const auto cov = calibrate::split_fit_coverage(mix, closures::Model::tanh, 300, 5, PointErrors::pooled_or_own);
   REQUIRE(cov.splits > 250);
   REQUIRE(cov.names.size() == 2);
   INFO("rms z: " << cov.names[0] << " " << cov.rms_z[0] << ", " << cov.names[1] << " " << cov.rms_z[1]);
@@ -116,11 +117,11 @@ TEST_CASE("split-half fit coverage: disjoint halves of synthetic tanh sweeps dif
   }
   // one given split: the z are what the two fits say
   std::vector<std::vector<bool>> half(mix.size(), std::vector<bool>{true, true, true, false, false, false});
-  const auto h = calibrate::fit_halves(mix, half, closures::Model::tanh);
+  const auto h = calibrate::fit_halves(mix, half, closures::Model::tanh, PointErrors::pooled_or_own);
   CHECK(h.z[0] == Approx((h.a.values[0] - h.b.values[0]) / std::hypot(h.a.errors[0], h.b.errors[0])));
   mix[3].F.resize(3);
   mix[3].se.resize(3);
-  CHECK_THROWS_AS(calibrate::split_fit_coverage(mix, closures::Model::tanh, 10, 1), std::invalid_argument);
+  CHECK_THROWS_AS(calibrate::split_fit_coverage(mix, closures::Model::tanh, 10, 1, PointErrors::pooled_or_own), std::invalid_argument);
 }
 
 namespace {
@@ -198,7 +199,7 @@ TEST_CASE("seed groups: the partitions are every way of splitting the seeds, onc
           static_cast<double>(brute.size()));
     // the coverage check compares every pair of groups of every partition
     const auto pool = tanh_pool(rng, n, 1.0, 0.0);
-    const auto cov = calibrate::seed_group_coverage(pool, closures::Model::tanh, static_cast<std::size_t>(g), 10, 1);
+    const auto cov = calibrate::seed_group_coverage(pool, closures::Model::tanh, static_cast<std::size_t>(g), 10, 1, PointErrors::pooled_or_own);
     const int groups = n / g;
     CHECK(cov.all_partitions);
     CHECK(cov.partitions == static_cast<int>(brute.size()));
@@ -211,7 +212,7 @@ TEST_CASE("seed groups: a pool with too many partitions is sampled", "[coverage]
   const auto pool = tanh_pool(rng, 16, 1.0, 0.0);  // 16 seeds in fours: 2 627 625 partitions
   CHECK(calibrate::seed_partition_count(16, 4) > calibrate::kAllPartitions);
   CHECK_THROWS_AS(calibrate::seed_partitions(calibrate::pool_seeds(pool), 4), std::invalid_argument);
-  const auto cov = calibrate::seed_group_coverage(pool, closures::Model::tanh, 4, 40, 2);
+  const auto cov = calibrate::seed_group_coverage(pool, closures::Model::tanh, 4, 40, 2, PointErrors::pooled_or_own);
   CHECK_FALSE(cov.all_partitions);
   CHECK(cov.partitions == 40);
   CHECK(cov.pairs.splits == 40 * 6);
@@ -224,8 +225,8 @@ TEST_CASE("seed groups: right errors give the null's rms z, and seeds that read 
   // right errors: every bed scatters k = 1.5 times its own error, independently
   {
     const auto pool = tanh_pool(rng, 9, 1.5, 0.0);
-    const auto cov = calibrate::seed_group_coverage(pool, closures::Model::tanh, 3, 10, 2);
-    const auto null = calibrate::seed_group_null(pool, closures::Model::tanh, truth, 1.5, 3, 30, 10, 3);
+    const auto cov = calibrate::seed_group_coverage(pool, closures::Model::tanh, 3, 10, 2, PointErrors::pooled_or_own);
+    const auto null = calibrate::seed_group_null(pool, closures::Model::tanh, truth, 1.5, 3, 30, 10, 3, PointErrors::pooled_or_own);
     REQUIRE(cov.pairs.splits == 840);
     CHECK(cov.groups_not_fitted == 0);
     for (std::size_t q = 0; q < 2; ++q) {
@@ -241,9 +242,9 @@ TEST_CASE("seed groups: right errors give the null's rms z, and seeds that read 
   // groups that keep their seeds together, odd against even, differ by far more than their errors
   {
     const auto pool = tanh_pool(rng, 8, 1.0, 0.08);
-    const auto groups = calibrate::seed_group_coverage(pool, closures::Model::tanh, 4, 10, 4);
-    const auto halves = calibrate::split_fit_coverage(pool, closures::Model::tanh, 200, 9);
-    const auto null = calibrate::seed_group_null(pool, closures::Model::tanh, truth, 1.0, 4, 30, 10, 5);
+    const auto groups = calibrate::seed_group_coverage(pool, closures::Model::tanh, 4, 10, 4, PointErrors::pooled_or_own);
+    const auto halves = calibrate::split_fit_coverage(pool, closures::Model::tanh, 200, 9, PointErrors::pooled_or_own);
+    const auto null = calibrate::seed_group_null(pool, closures::Model::tanh, truth, 1.0, 4, 30, 10, 5, PointErrors::pooled_or_own);
     INFO("rms z of F_l0: seed groups " << groups.pairs.rms_z[0] << ", per-mixture halves " << halves.rms_z[0]
                                        << ", seed groups if right " << null.rms_z[0] << " +- " << null.rms_z_spread[0]);
     CHECK(groups.pairs.rms_z[0] > null.rms_z[0] + 3.0 * null.rms_z_spread[0]);
@@ -257,10 +258,10 @@ TEST_CASE("seed groups: right errors give the null's rms z, and seeds that read 
 TEST_CASE("seed groups refuse beds without seeds, groups of one seed and pools too small to split", "[coverage]") {
   std::mt19937_64 rng(3);
   auto pool = tanh_pool(rng, 6, 1.0, 0.0);
-  CHECK_THROWS_WITH(calibrate::seed_group_coverage(pool, closures::Model::tanh, 4, 10, 1),
+  CHECK_THROWS_WITH(calibrate::seed_group_coverage(pool, closures::Model::tanh, 4, 10, 1, PointErrors::pooled_or_own),
                     Catch::Contains("fewer than two groups"));
-  CHECK_THROWS_WITH(calibrate::seed_group_coverage(pool, closures::Model::tanh, 1, 10, 1),
+  CHECK_THROWS_WITH(calibrate::seed_group_coverage(pool, closures::Model::tanh, 1, 10, 1, PointErrors::pooled_or_own),
                     Catch::Contains("at least 2 seeds"));
   pool[2].seed.pop_back();
-  CHECK_THROWS_WITH(calibrate::seed_group_coverage(pool, closures::Model::tanh, 3, 10, 1), Catch::Contains("beds but"));
+  CHECK_THROWS_WITH(calibrate::seed_group_coverage(pool, closures::Model::tanh, 3, 10, 1, PointErrors::pooled_or_own), Catch::Contains("beds but"));
 }

@@ -125,7 +125,7 @@ PooledCoverage pooled_coverage(std::size_t mixtures, std::size_t beds, double k,
     }
     std::vector<const calibrate::ReplicaStats*> ptr;
     for (const auto& p : pts) ptr.push_back(&p);
-    const calibrate::PooledScale sc = calibrate::pooled_error_scale(ptr);
+    const calibrate::PooledScale sc = calibrate::pooled_error_scale(ptr, calibrate::PointErrors::pooled);
     k2 += sc.k * sc.k;
     for (auto& p : pts) {
       in_own += std::fabs(p.mean - 1.5) <= p.sigma;
@@ -145,18 +145,18 @@ TEST_CASE("pooled error scale: k from the replicas of every mixture, one mixture
   // two mixtures by hand: r_1 = s_1^2 / (n se_1^2)
   const auto a = calibrate::combine_replicas({1.0, 1.2}, {0.05, 0.05});  // s = 0.1414, se = 0.0354: r = 8
   const auto b = calibrate::combine_replicas({2.0, 2.0, 2.3}, {0.1, 0.1, 0.1});  // s = 0.1732, se = 0.0577: r = 3
-  const calibrate::PooledScale sc = calibrate::pooled_error_scale({&a, &b});
+  const calibrate::PooledScale sc = calibrate::pooled_error_scale({&a, &b}, calibrate::PointErrors::pooled);
   CHECK(sc.dof == 3);
   CHECK(sc.mixtures == 2);
   CHECK(sc.k == Approx(std::sqrt((1.0 * 8.0 + 2.0 * 3.0) / 3.0)));
   // a single mixture: the pooled error is its own replica error
   auto c = calibrate::combine_replicas({1.5, 1.7, 1.6}, {0.01, 0.02, 0.02});
-  const calibrate::PooledScale own = calibrate::pooled_error_scale({&c});
+  const calibrate::PooledScale own = calibrate::pooled_error_scale({&c}, calibrate::PointErrors::pooled);
   calibrate::apply_pooled_scale(c, own);
   CHECK(c.se_pooled == Approx(c.se_replica));
   // no replicas: nothing pooled, sigma stays the run's own
   auto one = calibrate::combine_replicas({1.6}, {0.04});
-  const calibrate::PooledScale none = calibrate::pooled_error_scale({&one});
+  const calibrate::PooledScale none = calibrate::pooled_error_scale({&one}, calibrate::PointErrors::pooled_or_own);
   CHECK(none.dof == 0);
   calibrate::apply_pooled_scale(one, none);
   CHECK(one.sigma == Approx(0.04));
@@ -173,5 +173,70 @@ TEST_CASE("pooled sigma covers the true mean ~68 % of the time with two beds, k_
     if (k > 1.0) CHECK(c.covered == Approx(0.683).margin(0.02));  // the floor at se_autocorr never binds
     else CHECK(c.covered >= 0.68);                                   // the floor adds coverage where k_hat < 1
     CHECK(c.covered <= 0.80);
+  }
+}
+
+TEST_CASE("own-replica floor: a mixture that scatters more than the pool keeps its own error", "[replicas]") {
+  // three mixtures of one scale and a fourth whose beds scatter far more
+  const auto quiet1 = calibrate::combine_replicas({1.00, 1.02, 0.98}, {0.02, 0.02, 0.02});
+  const auto quiet2 = calibrate::combine_replicas({2.00, 2.03, 1.97}, {0.03, 0.03, 0.03});
+  const auto quiet3 = calibrate::combine_replicas({3.00, 2.99, 3.01}, {0.01, 0.01, 0.01});
+  const auto loud = calibrate::combine_replicas({1.5, 1.8, 1.2}, {0.02, 0.02, 0.02});
+  const std::vector<const calibrate::ReplicaStats*> all{&quiet1, &quiet2, &quiet3, &loud};
+  for (calibrate::PointErrors e : {calibrate::PointErrors::pooled, calibrate::PointErrors::pooled_or_own}) {
+    const calibrate::PooledScale sc = calibrate::pooled_error_scale(all, e);
+    auto l = loud, q = quiet3;
+    calibrate::apply_pooled_scale(l, sc);
+    calibrate::apply_pooled_scale(q, sc);
+    REQUIRE(l.se_replica > l.se_pooled);  // the loud mixture's own replicas exceed the pool
+    REQUIRE(q.se_replica < q.se_pooled);
+    CHECK(q.sigma == Approx(q.se_pooled));  // the floor does not bind where the pool is larger
+    if (e == calibrate::PointErrors::pooled) CHECK(l.sigma == Approx(l.se_pooled));
+    else CHECK(l.sigma == Approx(l.se_replica));
+  }
+  CHECK(calibrate::point_errors_from_name("pooled") == calibrate::PointErrors::pooled);
+  CHECK_THROWS_WITH(calibrate::point_errors_from_name("own"), Catch::Contains("allowed are pooled_or_own, pooled"));
+}
+
+TEST_CASE("point errors on sweeps whose scatter depends on concentration: the own floor covers at every mixture",
+          "[replicas]") {
+  // eight mixtures whose true bed scatter is k_p times their run error: one scale at most
+  // mixtures, twice it at c_l = 0.25 (as the nine-bed pools measured, about 1.45 times there), half
+  // of it at the large-rich end; three and nine beds as the main job and its pools
+  const std::vector<double> k{1.4, 1.4, 2.8, 1.4, 1.4, 1.4, 0.7, 0.7};
+  std::mt19937_64 rng(41);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  for (std::size_t beds : {3u, 9u}) {
+    std::vector<int> in_pooled(k.size(), 0), in_own(k.size(), 0);
+    const int sweeps = 4000;
+    for (int t = 0; t < sweeps; ++t) {
+      std::vector<calibrate::ReplicaStats> pts;
+      for (std::size_t p = 0; p < k.size(); ++p) {
+        const double se = 0.05 * std::pow(0.1, static_cast<double>(p) / 7.0);
+        std::vector<double> m, s(beds, se);
+        for (std::size_t j = 0; j < beds; ++j) m.push_back(1.5 + k[p] * se * n01(rng));
+        pts.push_back(calibrate::combine_replicas(m, s));
+      }
+      std::vector<const calibrate::ReplicaStats*> ptr;
+      for (const auto& p : pts) ptr.push_back(&p);
+      for (calibrate::PointErrors e : {calibrate::PointErrors::pooled, calibrate::PointErrors::pooled_or_own}) {
+        const calibrate::PooledScale sc = calibrate::pooled_error_scale(ptr, e);
+        for (std::size_t p = 0; p < pts.size(); ++p) {
+          auto st = pts[p];
+          calibrate::apply_pooled_scale(st, sc);
+          (e == calibrate::PointErrors::pooled ? in_pooled : in_own)[p] += std::fabs(st.mean - 1.5) <= st.sigma;
+        }
+      }
+    }
+    for (std::size_t p = 0; p < k.size(); ++p) {
+      const double pooled = double(in_pooled[p]) / sweeps, own = double(in_own[p]) / sweeps;
+      INFO(beds << " beds, mixture " << p << " (k = " << k[p] << "): coverage pooled " << pooled << ", pooled_or_own "
+                << own);
+      // 0.683 nominal; 3 binomial errors of 4000 draws are 0.022
+      CHECK(own >= 0.683 - 0.022);
+      CHECK(own >= pooled);                        // the floor only ever raises sigma
+      if (k[p] == 1.4) CHECK(own <= 0.85);         // where the pool is right: conservative, not unbounded
+      if (k[p] > 2.0) CHECK(pooled < 0.60);        // the pooled scale alone under-covers the loud mixture
+    }
   }
 }
