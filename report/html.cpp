@@ -146,6 +146,46 @@ std::string first_difference(const Inputs& in, const std::string& a, const std::
   return "";
 }
 
+// Each calibration's point errors against beds held out of its pooled scale (calibrate/coverage.hpp),
+// mixture by mixture, with what sets the point's sigma: the pooled scale, or the mixture's own
+// replicas where they exceed it (the floor of calibrate.point_errors = "pooled_or_own").
+void held_out_table(std::ostringstream& o, const Inputs& in) {
+  bool any = false;
+  for (const Calibration& cal : in.calibrations)
+    for (const Calibration::HeldOut& h : cal.held_out) {
+      if (h.c_l.empty()) continue;
+      if (!any)
+        o << "<h3>Point errors against held-out beds</h3>\n<p>Each bed left out of the pooled error scale in turn "
+             "and compared with what the scale predicts for a new bed of its mixture: mean z² is 1 where one scale "
+             "holds, inside the 95 % range shown where it does (Monte Carlo of the same procedure). A mixture above "
+             "its range scatters more than the pool says; its point then carries its own replicas' error if the "
+             "calibration floors it (calibrate.point_errors = pooled_or_own), and is too small otherwise.</p>\n";
+      any = true;
+      o << "<table><tr><th>dataset</th><th>R</th><th>c_l</th><th>beds</th><th>mean z²</th><th>95 % range</th>"
+           "<th>verdict</th><th>the point's σ</th></tr>\n";
+      for (std::size_t k = 0; k < h.c_l.size(); ++k) {
+        // the mixture's point: same size ratio, nearest c_l
+        std::size_t at = cal.c_l.size();
+        for (std::size_t q = 0; q < cal.c_l.size(); ++q)
+          if (std::fabs(cal.size_ratio[q] - h.R) < 1e-9 &&
+              (at == cal.c_l.size() || std::fabs(cal.c_l[q] - h.c_l[k]) < std::fabs(cal.c_l[at] - h.c_l[k])))
+            at = q;
+        std::string source = "";
+        if (at < cal.c_l.size() && at < cal.sigma_pooled_l.size() && std::isfinite(cal.sigma_pooled_l[at]))
+          source = cal.sigma_l[at] > cal.sigma_pooled_l[at] * (1.0 + 1e-9) ? "own replicas" : "pooled scale";
+        const bool above = h.mean_z2[k] > h.hi[k], below = h.mean_z2[k] < h.lo[k];
+        const std::string verdict = above   ? (source == "own replicas" ? "above: floored by its own replicas"
+                                                                        : "above: σ too small")
+                                    : below ? "below: σ conservative"
+                                            : "inside";
+        o << "<tr>" << cell(cal.file) << cell(num(h.R), true) << cell(num(h.c_l[k], "%.3f"), true)
+          << cell(std::to_string(h.beds[k]), true) << cell(num(h.mean_z2[k], "%.2f"), true)
+          << cell(num(h.lo[k], "%.2f") + " – " + num(h.hi[k], "%.2f"), true) << cell(verdict) << cell(source) << "</tr>\n";
+      }
+      o << "</table>\n";
+    }
+}
+
 // Calibrations of one size ratio set side by side (a rerun beside the shipped dataset, or two
 // disjoint sets of beds): each tanh fit's limits and critical concentrations, and every later row's
 // difference from the first in combined standard errors, z = (a - b) / sqrt(sigma_a^2 + sigma_b^2).
@@ -216,8 +256,10 @@ void section_forces(std::ostringstream& o, const PageInputs& p) {
     } else {
       const bool replicas = std::any_of(pan.points.begin(), pan.points.end(), [](const MeasuredPoint& m) { return m.replicas > 0; });
       if (replicas)
-        o << "<p>σ_l is the larger of the runs' own (autocorrelation) error and the replicas' scatter (Student-t "
-             "scaled to 68 % coverage); both are shown. A point of one run has only its own estimate.</p>\n";
+        o << "<p>σ_l is the largest of the runs' own (autocorrelation) error, the replicas' scatter pooled over the "
+             "fit's mixtures and, where the calibration floors it, the mixture's own replicas' scatter (each "
+             "Student-t scaled to 68 % coverage); the first and the last are shown. A point of one run has only its "
+             "own estimate.</p>\n";
       o << "<table><tr><th>dataset</th><th>c_l</th><th>F̂_l</th><th>σ_l</th>"
         << (replicas ? "<th>σ_l autocorr.</th><th>σ_l replicas</th><th>runs used</th>" : "")
         << "<th>block std_l</th><th>F̂_s</th><th>σ_s</th><th>wall time [s]</th><th>quality</th></tr>\n";
@@ -260,6 +302,7 @@ void section_forces(std::ostringstream& o, const PageInputs& p) {
     }
   if (any) o << "</table>\n";
   fit_agreement_table(o, *p.inputs);
+  held_out_table(o, *p.inputs);
   if (any)
     o << "<p>The virtual spring is internal (N_l F_res,l + N_s F_res,s = 0 at every sample), so the "
          "small-species force of a run is a linear transform of its large-species force: fits to small-species "

@@ -72,6 +72,24 @@ Calibration read_calibration(const io::H5Reader& r, const std::string& file) {
     c.replicas_used = r.integers("/points/replicas_used");
     require_same_length(file, "/points", c.c_l.size(), c.sigma_autocorr_l, c.sigma_replica_l, c.replicas, c.replicas_used);
   }
+  if (r.exists("/points/sigma_pooled_l")) {
+    c.sigma_pooled_l = r.doubles("/points/sigma_pooled_l");
+    require_same_length(file, "/points", c.c_l.size(), c.sigma_pooled_l);
+  }
+  if (r.exists("/coverage"))
+    for (const std::string& rg : r.children("/coverage")) {
+      const std::string g = "/coverage/" + rg;
+      if (rg.size() < 2 || rg[0] != 'R' || !r.exists(g + "/mean_z2_l")) continue;
+      Calibration::HeldOut h;
+      h.R = std::strtod(rg.c_str() + 1, nullptr);
+      h.c_l = r.doubles(g + "/c_l");
+      h.beds = r.integers(g + "/beds");
+      h.mean_z2 = r.doubles(g + "/mean_z2_l");
+      h.lo = r.doubles(g + "/range_lo");
+      h.hi = r.doubles(g + "/range_hi");
+      require_same_length(file, g, h.c_l.size(), h.beds, h.mean_z2, h.lo, h.hi);
+      c.held_out.push_back(std::move(h));
+    }
   if (!r.exists("/fits")) return c;
   for (const std::string& rg : r.children("/fits")) {
     if (rg.size() < 2 || rg[0] != 'R') continue;

@@ -36,6 +36,15 @@ struct Calibration {
     std::int64_t points = 0;
   };
   std::vector<Fit> fits;
+  std::vector<double> sigma_pooled_l;  // the pooled scale's sigma behind sigma_l (empty: not recorded)
+  // /coverage/R<R>: the pooled error scale against held-out beds, one row per mixture
+  // (calibrate/coverage.hpp); empty in files without it
+  struct HeldOut {
+    double R = 0.0;
+    std::vector<double> c_l, mean_z2, lo, hi;
+    std::vector<std::int64_t> beds;
+  };
+  std::vector<HeldOut> held_out;
 };
 
 // fields_<closure>.h5 (segflow solve): one closure's concentration field over time.

@@ -287,3 +287,29 @@ TEST_CASE("the main job without the DEM runs every stage and ends in a report", 
   REQUIRE(fs::exists(fs::path(SEGFLOW_SOURCE_DIR) / "calibrate" / "data" / "calibration.h5"));
   CHECK(html.find("calibrate/data/calibration.h5") != std::string::npos);
 }
+
+TEST_CASE("report: each calibration's point errors against held-out beds, and what sets each point's sigma",
+          "[report]") {
+  // the nine-bed pool of the main job's scene: c_l = 0.25 scatters above the pooled scale and is
+  // floored by its own replicas; the other mixtures are inside their ranges
+  const fs::path pool = fs::path(SEGFLOW_SOURCE_DIR) / "calibrate" / "data" / "R2_depth12_seeds1-9" / "calibration.h5";
+  REQUIRE(fs::exists(pool));
+  const fs::path d = fresh_dir("report_held_out");
+  fs::copy_file(pool, d / "calibration.h5");
+  REQUIRE(run("report " + (d / "calibration.h5").string() + " -o " + (d / "r").string()) == 0);
+  const std::string html = slurp(d / "r" / "index.html");
+  const auto at = html.find("Point errors against held-out beds");
+  REQUIRE(at != std::string::npos);
+  const auto start = html.find("<table>", at);
+  const std::string table = html.substr(start, html.find("</table>", start) - start);
+  auto count = [&](const std::string& what) {
+    std::size_t n = 0;
+    for (auto p = table.find(what); p != std::string::npos; p = table.find(what, p + 1)) ++n;
+    return n;
+  };
+  CHECK(count("<tr>") == 9);  // the header and eight mixtures
+  CHECK(count("above: floored by its own replicas") == 1);
+  CHECK(count(">0.248<") == 1);
+  CHECK(count("inside") == 7);
+  fs::remove_all(d);
+}
