@@ -402,10 +402,12 @@ std::vector<SeedGroupCheck> report_seed_groups(const std::vector<MixtureBeds>& b
 FitCoverage report_coverage(const std::vector<MeasuredPoint>& list, const FitResult* fit, PointErrors errors) {
   FitCoverage out;
   std::vector<MixtureBeds> beds;
+  std::vector<const MeasuredPoint*> of_bed;  // the point each entry of beds belongs to
   double k = 1.0;
   for (const MeasuredPoint& m : list)
     if (m.usable() && m.large.n > 0) {
       beds.push_back(m.beds_l);
+      of_bed.push_back(&m);
       if (m.scale_l.dof > 0) k = m.scale_l.k;
     }
   const std::vector<HeldOutScatter> rows = held_out_scatter(beds);
@@ -418,12 +420,10 @@ FitCoverage report_coverage(const std::vector<MeasuredPoint>& list, const FitRes
   std::printf("    the pooled error scale against held-out beds (each bed left out of the scale in turn; mean z^2 is 1\n"
               "    where one scale holds and stays inside the range shown 95 %% of the time):\n");
   for (const HeldOutScatter& h : rows) {
-    // the mixture's point: whether its own replicas set its sigma (the floor of "pooled_or_own")
-    const MeasuredPoint* point = nullptr;
-    for (const MeasuredPoint& m : list)
-      if (m.usable() && m.large.n == h.beds && m.beds_l.c_l == h.c_l) point = &m;
-    const bool floored = errors == PointErrors::pooled_or_own && point && point->large.replica_backed() &&
-                         point->large.se_replica > point->large.se_pooled;
+    // whether the mixture's own replicas set its sigma (the floor of "pooled_or_own")
+    const ReplicaStats& st = of_bed[h.mixture]->large;
+    const bool floored = errors == PointErrors::pooled_or_own && st.replica_backed() &&
+                         st.se_replica > st.se_pooled && st.se_replica >= st.se_autocorr;
     const char* verdict = h.within()            ? ""
                           : h.mean_z2 < h.lo    ? "  BELOW: scatters less than the pool says (sigma conservative here)"
                           : floored             ? "  ABOVE the pool: its own replicas set its sigma (the floor)"

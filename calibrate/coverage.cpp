@@ -32,8 +32,9 @@ std::vector<double> held_out_mean_z2(const std::vector<MixtureBeds>& mixtures) {
     const MixtureBeds& m = mixtures[p];
     const std::size_t n = m.F.size();
     if (n < 2) continue;
-    bool other = false;
-    for (std::size_t q = 0; q < mixtures.size(); ++q) other = other || (q != p && mixtures[q].F.size() >= 2);
+    bool other = false;  // another mixture with replicas and errors of its own, to scale against
+    for (std::size_t q = 0; q < mixtures.size(); ++q)
+      other = other || (q != p && mixtures[q].F.size() >= 2 && rms_error(mixtures[q].se) > 0.0);
     // with no other mixture the scale comes from this mixture's own other beds: there is nothing
     // independent to hold the bed against
     if (!other) continue;
@@ -95,6 +96,7 @@ std::vector<HeldOutScatter> held_out_scatter(const std::vector<MixtureBeds>& mix
     if (v.empty()) continue;
     std::sort(v.begin(), v.end());
     HeldOutScatter row;
+    row.mixture = p;
     row.c_l = mixtures[p].c_l;
     row.beds = mixtures[p].F.size();
     row.mean_z2 = measured[p];
@@ -183,9 +185,9 @@ class ZTally {
   int n_ = 0;
 };
 
-// What a coverage procedure gives on `sims` synthetic pools drawn from `truth` with every bed
-// scattering k times its own error: its rms z pooled over all comparisons, and its spread
-// between pools.
+// What a coverage procedure gives on `sims` synthetic pools drawn from `truth` with every bed of a
+// mixture scattering k times the mixture's rms run error: its rms z pooled over all comparisons,
+// and its spread between pools.
 template <class Procedure>
 SplitFitCoverage coverage_null(const std::vector<MixtureBeds>& mixtures, const closures::Closure& truth, double k,
                                int sims, std::uint64_t seed, Procedure procedure) {

@@ -40,6 +40,7 @@ struct MixtureBeds {
 };
 
 struct HeldOutScatter {
+  std::size_t mixture = 0;  // its index in the mixtures given
   double c_l = 0.0;
   std::size_t beds = 0;
   double mean_z2 = 0.0;     // held-out mean square z over the mixture's beds
@@ -47,10 +48,10 @@ struct HeldOutScatter {
   bool within() const { return mean_z2 >= lo && mean_z2 <= hi; }
 };
 
+inline constexpr int kHeldOutSims = 2000;
 // One row per mixture with two or more beds while another mixture has replicas too (a mixture
 // alone has no independent scale to be held against; others are left out). Throws std::invalid_argument
-// for a mixture whose F and se differ in length or hold non-finite values.
-inline constexpr int kHeldOutSims = 2000;
+// for a mixture whose F and se differ in length or hold non-finite values, or for sims < 40.
 std::vector<HeldOutScatter> held_out_scatter(const std::vector<MixtureBeds>& mixtures, int sims = kHeldOutSims,
                                              std::uint64_t seed = 1);
 
@@ -77,10 +78,11 @@ SplitFitCoverage split_fit_coverage(const std::vector<MixtureBeds>& mixtures, cl
                                     std::uint64_t seed, PointErrors errors);
 
 // What split_fit_coverage gives where the error model is right, for these mixtures: `sims`
-// synthetic pools with the same concentrations, beds and own errors, each bed drawn as
-// truth.F_l(c) + k se_j N(0, 1) (k: the pooled scale the measured pool found), each split as
-// above. The procedure's own rms z is not exactly 1 (the Birge factor and the Student-t factor
-// inflate the stated errors, a few-bed k is noisy): the measured rms z is read against this.
+// synthetic pools with the same concentrations, beds and own errors, each bed of a mixture drawn
+// as truth.F_l(c) + k rms(se) N(0, 1) (k: the pooled scale the measured pool found; rms(se) the
+// mixture's rms run error, calibrate/replicas.hpp), each split as above. The procedure's own rms
+// z is not exactly 1 (the Birge factor, the Student-t factors and the own-replica floor inflate
+// the stated errors, a few-bed k is noisy): the measured rms z is read against this.
 SplitFitCoverage split_fit_null(const std::vector<MixtureBeds>& mixtures, closures::Model model,
                                 const closures::Closure& truth, double k, int sims, int splits, std::uint64_t seed,
                                 PointErrors errors);

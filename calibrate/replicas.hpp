@@ -25,17 +25,16 @@
 // For one mixture se_pooled is its own se_replica exactly; over eight mixtures of two beds it
 // rests on eight degrees of freedom instead of one.
 //
-// The mixtures do not all share one k: in both nine-bed pools of the main job's scene (8 and
-// 12 d_l deep) c_l = 0.25 scatters about 1.45 times the pooled k (k = 2.0 against 1.32 and 1.39)
-// and the held-out check (calibrate/coverage.hpp) flags it in both. A mixture's own replicas are
-// therefore a floor under its error:
+// The mixtures need not share one k (docs/calibration.md measures where they do not: the
+// held-out check, calibrate/coverage.hpp). So by default a mixture's own replicas are a floor:
 //   sigma = max(se_autocorr, se_pooled, se_replica)      (calibrate.point_errors = "pooled_or_own")
-// instead of max(se_autocorr, se_pooled) ("pooled"). Where k is common the floor rarely binds (it only ever raises sigma); where a mixture scatters
-// more than the pool says, its own Student-t interval covers it at the nominal 68.3 %. A weight
-// taken from the mixture's own one or two degrees of freedom alone (no pooled term) moves the fit
-// from rerun to rerun (a mixture whose beds happen to agree gets a tiny sigma and pins the fit);
-// the floor cannot shrink a sigma below the pooled one, so that failure is not reintroduced.
-// How the fit's errors hold with it is measured by the seed-group check (docs/calibration.md).
+// instead of max(se_autocorr, se_pooled)                   ("pooled").
+// Where a mixture scatters more than the pool says, its own Student-t interval still covers it
+// at the nominal 68.3 %; where k is common the floor binds in about half the mixtures (by chance
+// its own s exceeds the pooled estimate) and makes sigma conservative: by a third with three beds,
+// by a tenth with nine (scripts/point_error_coverage.py). Its own one or two degrees of freedom
+// make those weights noisy; what that does to the fit's errors is measured by the split and
+// seed-group checks against their nulls, which use the same rule.
 #pragma once
 
 #include <cmath>
@@ -64,13 +63,14 @@ double replica_t_factor(std::size_t n);
 // Throws std::invalid_argument for no runs, sizes that differ, or non-finite or negative errors.
 ReplicaStats combine_replicas(const std::vector<double>& means, const std::vector<double>& autocorr_se);
 
-// k and nu of the mixtures given (those with n >= 2 and se_autocorr > 0 count; nu = 0: none did,
-// k = 1). k may come out below 1 (replicas that agree better than their own noise); sigma never
-// drops below se_autocorr.
 // How a mixture's sigma is formed from the pooled scale (calibrate.point_errors): the floor of its
 // own replicas (the default, above), or the pooled scale alone.
 enum class PointErrors { pooled_or_own, pooled };
 PointErrors point_errors_from_name(const std::string& name);  // "pooled_or_own" | "pooled"; throws otherwise
+
+// k and nu of the mixtures given (those with n >= 2 and se_autocorr > 0 count; nu = 0: none did,
+// k = 1). k may come out below 1 (replicas that agree better than their own noise); sigma never
+// drops below se_autocorr.
 struct PooledScale {
   double k = 1.0;
   int dof = 0;
@@ -81,9 +81,10 @@ PooledScale pooled_error_scale(const std::vector<const ReplicaStats*>& points, P
 // Sets se_pooled and sigma from the pooled scale (nothing changes when s.dof = 0).
 void apply_pooled_scale(ReplicaStats& st, const PooledScale& s);
 
-// sqrt(mean se_j^2): the run error of a typical bed of a mixture (0 for none). The beds of one
-// mixture scatter alike whatever their own error says (a bed's |x_j - mean| barely follows its
-// se_j: rank correlation 0.14-0.16 over the nine-bed pools; docs/calibration.md).
+// sqrt(mean se_j^2): the run error of a typical bed of a mixture (0 for none). The held-out check
+// predicts every bed of a mixture from it, as the point's sigma does, rather than from each bed's
+// own error (which, measured, barely predicts how far the bed sits from the others:
+// docs/calibration.md).
 double rms_error(const std::vector<double>& se);
 
 }  // namespace segflow::calibrate

@@ -189,11 +189,13 @@ std::vector<Variant> stabilizer_variants(const io::Scene& s) {
   std::vector<Variant> v;
   if (takes_form(s, "gain")) add_gain_rows(v, Ks, {0.25, 0.5, 1.0, 2.0, 4.0, 16.0});
   if (takes_form(s, "mass-scaled"))
-  for (double f : {1.0, 4.0, 16.0}) {
-    const double tau = m_l / (Ks * f);
-    v.push_back({"mass-scaled", "tau_s = " + g6(tau * 1e3) + " ms (K_s x " + g6(f) + " on a large sphere)", tau,
-                 {"dem.shear_stabilizer.relaxation_time=" + g6(tau)}, false});
-  }
+    for (double f : {1.0, 4.0, 16.0}) {
+      const double tau = m_l / (Ks * f);
+      v.push_back({"mass-scaled", "tau_s = " + g6(tau * 1e3) + " ms (K_s x " + g6(f) + " on a large sphere)", tau,
+                   {"dem.shear_stabilizer.relaxation_time=" + g6(tau)}, false});
+    }
+  // without the gain rows the reference is the mass-scaled row of the scene's pull
+  if (!v.empty() && !takes_form(s, "gain")) v.front().reference = true;
   return v;
 }
 
@@ -213,14 +215,17 @@ std::vector<Variant> stabilizer_limit_variants(const io::Scene& s) {
   std::vector<Variant> v;
   if (takes_form(s, "gain")) add_gain_rows(v, Ks, {1.0, 0.5, 0.25, 0.1});
   if (takes_form(s, "mass-scaled"))
-  for (double f : {1.0, 2.0, 10.0})
-    v.push_back({"mass-scaled", "tau_s = " + g6(tau0 * f * 1e3) + " ms (m_l / tau_s = " + g6(m_l / (tau0 * f)) + ")",
-                 m_l / (tau0 * f), {"dem.shear_stabilizer.relaxation_time=" + g3(tau0 * f)}, false});
+    for (double f : {1.0, 2.0, 10.0})
+      v.push_back({"mass-scaled", "tau_s = " + g6(tau0 * f * 1e3) + " ms (m_l / tau_s = " + g6(m_l / (tau0 * f)) + ")",
+                   m_l / (tau0 * f), {"dem.shear_stabilizer.relaxation_time=" + g3(tau0 * f)}, false});
+  // without the gain rows the reference is the mass-scaled row of the scene's pull
+  if (!v.empty() && !takes_form(s, "gain")) v.front().reference = true;
   return v;
 }
 
-// Each form's rows taken to zero pull, with the pooled error scale of all the study's rows as
-// their weights (calibrate/replicas.hpp; a row's own three replicas give too uncertain a weight).
+// Each form's rows taken to zero pull, with the error scale pooled over all the study's rows as
+// their weights, formed as calibrate.point_errors says (calibrate/replicas.hpp: a row's own few
+// replicas alone give too uncertain a weight; by default they are a floor under the pooled one).
 struct FormLimit {
   std::string form;
   ZeroLimit limit;

@@ -170,9 +170,16 @@ void held_out_table(std::ostringstream& o, const Inputs& in) {
           if (std::fabs(cal.size_ratio[q] - h.R) < 1e-9 &&
               (at == cal.c_l.size() || std::fabs(cal.c_l[q] - h.c_l[k]) < std::fabs(cal.c_l[at] - h.c_l[k])))
             at = q;
+        // which of its three errors the point's sigma is (the largest; calibrate/replicas.hpp)
         std::string source = "";
-        if (at < cal.c_l.size() && at < cal.sigma_pooled_l.size() && std::isfinite(cal.sigma_pooled_l[at]))
-          source = cal.sigma_l[at] > cal.sigma_pooled_l[at] * (1.0 + 1e-9) ? "own replicas" : "pooled scale";
+        if (at < cal.c_l.size() && at < cal.sigma_pooled_l.size() && at < cal.sigma_replica_l.size()) {
+          const double s = cal.sigma_l[at];
+          auto is = [s](double e) { return std::isfinite(e) && std::fabs(s - e) <= 1e-9 * s; };
+          source = is(cal.sigma_pooled_l[at])    ? "pooled scale"
+                   : is(cal.sigma_replica_l[at]) ? "own replicas"
+                   : is(cal.sigma_autocorr_l[at]) ? "the runs' own errors"
+                                                  : "";
+        }
         const bool above = h.mean_z2[k] > h.hi[k], below = h.mean_z2[k] < h.lo[k];
         const std::string verdict = above   ? (source == "own replicas" ? "above: floored by its own replicas"
                                                                         : "above: σ too small")
@@ -183,6 +190,9 @@ void held_out_table(std::ostringstream& o, const Inputs& in) {
           << cell(num(h.lo[k], "%.2f") + " – " + num(h.hi[k], "%.2f"), true) << cell(verdict) << cell(source) << "</tr>\n";
       }
       o << "</table>\n";
+      if (!h.monte_carlo_range)
+        o << "<p>" << html_escape(cal.file) << " was written before this check predicted a mixture's beds alike: "
+             "its z take each bed's own error and its range is F(n − 1, ν of the other mixtures).</p>\n";
     }
 }
 

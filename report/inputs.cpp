@@ -88,6 +88,8 @@ Calibration read_calibration(const io::H5Reader& r, const std::string& file) {
       h.lo = r.doubles(g + "/range_lo");
       h.hi = r.doubles(g + "/range_hi");
       require_same_length(file, g, h.c_l.size(), h.beds, h.mean_z2, h.lo, h.hi);
+      h.monte_carlo_range = r.has_attribute(g, "definition") &&
+                            r.attribute_string(g, "definition").find("Monte Carlo") != std::string::npos;
       c.held_out.push_back(std::move(h));
     }
   if (!r.exists("/fits")) return c;

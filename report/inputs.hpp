@@ -43,6 +43,7 @@ struct Calibration {
     double R = 0.0;
     std::vector<double> c_l, mean_z2, lo, hi;
     std::vector<std::int64_t> beds;
+    bool monte_carlo_range = false;  // false: an older file's F(n - 1, nu) range, each bed's own error its prediction
   };
   std::vector<HeldOut> held_out;
 };

@@ -5,9 +5,10 @@ Eight mixtures of `beds` beds each; every bed of mixture p scatters k_p times th
 run error for all beds: the beds of a mixture scatter alike). Each sweep gives every mixture
   pooled: sigma = t_nu k_hat se_autocorr                      (calibrate.point_errors = "pooled")
   floor:  sigma = max(t_nu k_hat se_autocorr, t_{n-1} s/sqrt(n))  ("pooled_or_own")
-and counts how often mean +- sigma covers the truth (68.3 % nominal), and sigma over the true
-error of the mean. The loud mixture scatters 1.43 times the others, as c_l = 0.25 did in the
-nine-bed pools of the main job's scene (k 2.0 against 1.4).
+and counts how often mean +- sigma covers the truth (68.3 % nominal), how often the floor binds, and
+sigma over the true error of the mean. The loud mixture scatters 1.6 times the others, as c_l = 0.25
+did in the nine-bed pools of the main job's scene (its k 2.0 against about 1.25 for the other seven
+mixtures pooled).
 
     /usr/bin/python3 scripts/point_error_coverage.py [--sweeps N]
 """
@@ -35,6 +36,7 @@ def run(beds, k, sweeps, rng):
     out = {}
     for name, sig in (("pooled", pooled), ("floor", floor)):
         out[name] = ((np.abs(mean) <= sig).mean(axis=0), (sig / true[None, :]).mean(axis=0))
+    out["binds"] = (own > pooled).mean()
     return out
 
 
@@ -46,8 +48,8 @@ def main():
     rng = np.random.default_rng(a.seed)
     print("eight mixtures, %d sweeps; coverage of mean +- sigma (nominal 0.683) and sigma / true" % a.sweeps)
     for beds in (3, 9):
-        loud = run(beds, [1.4, 1.4, 2.0, 1.4, 1.4, 1.4, 1.4, 1.4], a.sweeps, rng)
-        common = run(beds, [1.4] * 8, a.sweeps, rng)
+        loud = run(beds, [1.25, 1.25, 2.0, 1.25, 1.25, 1.25, 1.25, 1.25], a.sweeps, rng)
+        common = run(beds, [1.25] * 8, a.sweeps, rng)
         others = [0, 1, 3, 4, 5, 6, 7]
         for name in ("pooled", "floor"):
             cov, _ = loud[name]
@@ -55,6 +57,7 @@ def main():
             print("  %d beds, %-6s: loud mixture %.3f, the others %.3f-%.3f; one common scale: coverage %.3f, "
                   "sigma/true %.2f" % (beds, name, cov[2], cov[others].min(), cov[others].max(), ccov.mean(),
                                        ratio.mean()))
+        print("  %d beds: with one common scale the floor binds in %.0f %% of mixtures" % (beds, 100 * common["binds"]))
 
 
 if __name__ == "__main__":

@@ -433,7 +433,24 @@ TEST_CASE("the stabilizer study: every row's bias is against the scene's own gai
     REQUIRE(std::isfinite(F[k]));
     CHECK(bias[k] == Approx(F[k] - F[rk]).margin(1e-12));
   }
+  // one form only (calibrate.study_stabilizer_forms): the mass-scaled rows, the first of them (the
+  // scene's pull on a large sphere) the reference
+  const fs::path m = fresh_dir("study_stab_mass");
+  REQUIRE(run("calibrate " + kTiny + " --study stabilizer --jobs 2 -o " + m.string() +
+              " --set calibrate.replicas=1 --set dem.box.width=4 --set dem.shear_stabilizer.gain=0.02"
+              " --set calibrate.study_stabilizer_forms=mass-scaled") == 0);
+  io::H5Reader rm(m / "study_stabilizer" / "study_stabilizer.h5");
+  const auto mdim = rm.strings("/study/dimension");
+  const auto mref = rm.integers("/study/reference");
+  const auto mbias = rm.doubles("/study/bias");
+  REQUIRE(mdim.size() == 3);
+  CHECK(mref[0] == 1);
+  for (std::size_t k = 0; k < mdim.size(); ++k) {
+    CHECK(mdim[k] == "mass-scaled");
+    CHECK(std::isfinite(mbias[k]));
+  }
   fs::remove_all(d);
+  fs::remove_all(m);
 }
 
 TEST_CASE("the sweep's time-remaining estimate follows a simulated two-job schedule", "[calibrate]") {

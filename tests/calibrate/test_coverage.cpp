@@ -82,11 +82,23 @@ TEST_CASE("held-out scatter needs a second mixture to hold a bed against", "[cov
   CHECK(calibrate::held_out_scatter({sweep[0], sweep[1]}).size() == 2);
 }
 
-TEST_CASE("held-out scatter refuses mismatched input", "[coverage]") {
+TEST_CASE("held-out scatter refuses mismatched input and too few Monte Carlo pools, skips beds without errors",
+          "[coverage]") {
   calibrate::MixtureBeds bad;
   bad.F = {1.0, 2.0};
   bad.se = {0.1};
   CHECK_THROWS_AS(calibrate::held_out_scatter({bad}), std::invalid_argument);
+  std::mt19937_64 rng(13);
+  auto sweep = synthetic_sweep(rng, std::vector<double>(4, 1.0), 4);
+  CHECK_THROWS_AS(calibrate::held_out_scatter(sweep, 39, 1), std::invalid_argument);
+  // a mixture whose runs claim no error predicts nothing: no row for it, the others unchanged
+  for (double& e : sweep[1].se) e = 0.0;
+  const auto held = calibrate::held_out_scatter(sweep, 200, 1);
+  REQUIRE(held.size() == 3);
+  for (const auto& h : held) {
+    CHECK(h.mixture != 1);
+    CHECK(std::isfinite(h.mean_z2));
+  }
 }
 
 TEST_CASE("split-half fit coverage: disjoint halves of synthetic tanh sweeps differ by their stated errors",

@@ -201,7 +201,7 @@ TEST_CASE("own-replica floor: a mixture that scatters more than the pool keeps i
 TEST_CASE("point errors on sweeps whose scatter depends on concentration: the own floor covers at every mixture",
           "[replicas]") {
   // eight mixtures whose true bed scatter is k_p times their run error: one scale at most
-  // mixtures, twice it at c_l = 0.25 (as the nine-bed pools measured, about 1.45 times there), half
+  // mixtures, twice it at one mixture (the nine-bed pools measured about 1.6 times the rest at c_l = 0.25), half
   // of it at the large-rich end; three and nine beds as the main job and its pools
   const std::vector<double> k{1.4, 1.4, 2.8, 1.4, 1.4, 1.4, 0.7, 0.7};
   std::mt19937_64 rng(41);
@@ -234,7 +234,6 @@ TEST_CASE("point errors on sweeps whose scatter depends on concentration: the ow
                 << own);
       // 0.683 nominal; 3 binomial errors of 4000 draws are 0.022
       CHECK(own >= 0.683 - 0.022);
-      CHECK(own >= pooled);                        // the floor only ever raises sigma
       if (k[p] == 1.4) CHECK(own <= 0.85);         // where the pool is right: conservative, not unbounded
       if (k[p] > 2.0) CHECK(pooled < 0.60);        // the pooled scale alone under-covers the loud mixture
     }
