@@ -52,8 +52,9 @@ struct ReplicaStats {
   double se_replica = 0.0;      // t_{n-1} scatter / sqrt(n) (0 for n = 1)
   double se_pooled = NAN;       // t_nu k se_autocorr with the fit's pooled k (NaN: not pooled)
   double sigma = 0.0;           // the point's 1-sigma error: max(se_autocorr, se_replica) from
-                                // combine_replicas, max(se_autocorr, se_pooled, se_replica) after
-                                // apply_pooled_scale
+                                // combine_replicas; after apply_pooled_scale max(se_autocorr,
+                                // se_pooled, se_replica) ("pooled_or_own") or max(se_autocorr,
+                                // se_pooled) ("pooled")
   bool replica_backed() const { return n >= 2; }
 };
 
