@@ -2,6 +2,7 @@
 #include "continuum/boundary.hpp"
 #include "continuum/jacobian_assembly.hpp"
 #include "continuum/line_preconditioner.hpp"
+#include "continuum/serial_vector_ops.hpp"
 #include "continuum/steady_solver.hpp"
 
 #include <arkode/arkode_arkstep.h>
@@ -547,6 +548,7 @@ Trajectory integrate(const Operator& model, const Numerics& num, std::vector<dou
   Owned o;
   MarchSetup setup = march_setup(model, num);
   o.y = N_VNew_Serial(n, sunctx);
+  use_compiled_serial_ops(o.y);  // before any clone: the integrator's vectors inherit it
   std::copy(c0.begin(), c0.end(), N_VGetArrayPointer(o.y));
   o.constraints = N_VClone(o.y);
   N_VConst(1.0, o.constraints);  // c >= 0

@@ -11,6 +11,7 @@
 
 #include "continuum/integrate.hpp"
 #include "continuum/line_preconditioner.hpp"
+#include "continuum/serial_vector_ops.hpp"
 
 namespace segflow::continuum {
 
@@ -145,6 +146,7 @@ SteadySolution solve_steady(const Operator& model, const Numerics& num, const st
   ps.line.nx = g.nx;
   ps.line.nz = g.nz;
   o.u = N_VNew_Serial(n, sunctx);
+  use_compiled_serial_ops(o.u);  // before any clone: KINSOL's and GMRES's vectors inherit it
   o.uscale = N_VClone(o.u);
   o.fscale = N_VClone(o.u);
   N_VConst(1.0, o.uscale);

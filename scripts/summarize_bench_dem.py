@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Medians of interleaved DEM throughput runs (scripts/bench_dem_interleaved.sh).
+"""Medians of interleaved DEM throughput runs (scripts/bench_interleaved.sh dem).
 
   scripts/summarize_bench_dem.py DIR
 

@@ -20,8 +20,9 @@ segflow_target_defaults(segflow_tests)
 catch_discover_tests(segflow_tests PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED: segflow was built without MPI")
 
 add_executable(segflow_continuum_tests continuum/test_continuum.cpp continuum/test_hard_cases.cpp continuum/test_tumbler.cpp
-  continuum/test_steady_solver.cpp continuum/test_uncertainty.cpp)
-target_link_libraries(segflow_continuum_tests PRIVATE segflow_test_main segflow_continuum segflow_continuum_scene segflow_closures Catch2::Catch2)
+  continuum/test_steady_solver.cpp continuum/test_uncertainty.cpp continuum/test_serial_vector_ops.cpp)
+target_link_libraries(segflow_continuum_tests PRIVATE segflow_test_main segflow_continuum segflow_continuum_scene segflow_closures Catch2::Catch2
+  SUNDIALS::nvecserial)
 target_include_directories(segflow_continuum_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(segflow_continuum_tests PRIVATE SEGFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 segflow_target_defaults(segflow_continuum_tests)
