@@ -302,13 +302,14 @@ Trajectory steady_trajectory(const Operator& model, const std::vector<double>& c
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "Pseudo-transient Newton-Krylov (KINSOL, SPGMR, line preconditioner)\n"
-                "Pseudo steps                 = %d\nRetried with a line search   = %d\n"
+                "Pseudo steps                 = %d\nKept short of tolerance      = %d\n"
+                "Retried with a line search   = %d\n"
                 "Failed pseudo steps          = %d\n"
                 "Pseudo time                  = %.6g\nNewton iterations            = %ld\n"
                 "Linear iterations            = %ld\nResidual evaluations         = %ld\n"
                 "Preconditioner setups        = %ld\nLine-search backtracks       = %ld\n"
                 "Final distance to steady     = %.3e\n",
-                s.pseudo_steps, s.retried_solves, s.failed_solves, s.pseudo_time, s.newton_iters, s.lin_iters, s.residual_evals,
+                s.pseudo_steps, s.kept_short_solves, s.retried_solves, s.failed_solves, s.pseudo_time, s.newton_iters, s.lin_iters, s.residual_evals,
                 s.prec_setups, s.backtracks, s.distance);
   st.table = buf;
   measure_balance(model, tr);

@@ -62,6 +62,18 @@ int precond_solve(N_Vector, N_Vector, N_Vector, N_Vector, N_Vector vv, void* ud)
 // that fails too is dtau cut. Steep fluxes need the retry (the R = 4 volume-weighted hard case
 // stalls without it). The caps are the tumbler's measured best (30 full-step iterations against
 // 20 or 50).
+//
+// A full-step solve that stops short of its tolerance is not wasted when its last iterate is closer
+// to steady state than the step's start (a lower rms distance d): pseudo-transient continuation
+// needs each step to make progress toward L(u) = 0, not an exact backward-Euler step, and
+// inexact steps keep its convergence (Kelley & Keyes 1998). That iterate is kept, dtau held, and
+// only a solve without progress is retried. Measured on the tumbler under last-bit perturbations
+// of its rotation rate (scripts/steady_path_ensemble.py, nine draws): without this rule the solve
+// took 23 to 284 pseudo steps and one draw stalled into the march (368 s); with it 22 to 42, a
+// median of 24. Progress must be strict: keeping iterates that leave d unchanged let a solve at
+// d = 3e-8 (tolerance 1e-8) repeat itself until max_steps. And the kept iterate must lie in
+// [0, 1] to within kOvershoot: a short solve of the h/lambda = 1e4 layer undershot to -2.4e-5
+// and its state would have been carried to the end.
 constexpr int kFullStepIters = 30, kLineSearchIters = 12;
 // The steady state is bounded, so a converged iterate further outside [0, 1] than this is not
 // taken as the answer (the caller then marches). Only the end is checked: the loose early solves
@@ -69,6 +81,17 @@ constexpr int kFullStepIters = 30, kLineSearchIters = 12;
 // volume-weighted hard case), and converged states do leave [0, 1] by a little where a boundary
 // layer is far below a cell (2e-7 measured at h/lambda = 1e4, 1/50 cell).
 constexpr double kOvershoot = 1e-6;
+
+bool within_bounds(const double* u, int n) {
+  const auto [lo, hi] = std::minmax_element(u, u + n);
+  return *lo >= -kOvershoot && *hi <= 1.0 + kOvershoot;
+}
+
+bool finite_values(const double* u, int n) {
+  for (int k = 0; k < n; ++k)
+    if (!std::isfinite(u[k])) return false;
+  return true;
+}
 
 void check(int flag, const char* what) {
   if (flag < 0) throw std::runtime_error(std::string("SUNDIALS ") + what + " failed with flag " + std::to_string(flag));
@@ -171,6 +194,7 @@ SteadySolution solve_steady(const Operator& model, const Numerics& num, const st
   double* u = N_VGetArrayPointer(o.u);
   double* fs = N_VGetArrayPointer(o.fscale);
   bool line_search = false;  // the retry of a pseudo step whose full-step solve failed
+  std::vector<double> trial_f(static_cast<std::size_t>(n));  // L of a short solve's last iterate
   while (out.pseudo_steps < opt.max_steps) {
     ps.c_n = out.c;
     std::copy(out.c.begin(), out.c.end(), u);
@@ -196,6 +220,15 @@ SteadySolution solve_steady(const Operator& model, const Numerics& num, const st
     out.backtracks += v;
     bool finite = flag >= 0;
     for (int k = 0; k < n && finite; ++k) finite = std::isfinite(u[k]);
+    bool kept_short = false;
+    if (flag < 0 && !line_search && finite_values(u, n) && within_bounds(u, n)) {
+      model.rhs(u, trial_f.data());
+      kept_short = rms_distance(trial_f, relaxation_rates(model, u)) < rms_distance(f, rate);
+      if (kept_short) {
+        ++out.kept_short_solves;
+        finite = true;
+      }
+    }
     if (!finite) {
       if (!line_search) {  // the same step again, with a line search
         ++out.retried_solves;
@@ -212,7 +245,7 @@ SteadySolution solve_steady(const Operator& model, const Numerics& num, const st
       }
       continue;
     }
-    const bool retried = line_search;
+    const bool retried = line_search || kept_short;
     line_search = false;
     out.c.assign(u, u + n);
     if (closed) keep_mass(out.c, ps.c_n);

@@ -10,8 +10,8 @@
 // measured as the root mean square d of |L_k| / |J_kk| (the march's stopping measure is its
 // maximum):
 //   dtau_{n+1} = dtau_n clamp(d_{n-1} / d_n, 1, 10)
-// (held after a step that needed the line-search retry), and shrinks fourfold only after a failed
-// Newton solve and its retry. (With the two-sided rule, min(10, ratio), a front moving through the
+// (held after a step that needed the line-search retry or kept a solve short of its tolerance),
+// and shrinks fourfold only after a failed Newton solve and its retry. (With the two-sided rule, min(10, ratio), a front moving through the
 // R = 4 volume-weighted column made d rise and fall by half and held dtau there for 300 pseudo
 // steps; the solves themselves never failed.) As dtau -> infinity the step is Newton on L(u) = 0
 // itself, converging quadratically; a small dtau early keeps the iterate on the physical path, so
@@ -37,6 +37,7 @@ struct SteadySolution {
   double distance = 0.0;             // d of c
   double pseudo_time = 0.0;          // sum of the pseudo steps taken [s]
   int pseudo_steps = 0;
+  int kept_short_solves = 0;  // full-step solves short of tolerance whose last iterate was kept (closer to steady)
   int retried_solves = 0;  // full-step solves that failed and were retried with a line search
   int failed_solves = 0;   // solves that failed with the line search too (each cut dtau fourfold)
   long newton_iters = 0, lin_iters = 0, residual_evals = 0, prec_setups = 0, backtracks = 0;

@@ -73,6 +73,24 @@ TEST_CASE("steady solver: the march's answer on every shipped steady case", "[co
   }
 }
 
+TEST_CASE("steady solver: the tumbler converges whatever the last bits of its input", "[continuum][steady]") {
+  // The rotation rate scaled by 1 + k 1e-9: draws (k = 5, 7, 8) that took 272 and 284 pseudo steps
+  // and one that stalled into the march (368 s) while failed full-step solves were thrown away
+  // (docs/performance.md, the tumbler's cost is a distribution).
+  const auto newton = [](Numerics& n) { n.steady_method = SteadyMethod::newton; };
+  const Trajectory base = solve_case("tumbler_2d.toml", {}, newton);
+  REQUIRE(base.method == "newton");
+  for (const char* w : {"0.5000000025", "0.5000000035", "0.500000004"}) {
+    INFO("rotation rate " << w);
+    const Trajectory tr = solve_case("tumbler_2d.toml", {std::string("continuum.rotation_rate=") + w}, newton);
+    REQUIRE(tr.method == "newton");
+    CHECK(tr.pseudo_steps <= 60);  // measured 23 and 25 and 25 (the shipped draw: 22)
+    // the same steady state to what the tolerance on |L_k| / |J_kk| leaves in the drum's slowly
+    // relaxing bed: measured 5e-5 to 8e-5 between draws
+    CHECK(max_diff(tr.fields.back(), base.fields.back()) <= 2e-4);
+  }
+}
+
 TEST_CASE("steady solver and march converge together as their tolerances tighten", "[continuum][steady]") {
   const Solved s = solve_both("shear_layer_1d.toml", {"continuum.solver.rtol=1e-10", "continuum.solver.atol=1e-14",
                                                        "continuum.solver.steady_tol=1e-12"});
