@@ -17,16 +17,12 @@ class ColumnTridiagonalSink : public JacobianSink {
   ColumnTridiagonalSink(int nz, std::vector<double>& lo, std::vector<double>& di, std::vector<double>& up,
                         std::vector<double>* west = nullptr, std::vector<double>* east = nullptr)
       : nz_(nz), lo_(lo), di_(di), up_(up), west_(west), east_(east) {}
-  // Cell r = i nz + j: its vertical neighbours r -+ 1 are in its column unless j is 0 or nz - 1
-  // (a remainder, taken only for those two entries: two integer divisions per entry were ~8 % of
-  // the heap's steady solve).
   void add(int r, int c, double v) override {
-    const std::size_t k = static_cast<std::size_t>(r);
-    if (r == c) di_[k] += v;
-    else if (c == r - 1 && r % nz_ != 0) lo_[k] += v;
-    else if (c == r + 1 && r % nz_ != nz_ - 1) up_[k] += v;
-    else if (west_ && c == r - nz_) (*west_)[k] += v;
-    else if (east_ && c == r + nz_) (*east_)[k] += v;
+    if (r == c) di_[static_cast<std::size_t>(r)] += v;
+    else if (r / nz_ == c / nz_ && c == r - 1) lo_[static_cast<std::size_t>(r)] += v;
+    else if (r / nz_ == c / nz_ && c == r + 1) up_[static_cast<std::size_t>(r)] += v;
+    else if (west_ && c == r - nz_) (*west_)[static_cast<std::size_t>(r)] += v;
+    else if (east_ && c == r + nz_) (*east_)[static_cast<std::size_t>(r)] += v;
   }
 
  private:

@@ -2,7 +2,7 @@
 """How much a steady solve's cost depends on last-bit changes: the solve repeated with one scene
 value scaled by (1 + k * 1e-9), k = 0 .. N-1. The answers agree to the steady tolerance; the
 pseudo-transient path (pseudo steps, failed Newton solves, GMRES iterations) and so the wall time
-need not. Writes OUT (CSV) and prints the medians.
+need not. Writes OUT (CSV, one '#' comment line of provenance, then a header) and prints the medians.
 
   scripts/steady_path_ensemble.py BINARY SCENE KEY VALUE N OUT.csv
   e.g. scripts/steady_path_ensemble.py build/bin/segflow cases/tumbler_2d.toml \\
@@ -55,11 +55,14 @@ def main(binary, scene, key, value, n, out_csv):
         for r in rows:
             w.writerow({k: r[k] for k in fields})
     os.replace(tmp, out_csv)
-    med = lambda name: statistics.median(r[name] for r in rows)
+    # a draw whose steady solve stalled was finished by the march: it has no pseudo-step counts
+    steady = [r for r in rows if r["Pseudo steps"] is not None]
+    med = lambda name: statistics.median(r[name] for r in steady) if steady else float("nan")
     spread = max(r["segregation_index"] for r in rows) - min(r["segregation_index"] for r in rows)
-    print(f"medians over {n}: {med('Pseudo steps')} pseudo steps, {med('Linear iterations')} GMRES iterations, "
-          f"{med('wall_seconds'):.3f} s (range {min(r['wall_seconds'] for r in rows):.3f} - "
-          f"{max(r['wall_seconds'] for r in rows):.3f} s); S spread {spread:.2e}")
+    print(f"over {n} draws ({n - len(steady)} finished by the march): wall time median "
+          f"{statistics.median(r['wall_seconds'] for r in rows):.3f} s (range {min(r['wall_seconds'] for r in rows):.3f} - "
+          f"{max(r['wall_seconds'] for r in rows):.3f} s); of the steady solves, medians {med('Pseudo steps')} pseudo "
+          f"steps, {med('Linear iterations')} GMRES iterations; S spread {spread:.2e}")
 
 
 if __name__ == "__main__":
