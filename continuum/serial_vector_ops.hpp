@@ -11,10 +11,11 @@
 //
 // Each operation computes what the SUNDIALS serial vector computes, in the same arithmetic and
 // order (sums added in index order; a linear sum with a == b formed as a (x + y), as SUNDIALS
-// forms it), so results are bit-identical and a solve takes the same path as with the stock
-// operations. That matters more than it seems: the tumbler's steady solve, whose van Leer faces
-// make the Newton model rough, took 41 pseudo steps and 10 099 GMRES iterations instead of 26 and
-// 2 091 when only the dot products were summed in four interleaved partial sums (last-bit changes).
+// forms it), so results are bit-identical (for finite values: a NaN's sign bit may differ) and a
+// solve takes the same path as with the stock operations. That matters more than it seems: the
+// tumbler's steady solve, whose van Leer faces make the Newton model rough, took 41 pseudo steps
+// and 10 099 GMRES iterations instead of 26 and 2 091 when only the dot products were summed in
+// four interleaved partial sums (last-bit changes; docs/performance.md).
 #pragma once
 
 #include <sundials/sundials_nvector.h>

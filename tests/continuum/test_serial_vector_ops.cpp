@@ -116,6 +116,15 @@ TEST_CASE("compiled serial vector operations equal SUNDIALS' own", "[continuum][
     same(N_VWrmsNorm(x.fast, w.fast), N_VWrmsNorm(x.stock, w.stock));
     same(N_VWrmsNormMask(x.fast, w.fast, id.fast), N_VWrmsNormMask(x.stock, w.stock, id.stock));
     same(N_VWL2Norm(x.fast, w.fast), N_VWL2Norm(x.stock, w.stock));
+    // the local forms, called through the table as a many-vector would call them
+    same(x.fast->ops->nvdotprodlocal(x.fast, y.fast), x.stock->ops->nvdotprodlocal(x.stock, y.stock));
+    same(x.fast->ops->nvmaxnormlocal(x.fast), x.stock->ops->nvmaxnormlocal(x.stock));
+    same(x.fast->ops->nvminlocal(x.fast), x.stock->ops->nvminlocal(x.stock));
+    same(x.fast->ops->nvl1normlocal(x.fast), x.stock->ops->nvl1normlocal(x.stock));
+    same(x.fast->ops->nvminquotientlocal(x.fast, y.fast), x.stock->ops->nvminquotientlocal(x.stock, y.stock));
+    same(x.fast->ops->nvwsqrsumlocal(x.fast, w.fast), x.stock->ops->nvwsqrsumlocal(x.stock, w.stock));
+    same(x.fast->ops->nvwsqrsummasklocal(x.fast, w.fast, id.fast),
+         x.stock->ops->nvwsqrsummasklocal(x.stock, w.stock, id.stock));
   }
 }
 
@@ -133,7 +142,32 @@ TEST_CASE("a clone keeps the compiled operations", "[continuum][vector_ops]") {
   N_Vector w = N_VClone(v);
   REQUIRE(w->ops->nvdotprod == v->ops->nvdotprod);
   REQUIRE(w->ops->nvlinearsum == v->ops->nvlinearsum);
-  REQUIRE(v->ops->nvdotprod != stock->ops->nvdotprod);
+  // every arithmetic entry is replaced (a missed one would compare SUNDIALS with itself above)
+  const N_Vector_Ops a = v->ops, b = stock->ops;
+  const std::vector<std::pair<const void*, const void*>> entries = {
+      {(const void*)a->nvlinearsum, (const void*)b->nvlinearsum}, {(const void*)a->nvconst, (const void*)b->nvconst},
+      {(const void*)a->nvprod, (const void*)b->nvprod}, {(const void*)a->nvdiv, (const void*)b->nvdiv},
+      {(const void*)a->nvscale, (const void*)b->nvscale}, {(const void*)a->nvabs, (const void*)b->nvabs},
+      {(const void*)a->nvinv, (const void*)b->nvinv}, {(const void*)a->nvaddconst, (const void*)b->nvaddconst},
+      {(const void*)a->nvdotprod, (const void*)b->nvdotprod}, {(const void*)a->nvmaxnorm, (const void*)b->nvmaxnorm},
+      {(const void*)a->nvwrmsnorm, (const void*)b->nvwrmsnorm},
+      {(const void*)a->nvwrmsnormmask, (const void*)b->nvwrmsnormmask}, {(const void*)a->nvmin, (const void*)b->nvmin},
+      {(const void*)a->nvwl2norm, (const void*)b->nvwl2norm}, {(const void*)a->nvl1norm, (const void*)b->nvl1norm},
+      {(const void*)a->nvcompare, (const void*)b->nvcompare}, {(const void*)a->nvinvtest, (const void*)b->nvinvtest},
+      {(const void*)a->nvconstrmask, (const void*)b->nvconstrmask},
+      {(const void*)a->nvminquotient, (const void*)b->nvminquotient},
+      {(const void*)a->nvdotprodlocal, (const void*)b->nvdotprodlocal},
+      {(const void*)a->nvmaxnormlocal, (const void*)b->nvmaxnormlocal},
+      {(const void*)a->nvminlocal, (const void*)b->nvminlocal}, {(const void*)a->nvl1normlocal, (const void*)b->nvl1normlocal},
+      {(const void*)a->nvinvtestlocal, (const void*)b->nvinvtestlocal},
+      {(const void*)a->nvconstrmasklocal, (const void*)b->nvconstrmasklocal},
+      {(const void*)a->nvminquotientlocal, (const void*)b->nvminquotientlocal},
+      {(const void*)a->nvwsqrsumlocal, (const void*)b->nvwsqrsumlocal},
+      {(const void*)a->nvwsqrsummasklocal, (const void*)b->nvwsqrsummasklocal}};
+  for (std::size_t k = 0; k < entries.size(); ++k) {
+    CAPTURE(k);
+    CHECK(entries[k].first != entries[k].second);
+  }
   REQUIRE_THROWS_AS(use_compiled_serial_ops(nullptr), std::invalid_argument);
   N_VDestroy(w);
   N_VDestroy(v);
