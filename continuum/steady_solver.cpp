@@ -65,8 +65,9 @@ int precond_solve(N_Vector, N_Vector, N_Vector, N_Vector, N_Vector vv, void* ud)
 //
 // A full-step solve that stops short of its tolerance is not wasted when its last iterate is closer
 // to steady state than the step's start (a lower rms distance d): pseudo-transient continuation
-// needs each step to make progress toward L(u) = 0, not an exact backward-Euler step, and
-// inexact steps keep its convergence (Kelley & Keyes 1998). That iterate is kept, dtau held, and
+// needs each step to make progress toward L(u) = 0, not an exact backward-Euler step (inexact
+// steps are within Kelley & Keyes's 1998 analysis; that any decrease of d suffices is measured
+// here, not proved). That iterate is kept, dtau held, and
 // only a solve without progress is retried. Measured on the tumbler under last-bit perturbations
 // of its rotation rate (scripts/steady_path_ensemble.py, nine draws): without this rule the solve
 // took 23 to 284 pseudo steps and one draw stalled into the march (368 s); with it 22 to 42, a
@@ -265,7 +266,8 @@ SteadySolution solve_steady(const Operator& model, const Numerics& num, const st
       return out;
     }
     const double d_rms = rms_distance(f, rate);
-    // a step that needed the line search holds dtau: growing it invites the next failure
+    // a step that needed the line search, or kept a short solve, holds dtau: growing it invites
+    // the next failure
     if (!retried) ps.dtau *= std::clamp(d_prev / std::max(d_rms, 1e-300), 1.0, 10.0);
     d_prev = d_rms;
   }
