@@ -23,8 +23,8 @@ def solve(binary, scene, key, value, workdir):
     out = subprocess.run([binary, "solve", scene, "--models", "tanh", "--set", f"{key}={value!r}",
                           "-o", workdir], capture_output=True, text=True, check=True).stdout
     stats = {}
-    for name in ("Pseudo steps", "Failed pseudo steps", "Retried with a line search", "Linear iterations",
-                 "Newton iterations"):
+    for name in ("Pseudo steps", "Kept short of tolerance", "Failed pseudo steps", "Retried with a line search",
+                 "Linear iterations", "Newton iterations"):
         m = re.search(rf"^{name}\s*=\s*(\S+)", out, re.M)
         stats[name] = int(m.group(1)) if m else None
     with open(os.path.join(workdir, "solve_summary.csv")) as f:
@@ -45,7 +45,7 @@ def main(binary, scene, key, value, n, out_csv):
             print(f"k = {k}: {s['Pseudo steps']} pseudo steps, {s['Failed pseudo steps']} failed, "
                   f"{s['Linear iterations']} GMRES iterations, S = {s['segregation_index']:.10f}, "
                   f"{s['wall_seconds']:.3f} s", flush=True)
-    fields = ["k", "value", "Pseudo steps", "Failed pseudo steps", "Retried with a line search", "Newton iterations",
+    fields = ["k", "value", "Pseudo steps", "Kept short of tolerance", "Failed pseudo steps", "Retried with a line search", "Newton iterations",
               "Linear iterations", "segregation_index", "wall_seconds"]
     tmp = out_csv + ".tmp"
     with open(tmp, "w", newline="") as f:
