@@ -16,6 +16,8 @@
 #include "calibrate/dem_run_file.hpp"
 #include "io/progress.hpp"
 #include "dem/checkpoint.hpp"
+#include "dem/lammps_scene.hpp"
+#include "io/atomic_file.hpp"
 #include "dem/cuda/backend.hpp"
 #include "dem/scene_spec.hpp"
 #include "dem/shear_cell.hpp"
@@ -38,8 +40,61 @@ struct DemOptions {
   std::string device;  // "cpu" or "gpu"; empty: the scene's dem.device
   bool resume = false;
   bool dry_run = false;  // validate and print the plan; run and write nothing
+  std::string engine = "segflow";  // or "lammps": the scene written as a LAMMPS run (docs/lammps.md)
+  int ranks = 1;                   // MPI ranks of the LAMMPS run
+  bool write_input = false;        // with --engine lammps: write the run's files, run nothing
   std::int64_t kill_after_step = 0;  // hidden, for the resume test: checkpoint after this step, then SIGKILL
 };
+
+// The scene run by LAMMPS (dem/lammps_scene.hpp): its files in DIR/lammps/, `lmp` (under mpirun
+// with --ranks > 1), and its output read back into the same analysis and dem_run.h5.
+int run_dem_lammps(const std::string& scene_path, const io::Scene& scene, const dem::ShearCellSpec& spec, const fs::path& dir,
+                   const DemOptions& dopt) {
+  if (dopt.resume) throw std::invalid_argument("--resume: not available with --engine lammps (LAMMPS writes no segflow checkpoint)");
+  if (dopt.device == "gpu") throw std::invalid_argument("--device gpu: not available with --engine lammps");
+  const auto t_start = std::chrono::steady_clock::now();
+  const dem::ShearCell cell(spec);  // the bed generated from the scene's seed, as the own engine starts it
+  const dem::LammpsFiles files = dem::lammps_shear_cell(cell);
+  const fs::path ldir = dir / "lammps";
+  fs::create_directories(ldir);
+  io::write_text_atomic(ldir / dem::kLammpsData, files.data);
+  io::write_text_atomic(ldir / dem::kLammpsInput, files.input);
+  const std::string lmp = dopt.ranks > 1 ? "mpirun -np " + std::to_string(dopt.ranks) + " lmp" : "lmp";
+  const std::string run = "cd '" + ldir.string() + "' && " + lmp + " -in " + dem::kLammpsInput + " -log log.lammps -screen none";
+  if (dopt.write_input) {
+    std::printf("segflow dem --engine lammps --write-input: %s and %s in %s\n  run it with: %s\n", dem::kLammpsInput,
+                dem::kLammpsData, ldir.string().c_str(), run.c_str());
+    return kExitOk;
+  }
+  if (std::system("command -v lmp > /dev/null 2>&1") != 0)
+    throw std::invalid_argument("--engine lammps: lmp not found (Debian: apt-get install lammps; the input is in " +
+                                ldir.string() + ")");
+  std::printf("segflow dem --engine lammps: %s\n  bed        N_l = %zu  N_s = %zu (the scene's seed, as segflow generates it)\n"
+              "  running    %s\n", scene_path.c_str(), cell.system().n_large(), cell.system().n_small(), run.c_str());
+  std::fflush(stdout);
+  // Open MPI refuses root without these (CI runs as root).
+  const std::string env = dopt.ranks > 1 ? "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 " : "";
+  if (std::system(("cd '" + ldir.string() + "' && " + env + lmp + " -in " + dem::kLammpsInput +
+                   " -log log.lammps -screen none").c_str()) != 0)
+    throw std::runtime_error("LAMMPS failed: see " + (ldir / "log.lammps").string());
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  const dem::ShearRecord rec = dem::read_lammps_record(ldir, cell);
+  const dem::ShearCellResult r = dem::analyze_shear_record(spec, rec, cell.bed_facts());
+  const fs::path h5 = dir / "dem_run.h5", xdmf = dir / "dem_run.xdmf";
+  const double dt = cell.system().dt();
+  calibrate::DemRunEngine engine{"lammps", std::llround((spec.settle_time + spec.shear_time) / dt), dopt.ranks};
+  calibrate::write_dem_run(h5, xdmf, scene.resolved_toml(), command_line(), cell, r, wall, engine);
+  std::printf("\nsegflow dem --engine lammps: results over [%.3g, %.3g] s after shear onset (%zu samples)\n",
+              spec.average_start, spec.shear_time, r.stats_l.n);
+  std::printf("  F_hat_l = %.4f +- %.4f (tau_int)\n  F_hat_s = %.4f +- %.4f (tau_int)\n", r.F_hat_l, r.F_hat_l_se,
+              r.F_hat_s, r.F_hat_s_se);
+  std::printf("  lid height %.5g m   core slope of u(z) = %.4f gammadot   %.1f s of wall time\n", r.lid_mean,
+              r.quality.core_slope, wall);
+  if (!r.quality.all_ok())
+    for (const auto& f : r.quality.failures()) std::printf("  WARNING:   %s\n", f.c_str());
+  std::printf("\nresults: %s\n", h5.string().c_str());
+  return kExitOk;
+}
 
 int run_dem(const SceneOptions& opt, const DemOptions& dopt) {
   if (opt.scene_path.empty()) throw std::invalid_argument("segflow dem needs a scene file (e.g. cases/shear_cell_quick.toml)");
@@ -55,6 +110,8 @@ int run_dem(const SceneOptions& opt, const DemOptions& dopt) {
       throw std::invalid_argument(std::string(dopt.device.empty() ? "dem.device = \"gpu\"" : "--device gpu") + ": " +
                                   st.detail);
   }
+  if (dopt.engine == "lammps" && !dopt.dry_run) return run_dem_lammps(opt.scene_path, scene, spec, dir, dopt);
+  if (dopt.write_input) throw std::invalid_argument("--write-input: only with --engine lammps");
   const std::string identity = dem::run_physics_text(scene.resolved_toml());
   if (dopt.resume && !fs::exists(ckpt))
     throw std::invalid_argument("--resume: no checkpoint " + ckpt.string() +
@@ -230,6 +287,11 @@ void register_dem_commands(CLI::App& app, int& status) {
                 "time); refused for a checkpoint of another scene");
   dem->add_option("--device", dopt.device, "cpu (OpenMP) or gpu (the CUDA backend); default: the scene's dem.device")
       ->check(CLI::IsMember({"cpu", "gpu"}));
+  dem->add_option("--engine", dopt.engine, "segflow (this DEM) or lammps (the scene as a LAMMPS run, docs/lammps.md)")
+      ->check(CLI::IsMember({"segflow", "lammps"}))->capture_default_str();
+  dem->add_option("--ranks", dopt.ranks, "with --engine lammps: MPI ranks (mpirun -np N lmp)")->check(CLI::Range(1, 4096));
+  dem->add_flag("--write-input", dopt.write_input,
+                "with --engine lammps: write DIR/lammps/in.segflow and bed.data for a cluster job; run nothing");
   dem->add_flag("--dry-run", dopt.dry_run, "validate the scene and print the plan (bed, steps, output); run and write nothing");
   dem->add_option("--debug-kill-after-step", dopt.kill_after_step)->group("");  // tests only
   dem->callback([&status] { status = run_guarded([] { return run_dem(opt, dopt); }); });

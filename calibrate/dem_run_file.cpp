@@ -46,7 +46,9 @@ std::string xdmf_text(const std::string& h5_name, const dem::ShearCellResult& r)
 }  // namespace
 
 void write_dem_run(const fs::path& h5, const fs::path& xdmf, const std::string& resolved_scene, const std::string& command,
-                   const dem::ShearCell& cell, const dem::ShearCellResult& r, double wall_seconds) {
+                   const dem::ShearCell& cell, const dem::ShearCellResult& r, double wall_seconds,
+                   const DemRunEngine& engine) {
+  const bool own = engine.name.empty();
   const dem::System& sys = cell.system();
   io::H5Writer w(h5);
   io::write_provenance(w, resolved_scene, command);
@@ -119,16 +121,17 @@ void write_dem_run(const fs::path& h5, const fs::path& xdmf, const std::string& 
     A("restoring_kappa", sys.physics().K_r * cell.spec().bed.d_l / (sys.total_mass() * sys.physics().gravity));
   A("delta_mean_over_d_l", r.stats_delta.mean / cell.spec().bed.d_l);
   A("delta_tau_int_seconds", r.stats_delta.tau_int * cell.spec().sample_interval);  // the spring's relaxation
-  A("neighbor_builds", static_cast<double>(sys.counters().neighbor_builds));
+  if (own) A("neighbor_builds", static_cast<double>(sys.counters().neighbor_builds));
   A("wall_seconds", wall_seconds);
   // the whole run's wall time (preparation, sampling and output included), not stepping alone
   // as in `segflow bench dem`
-  A("wall_ns_per_particle_step", 1e9 * wall_seconds /
-                                (static_cast<double>(sys.counters().steps) * static_cast<double>(p.size())));
+  const double steps = own ? static_cast<double>(sys.counters().steps) : static_cast<double>(engine.steps);
+  if (steps > 0) A("wall_ns_per_particle_step", 1e9 * wall_seconds / (steps * static_cast<double>(p.size())));
   w.attribute("/results", "n_large", static_cast<std::int64_t>(r.n_large));
   w.attribute("/results", "n_small", static_cast<std::int64_t>(r.n_small));
-  w.attribute("/results", "threads", static_cast<std::int64_t>(sys.threads()));
-  w.attribute("/results", "device", std::string(sys.accelerated() ? "gpu" : "cpu"));
+  w.attribute("/results", "threads", static_cast<std::int64_t>(own ? sys.threads() : 1));
+  w.attribute("/results", "device", own ? std::string(sys.accelerated() ? "gpu" : "cpu") : engine.name);
+  if (!own) w.attribute("/results", "mpi_ranks", static_cast<std::int64_t>(engine.ranks));
   w.group("/quality");
   auto Q = [&](const char* name, bool ok) { w.attribute("/quality", name, static_cast<std::int64_t>(ok ? 1 : 0)); };
   w.attribute("/quality", "core_slope_over_shear_rate", r.quality.core_slope);

@@ -29,9 +29,16 @@ struct DemRunFile {
 
 // Writes DIR/dem_run.h5 and its XDMF sidecar, each atomically. wall_seconds: the whole run's
 // wall time (preparation, sampling and output included).
+// Which engine ran the steps: empty name: the cell's own System (its counters, threads, device);
+// otherwise another engine's name ("lammps"), its step count and MPI ranks.
+struct DemRunEngine {
+  std::string name;
+  long long steps = 0;
+  int ranks = 1;
+};
 void write_dem_run(const std::filesystem::path& h5, const std::filesystem::path& xdmf, const std::string& resolved_scene,
                    const std::string& command, const dem::ShearCell& cell, const dem::ShearCellResult& result,
-                   double wall_seconds);
+                   double wall_seconds, const DemRunEngine& engine = {});
 
 // Throws io::SceneError naming the file when it is not a dem_run.h5 or lacks what is asked for.
 DemRunFile read_dem_run(const std::filesystem::path& path, bool need_snapshots);

@@ -1,7 +1,7 @@
 # dem: the sheared bidisperse bed and the virtual-spring force meter. The kernels
 # (hd.hpp, vec3.hpp, contact.hpp, effects.hpp, integrator.hpp) are header-only and depend on
 # <cmath> only, so a CUDA backend can include them; the loops and the measurement are here.
-add_library(segflow_dem STATIC particles.cpp neighbor.cpp glued_wall.cpp system.cpp measure.cpp shear_cell.cpp free_segregation.cpp transport.cpp throughput.cpp lammps_contact.cpp)
+add_library(segflow_dem STATIC particles.cpp neighbor.cpp glued_wall.cpp system.cpp measure.cpp shear_cell.cpp free_segregation.cpp transport.cpp throughput.cpp lammps_contact.cpp lammps_scene.cpp)
 target_include_directories(segflow_dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(segflow_dem PUBLIC OpenMP::OpenMP_CXX PRIVATE PkgConfig::FFTW3)
 segflow_target_defaults(segflow_dem)

@@ -28,8 +28,9 @@ LammpsPairCoefficients coefficients(const ContactLaw& law, double m_eff) {
   return c;
 }
 
-// The granular model's arguments, as pair_coeff and fix wall/gran granular both take them.
-std::string model_arguments(const LammpsPairCoefficients& c) {
+}  // namespace
+
+std::string lammps_model_arguments(const LammpsPairCoefficients& c) {
   char text[384];
   if (c.history)
     std::snprintf(text, sizeof text, "hooke %.17g %.17g tangential linear_history %.17g %.17g %.17g damping velocity",
@@ -39,8 +40,6 @@ std::string model_arguments(const LammpsPairCoefficients& c) {
                   c.eta_n, c.x_t, c.mu);
   return text;
 }
-
-}  // namespace
 
 LammpsPairCoefficients lammps_pair_coefficients(const ContactLaw& law, const LammpsType& a, const LammpsType& b) {
   const double m_a = a.mass(), m_b = b.mass();
@@ -57,7 +56,7 @@ std::string lammps_pair_lines(const ContactLaw& law, const std::vector<LammpsTyp
   for (std::size_t i = 0; i < types.size(); ++i)
     for (std::size_t j = i; j < types.size(); ++j)
       out += "pair_coeff " + std::to_string(i + 1) + " " + std::to_string(j + 1) + " " +
-             model_arguments(lammps_pair_coefficients(law, types[i], types[j])) + "\n";
+             lammps_model_arguments(lammps_pair_coefficients(law, types[i], types[j])) + "\n";
   return out;
 }
 
@@ -68,7 +67,7 @@ std::string lammps_floor_lines(const ContactLaw& law, const std::vector<LammpsTy
   for (std::size_t i = 0; i < types.size(); ++i) {
     const std::string t = std::to_string(i + 1);
     out += "group type" + t + " type " + t + "\n";
-    out += "fix floor" + t + " type" + t + " wall/gran granular " + model_arguments(lammps_wall_coefficients(law, types[i])) +
+    out += "fix floor" + t + " type" + t + " wall/gran granular " + lammps_model_arguments(lammps_wall_coefficients(law, types[i])) +
            " zplane " + z + " NULL\n";
   }
   return out;

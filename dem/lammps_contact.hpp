@@ -39,6 +39,10 @@ struct LammpsPairCoefficients {
   bool history = true;  // linear_history (a tangential spring) or linear_nohistory (viscous)
 };
 
+// The granular model's arguments ("hooke ... damping velocity"), as pair_coeff, fix wall/gran and
+// fix wall/gran/region all take them.
+std::string lammps_model_arguments(const LammpsPairCoefficients& c);
+
 LammpsPairCoefficients lammps_pair_coefficients(const ContactLaw& law, const LammpsType& a, const LammpsType& b);
 
 // The coefficients of a type's contact with a flat wall (m_eff: the sphere's mass).

@@ -71,25 +71,25 @@ void ShearCell::prepare(const Progress& progress, const StepHook& after_step) {
 
 void ShearCell::sample() {
   sys_.synchronize_state();  // the counters read below are current only after it (accelerated runs)
-  const double t = t_.size() ? t_.back() + spec_.sample_interval : spec_.sample_interval;
-  t_.push_back(t);
-  Fl_.push_back(sys_.spring().large);
-  Fs_.push_back(sys_.spring().small);
-  delta_.push_back(sys_.spring().delta);
-  lid_.push_back(sys_.lid_z());
-  ke_.push_back(sys_.kinetic_energy());
-  touching_sum_ += sys_.counters().touching;
-  ++touching_samples_;
+  const double t = rec_.t.size() ? rec_.t.back() + spec_.sample_interval : spec_.sample_interval;
+  rec_.t.push_back(t);
+  rec_.F_res_l.push_back(sys_.spring().large);
+  rec_.F_res_s.push_back(sys_.spring().small);
+  rec_.delta.push_back(sys_.spring().delta);
+  rec_.lid.push_back(sys_.lid_z());
+  rec_.kinetic_energy.push_back(sys_.kinetic_energy());
+  rec_.touching_sum += sys_.counters().touching;
+  ++rec_.touching_samples;
 }
 
 void ShearCell::accumulate_profiles() {
   const Particles& p = sys_.particles();
   const double bw = spec_.profile_bin;
-  if (bin_n_.empty()) {
+  if (rec_.bin_n.empty()) {
     const auto nb = static_cast<std::size_t>(std::ceil(1.2 * std::max(sys_.lid_z(), bw) / bw));
-    for (auto* v : {&bin_u_, &bin_n_, &bin_vol_, &bin_vol_l_, &bin_sigma_}) v->assign(nb, 0.0);
+    for (auto* v : {&rec_.bin_u, &rec_.bin_n, &rec_.bin_vol, &rec_.bin_vol_l, &rec_.bin_sigma}) v->assign(nb, 0.0);
   }
-  const std::size_t nb = bin_n_.size();
+  const std::size_t nb = rec_.bin_n.size();
   const double g = sys_.effects().gravity ? sys_.physics().gravity : 0.0;
   const double area = sys_.lid_area();
   std::vector<double> weight(nb, 0.0);
@@ -97,18 +97,18 @@ void ShearCell::accumulate_profiles() {
     if (!(p.z[k] >= 0.0)) continue;
     const auto b = static_cast<std::size_t>(p.z[k] / bw);
     if (b >= nb) continue;
-    bin_u_[b] += p.vx[k];
-    bin_n_[b] += 1.0;
-    bin_vol_[b] += p.volume[k];
-    if (p.species[k] == kLarge) bin_vol_l_[b] += p.volume[k];
+    rec_.bin_u[b] += p.vx[k];
+    rec_.bin_n[b] += 1.0;
+    rec_.bin_vol[b] += p.volume[k];
+    if (p.species[k] == kLarge) rec_.bin_vol_l[b] += p.volume[k];
     weight[b] += p.mass[k] * g - (p.species[k] == kLarge ? sys_.spring().large : sys_.spring().small);
   }
   double sigma = sys_.effects().walls ? sys_.lid_force() / area : 0.0;  // at the top of the top bin
   for (std::size_t b = nb; b-- > 0;) {
-    bin_sigma_[b] += sigma + 0.5 * weight[b] / area;
+    rec_.bin_sigma[b] += sigma + 0.5 * weight[b] / area;
     sigma += weight[b] / area;
   }
-  ++profile_samples_;
+  ++rec_.profile_samples;
 }
 
 void ShearCell::shear(const Progress& progress, const StepHook& after_step) {
@@ -126,8 +126,8 @@ void ShearCell::shear(const Progress& progress, const StepHook& after_step) {
     const std::int64_t k = ++phase_step_;
     if (k == start_step) {
       sys_.synchronize_state();
-      delta_at_start_ = sys_.spring().delta;
-      window_started_ = true;
+      rec_.delta_at_start = sys_.spring().delta;
+      rec_.window_started = true;
     }
     if (k % every == 0) {
       sample();
@@ -144,7 +144,7 @@ void ShearCell::shear(const Progress& progress, const StepHook& after_step) {
         auto& dst = p.species[q] == kLarge ? s.large : s.small;
         dst.insert(dst.end(), {p.x[q], p.y[q], p.z[q]});
       }
-      snaps_.push_back(std::move(s));
+      rec_.snapshots.push_back(std::move(s));
     }
     if (progress && k % 1000 == 0) progress("shear", static_cast<double>(k) * dt, spec_.shear_time);
     if (after_step) after_step();
@@ -154,38 +154,53 @@ void ShearCell::shear(const Progress& progress, const StepHook& after_step) {
   if (progress) progress("shear", spec_.shear_time, spec_.shear_time);
 }
 
-ShearCellResult ShearCell::analyze() const {
+BedFacts ShearCell::bed_facts() const {
+  BedFacts b;
+  b.n_large = sys_.n_large();
+  b.n_small = sys_.n_small();
+  b.c_l = large_volume_fraction(sys_.particles());
+  b.mbar_l = sys_.mean_mass(kLarge);
+  b.mbar_s = sys_.mean_mass(kSmall);
+  b.lid_area = sys_.lid_area();
+  b.shear_rate = sys_.physics().shear_rate;
+  b.gravity = sys_.physics().gravity;
+  return b;
+}
+
+ShearCellResult ShearCell::analyze() const { return analyze_shear_record(spec_, rec_, bed_facts()); }
+
+ShearCellResult analyze_shear_record(const ShearCellSpec& spec, const ShearRecord& rec, const BedFacts& bed) {
   ShearCellResult r;
-  const double g = sys_.physics().gravity;
-  r.n_large = sys_.n_large();
-  r.n_small = sys_.n_small();
-  r.c_l = large_volume_fraction(sys_.particles());
-  r.t = t_;
-  r.F_res_l = Fl_;
-  r.F_res_s = Fs_;
-  r.delta = delta_;
-  r.lid_height = lid_;
-  r.kinetic_energy = ke_;
-  r.snapshots = snaps_;
-  const double ml = sys_.mean_mass(kLarge), ms = sys_.mean_mass(kSmall);
+  const double g = bed.gravity;
+  r.n_large = bed.n_large;
+  r.n_small = bed.n_small;
+  r.c_l = bed.c_l;
+  r.t = rec.t;
+  r.F_res_l = rec.F_res_l;
+  r.F_res_s = rec.F_res_s;
+  r.delta = rec.delta;
+  r.lid_height = rec.lid;
+  r.kinetic_energy = rec.kinetic_energy;
+  r.snapshots = rec.snapshots;
+  const double ml = bed.mbar_l, ms = bed.mbar_s;
   std::vector<double> wl, ws, wd, wh;
-  for (std::size_t k = 0; k < t_.size(); ++k) {
-    const double fl = ml > 0 ? 1.0 - Fl_[k] / (ml * g) : 1.0;
-    const double fs = ms > 0 ? 1.0 - Fs_[k] / (ms * g) : 1.0;
+  for (std::size_t k = 0; k < rec.t.size(); ++k) {
+    const double fl = ml > 0 ? 1.0 - rec.F_res_l[k] / (ml * g) : 1.0;
+    const double fs = ms > 0 ? 1.0 - rec.F_res_s[k] / (ms * g) : 1.0;
     r.F_hat_l_series.push_back(fl);
     r.F_hat_s_series.push_back(fs);
     r.sum_rule_residual = std::max(r.sum_rule_residual, std::fabs(r.c_l * fl + (1.0 - r.c_l) * fs - 1.0));
-    if (t_[k] >= spec_.average_start - 1e-12) {
-      wl.push_back(Fl_[k]);
-      ws.push_back(Fs_[k]);
-      wd.push_back(delta_[k]);
-      wh.push_back(lid_[k]);
+    if (rec.t[k] >= spec.average_start - 1e-12) {
+      wl.push_back(rec.F_res_l[k]);
+      ws.push_back(rec.F_res_s[k]);
+      wd.push_back(rec.delta[k]);
+      wh.push_back(rec.lid[k]);
     }
   }
-  r.stats_l = analyze_series(wl, spec_.sample_interval, spec_.block_time);
-  r.stats_s = analyze_series(ws, spec_.sample_interval, spec_.block_time);
-  r.stats_delta = analyze_series(wd, spec_.sample_interval, spec_.block_time);
-  const SeriesStats sh = analyze_series(wh, spec_.sample_interval, spec_.block_time);
+  r.stats_l = analyze_series(wl, spec.sample_interval, spec.block_time);
+  r.stats_s = analyze_series(ws, spec.sample_interval, spec.block_time);
+  r.stats_delta = analyze_series(wd, spec.sample_interval, spec.block_time);
+  const SeriesStats sh = analyze_series(wh, spec.sample_interval, spec.block_time);
   r.lid_mean = sh.mean;
   r.lid_std = sh.std;
   if (ml > 0) {
@@ -198,25 +213,25 @@ ShearCellResult ShearCell::analyze() const {
     r.F_hat_s_se = r.stats_s.se / (ms * g);
     r.F_hat_s_block = r.stats_s.block_std / (ms * g);
   }
-  r.contacts_per_particle = touching_samples_ && sys_.particles().size()
-                                ? 2.0 * static_cast<double>(touching_sum_) /
-                                      (static_cast<double>(touching_samples_) * static_cast<double>(sys_.particles().size()))
+  r.contacts_per_particle = rec.touching_samples && bed.n_large + bed.n_small
+                                ? 2.0 * static_cast<double>(rec.touching_sum) /
+                                      (static_cast<double>(rec.touching_samples) * static_cast<double>(bed.n_large + bed.n_small))
                                 : 0.0;
 
   // Window profiles and the core.
-  const double bw = spec_.profile_bin, area = sys_.lid_area();
-  const double ns = static_cast<double>(profile_samples_);
+  const double bw = spec.profile_bin, area = bed.lid_area;
+  const double ns = static_cast<double>(rec.profile_samples);
   std::vector<double> zc, uc;
   double p_sum = 0.0, phi_sum = 0.0;
   std::size_t core_bins = 0;
-  for (std::size_t b = 0; b < bin_n_.size() && profile_samples_; ++b) {
+  for (std::size_t b = 0; b < rec.bin_n.size() && rec.profile_samples; ++b) {
     const double z = (static_cast<double>(b) + 0.5) * bw;
     r.z.push_back(z);
-    r.u.push_back(bin_n_[b] > 0 ? bin_u_[b] / bin_n_[b] : 0.0);
-    r.phi.push_back(bin_vol_[b] / (ns * area * bw));
-    r.c_l_profile.push_back(bin_vol_[b] > 0 ? bin_vol_l_[b] / bin_vol_[b] : 0.0);
-    r.pressure.push_back(bin_sigma_[b] / ns);
-    if (bin_n_[b] > 0 && z > spec_.core_margin && z < r.lid_mean - spec_.core_margin) {
+    r.u.push_back(rec.bin_n[b] > 0 ? rec.bin_u[b] / rec.bin_n[b] : 0.0);
+    r.phi.push_back(rec.bin_vol[b] / (ns * area * bw));
+    r.c_l_profile.push_back(rec.bin_vol[b] > 0 ? rec.bin_vol_l[b] / rec.bin_vol[b] : 0.0);
+    r.pressure.push_back(rec.bin_sigma[b] / ns);
+    if (rec.bin_n[b] > 0 && z > spec.core_margin && z < r.lid_mean - spec.core_margin) {
       zc.push_back(z);
       uc.push_back(r.u.back());
       p_sum += r.pressure.back();
@@ -224,7 +239,7 @@ ShearCellResult ShearCell::analyze() const {
       ++core_bins;
     }
   }
-  const double gd = sys_.physics().shear_rate;
+  const double gd = bed.shear_rate;
   const LineFit fit = fit_line(zc, uc);
   r.quality.core_slope = gd > 0 ? fit.slope / gd : 0.0;
   r.quality.core_r2 = fit.r2;
@@ -232,13 +247,13 @@ ShearCellResult ShearCell::analyze() const {
     r.core_pressure = p_sum / static_cast<double>(core_bins);
     r.solid_fraction = phi_sum / static_cast<double>(core_bins);
   }
-  const double d_l = spec_.bed.d_l, d_s = d_l / spec_.bed.size_ratio;
+  const double d_l = spec.bed.d_l, d_s = d_l / spec.bed.size_ratio;
   const double d_bar = r.c_l * d_l + (1.0 - r.c_l) * d_s;
-  if (r.core_pressure > 0) r.inertial_number = gd * d_bar / std::sqrt(r.core_pressure / spec_.bed.density);
-  r.quality.delta_at_start = delta_at_start_;
+  if (r.core_pressure > 0) r.inertial_number = gd * d_bar / std::sqrt(r.core_pressure / spec.bed.density);
+  r.quality.delta_at_start = rec.delta_at_start;
   r.quality.lid_fluctuation = r.lid_mean > 0 ? r.lid_std / r.lid_mean : 0.0;
   r.quality.slope_ok = std::fabs(r.quality.core_slope - 1.0) <= 0.05 && fit.r2 > 0.98;
-  r.quality.delta_ok = window_started_ && std::fabs(delta_at_start_) <= 0.1 * d_l;
+  r.quality.delta_ok = rec.window_started && std::fabs(rec.delta_at_start) <= 0.1 * d_l;
   r.quality.stationary_ok = r.stats_l.stationary && r.stats_s.stationary && r.stats_delta.stationary;
   r.quality.lid_ok = r.quality.lid_fluctuation <= 0.02;
   return r;

@@ -65,6 +65,29 @@ struct Quality {
   std::vector<std::string> failures() const;
 };
 
+// What a shear phase records, on any engine: the series sampled every sample_interval, the
+// contacts counted at each sample, and the window's depth profiles as sums per bin of width
+// profile_bin from z = 0 (u: sum of v_x, n: particle count, vol, vol_l: solid volume of all and of
+// the large species, sigma: sigma_zz at the bin's centre from the vertical momentum balance).
+struct ShearRecord {
+  std::vector<double> t, F_res_l, F_res_s, delta, lid, kinetic_energy;  // t since shear onset [s]
+  std::vector<Snapshot> snapshots;
+  std::int64_t touching_sum = 0, touching_samples = 0;
+  double delta_at_start = 0.0;  // Delta at the window's start [m]
+  bool window_started = false;
+  std::vector<double> bin_u, bin_n, bin_vol, bin_vol_l, bin_sigma;
+  std::size_t profile_samples = 0;
+};
+
+// The bed's facts the analysis needs beside the record.
+struct BedFacts {
+  std::size_t n_large = 0, n_small = 0;
+  double c_l = 0.0;                   // realised large volume concentration
+  double mbar_l = 0.0, mbar_s = 0.0;  // mean particle masses [kg]
+  double lid_area = 0.0;              // L W [m^2]
+  double shear_rate = 0.0, gravity = 0.0;
+};
+
 struct ShearCellResult {
   double c_l = 0.0;                 // realised volume concentration
   std::size_t n_large = 0, n_small = 0;
@@ -82,6 +105,10 @@ struct ShearCellResult {
   std::vector<double> z, u, phi, c_l_profile, pressure;
   std::vector<Snapshot> snapshots;
 };
+
+// F_hat, its errors, the profiles, the core's I and the quality checks of a recorded shear phase
+// (physics.md 1.4): ShearCell::analyze() for this engine, the same for a LAMMPS run's record.
+ShearCellResult analyze_shear_record(const ShearCellSpec& spec, const ShearRecord& rec, const BedFacts& bed);
 
 // P_wall, lid mass and the System of a generated bed.
 System make_system(const ShearCellSpec& spec, BedInfo* info = nullptr);
@@ -101,6 +128,7 @@ class ShearCell {
   void prepare(const Progress& progress = {}, const StepHook& after_step = {});  // no-op once past it
   void shear(const Progress& progress = {}, const StepHook& after_step = {});
   ShearCellResult analyze() const;
+  BedFacts bed_facts() const;
   System& system() { return sys_; }
   const System& system() const { return sys_; }
   const ShearCellSpec& spec() const { return spec_; }
@@ -122,44 +150,36 @@ class ShearCell {
   System sys_;
   Phase phase_ = Phase::prepare;
   std::int64_t phase_step_ = 0;
-  // Recorded during shear.
-  std::vector<double> t_, Fl_, Fs_, delta_, lid_, ke_;
-  std::vector<Snapshot> snaps_;
-  std::int64_t touching_sum_ = 0, touching_samples_ = 0;
-  double delta_at_start_ = 0.0;
-  bool window_started_ = false;
-  // Window profiles: sums per bin.
-  std::vector<double> bin_u_, bin_n_, bin_vol_, bin_vol_l_, bin_sigma_;
-  std::size_t profile_samples_ = 0;
+  ShearRecord rec_;  // recorded during shear
 };
 
 template <class Archive>
 void ShearCell::persist(Archive& ar) {
   sys_.persist(ar);
-  ar.values("/cell/t", t_, "SI");
-  ar.values("/cell/F_res_l", Fl_, "SI");
-  ar.values("/cell/F_res_s", Fs_, "SI");
-  ar.values("/cell/delta", delta_, "SI");
-  ar.values("/cell/lid", lid_, "SI");
-  ar.values("/cell/kinetic_energy", ke_, "SI");
-  ar.values("/cell/bin_u", bin_u_, "SI");
-  ar.values("/cell/bin_n", bin_n_, "SI");
-  ar.values("/cell/bin_vol", bin_vol_, "SI");
-  ar.values("/cell/bin_vol_l", bin_vol_l_, "SI");
-  ar.values("/cell/bin_sigma", bin_sigma_, "SI");
+  ar.values("/cell/t", rec_.t, "SI");
+  ar.values("/cell/F_res_l", rec_.F_res_l, "SI");
+  ar.values("/cell/F_res_s", rec_.F_res_s, "SI");
+  ar.values("/cell/delta", rec_.delta, "SI");
+  ar.values("/cell/lid", rec_.lid, "SI");
+  ar.values("/cell/kinetic_energy", rec_.kinetic_energy, "SI");
+  ar.values("/cell/bin_u", rec_.bin_u, "SI");
+  ar.values("/cell/bin_n", rec_.bin_n, "SI");
+  ar.values("/cell/bin_vol", rec_.bin_vol, "SI");
+  ar.values("/cell/bin_vol_l", rec_.bin_vol_l, "SI");
+  ar.values("/cell/bin_sigma", rec_.bin_sigma, "SI");
   const char* g = "/cell";
   ar.scalar(g, "phase", phase_);
   ar.require(phase_ == Phase::prepare || phase_ == Phase::shear || phase_ == Phase::done, "unknown phase");
   ar.scalar(g, "phase_step", phase_step_);
-  ar.scalar(g, "touching_sum", touching_sum_);
-  ar.scalar(g, "touching_samples", touching_samples_);
-  ar.scalar(g, "delta_at_start", delta_at_start_);
-  ar.scalar(g, "window_started", window_started_);
-  ar.scalar(g, "profile_samples", profile_samples_);
+  ar.scalar(g, "touching_sum", rec_.touching_sum);
+  ar.scalar(g, "touching_samples", rec_.touching_samples);
+  ar.scalar(g, "delta_at_start", rec_.delta_at_start);
+  ar.scalar(g, "window_started", rec_.window_started);
+  ar.scalar(g, "profile_samples", rec_.profile_samples);
   // The snapshots, flattened: one time each, then 3 n_l and 3 n_s coordinates each.
   const std::size_t nl3 = 3 * sys_.n_large(), ns3 = 3 * sys_.n_small();
   std::vector<double> times, large, small;
-  for (const Snapshot& sn : snaps_) {
+  for (const Snapshot& sn : rec_.snapshots) {
     times.push_back(sn.time);
     large.insert(large.end(), sn.large.begin(), sn.large.end());
     small.insert(small.end(), sn.small.begin(), sn.small.end());
@@ -170,7 +190,7 @@ void ShearCell::persist(Archive& ar) {
   if constexpr (Archive::reading) {
     ar.require(large.size() == times.size() * nl3 && small.size() == times.size() * ns3,
                "inconsistent snapshot arrays");
-    snaps_.clear();
+    rec_.snapshots.clear();
     for (std::size_t k = 0; k < times.size(); ++k) {
       Snapshot sn;
       sn.time = times[k];
@@ -178,7 +198,7 @@ void ShearCell::persist(Archive& ar) {
                       large.begin() + static_cast<std::ptrdiff_t>((k + 1) * nl3));
       sn.small.assign(small.begin() + static_cast<std::ptrdiff_t>(k * ns3),
                       small.begin() + static_cast<std::ptrdiff_t>((k + 1) * ns3));
-      snaps_.push_back(std::move(sn));
+      rec_.snapshots.push_back(std::move(sn));
     }
   }
 }

@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include "dem/lammps_contact.hpp"
+#include "dem/lammps_scene.hpp"
 #include "dem/system.hpp"
 #include "tests/dem/helpers.hpp"
 
@@ -435,4 +436,168 @@ TEST_CASE("spheres of both types on the LAMMPS floor give the scene's t_c and e"
       }
     }
   std::filesystem::remove_all(root);
+}
+
+// ---- The shear cell as a LAMMPS run (dem/lammps_scene.hpp) ----
+
+namespace {
+
+// A small bed with one diameter per species (the LAMMPS engine's condition), short phases.
+ShearCellSpec lammps_cell_spec() {
+  ShearCellSpec spec = segflow::dem::testing::small_released_bed(false);
+  spec.bed.spread = 0.0;
+  spec.bed.length = spec.bed.width = 4.0 * spec.bed.d_l;
+  spec.bed.depth = 5.0 * spec.bed.d_l;
+  spec.physics.K_s = 0.08;  // the shipped scenes' gain
+  spec.settle_time = 0.3;
+  spec.shear_time = 1.0;
+  spec.average_start = 0.4;
+  spec.block_time = 0.2;
+  spec.snapshot_interval = 0.5;
+  return spec;
+}
+
+std::vector<std::string> lines_starting(const std::string& text, const std::string& prefix) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind(prefix, 0) == 0) out.push_back(line);
+  return out;
+}
+
+std::vector<double> numbers_after(const std::string& line, const std::string& key) {
+  std::istringstream in(line.substr(line.find(key) + key.size()));
+  std::vector<double> v;
+  double x = 0.0;
+  while (in >> x) v.push_back(x);
+  return v;
+}
+
+}  // namespace
+
+TEST_CASE("LAMMPS scene: every setting of the shear cell reaches the input, read from the file", "[dem][lammps_scene]") {
+  const ShearCellSpec spec = lammps_cell_spec();
+  const ShearCell cell(spec);
+  const System& sys = cell.system();
+  const LammpsFiles f = lammps_shear_cell(cell);
+  const Physics& ph = sys.physics();
+  const double dt = sys.dt();
+  // The time step and the phases' step counts.
+  REQUIRE(lines_starting(f.input, "timestep ").size() == 1);
+  CHECK(numbers_after(lines_starting(f.input, "timestep ")[0], "timestep")[0] == Approx(dt).epsilon(1e-15));
+  const auto runs = lines_starting(f.input, "run ");
+  REQUIRE(runs.size() == 3);  // settle; shear to the window; the window
+  CHECK(numbers_after(runs[0], "run")[0] == std::llround(spec.settle_time / dt));
+  CHECK(numbers_after(runs[1], "run")[0] + numbers_after(runs[2], "run")[0] == std::llround(spec.shear_time / dt));
+  CHECK(numbers_after(runs[1], "run")[0] == std::llround(spec.average_start / dt));
+  // The spring: K_r as the bed's kappa gives it, between the species' centres along z only.
+  const auto spring = lines_starting(f.input, "fix spring type1 spring couple type2 ");
+  REQUIRE(spring.size() == 1);
+  CHECK(spring[0].find(" NULL NULL 0.0 0.0") != std::string::npos);
+  CHECK(numbers_after(spring[0], "couple type2")[0] == Approx(spec.spring_kappa * sys.total_mass() * ph.gravity / spec.bed.d_l));
+  // The lid: its load P_wall L W, its mass M in the data file (the last atom, type 3).
+  const auto load = lines_starting(f.input, "variable lidnet equal v_lidf-");
+  REQUIRE(load.size() == 1);
+  CHECK(std::stod(load[0].substr(load[0].find('-') + 1)) == Approx(ph.P_wall * sys.lid_area()).epsilon(1e-14));
+  const auto atoms = lines_starting(f.data, std::to_string(sys.particles().size() + 1) + " 3 ");
+  REQUIRE(atoms.size() == 1);
+  {
+    std::istringstream a(atoms[0]);
+    double id, type, d, rho, x, y, z;
+    a >> id >> type >> d >> rho >> x >> y >> z;
+    CHECK(rho * kPi / 6.0 * d * d * d == Approx(ph.lid_mass).epsilon(1e-14));
+    CHECK(z == sys.lid_z());
+  }
+  // The bed: every particle once, with its type's diameter; large first in type 1.
+  std::size_t large = 0, small = 0;
+  for (const auto& line : lines_starting(f.data, "")) {
+    std::istringstream a(line);
+    double id, type, d, rho, x, y, z;
+    if (!(a >> id >> type >> d >> rho >> x >> y >> z) || line.find("atoms") != std::string::npos) continue;
+    if (type == 1) { ++large; CHECK(d == Approx(spec.bed.d_l).epsilon(1e-15)); CHECK(rho == Approx(spec.bed.density)); }
+    if (type == 2) { ++small; CHECK(d == Approx(spec.bed.d_l / spec.bed.size_ratio).epsilon(1e-15)); }
+  }
+  CHECK(large == sys.n_large());
+  CHECK(small == sys.n_small());
+  // Gravity, the stabilizer's gain and shear rate, the floor and the lid's walls for both types.
+  CHECK(lines_starting(f.input, "fix gravity bed gravity " + std::string("9.8100000000000005 vector 0 0 -1")).size() == 1);
+  const auto stab = lines_starting(f.input, "variable fstab atom ");
+  REQUIRE(stab.size() == 1);
+  CHECK(std::stod(stab[0].substr(stab[0].find("-(") + 2)) == Approx(ph.K_s).epsilon(1e-15));
+  const auto gd = lines_starting(f.input, "variable gd equal ");
+  REQUIRE(gd.size() == 2);  // 0 while settling, gammadot while shearing
+  CHECK(numbers_after(gd[0], "equal")[0] == 0.0);
+  CHECK(numbers_after(gd[1], "equal")[0] == ph.shear_rate);
+  CHECK(lines_starting(f.input, "fix floor").size() == 2);
+  CHECK(lines_starting(f.input, "fix lidwall").size() == 2);
+  CHECK(lines_starting(f.input, "fix lidmove lid move variable NULL NULL NULL v_ulid NULL NULL").size() == 1);
+}
+
+TEST_CASE("LAMMPS scene: parts without a LAMMPS equivalent are refused, naming the key", "[dem][lammps_scene]") {
+  auto refused = [](ShearCellSpec spec, const std::string& key) {
+    const ShearCell cell(spec);
+    try {
+      (void)lammps_shear_cell(cell);
+      FAIL("not refused: " << key);
+    } catch (const std::invalid_argument& e) {
+      CHECK_THAT(e.what(), Catch::Matchers::Contains(key));
+    }
+  };
+  ShearCellSpec spread = lammps_cell_spec();
+  spread.bed.spread = 0.1;
+  refused(spread, "dem.material.spread");
+  ShearCellSpec bumpy = lammps_cell_spec();
+  bumpy.bumpy_walls = true;
+  refused(bumpy, "dem.walls.type");
+  ShearCellSpec open = lammps_cell_spec();
+  open.effects.walls = false;
+  refused(open, "dem.effects");
+}
+
+TEST_CASE("LAMMPS scene: the small shear cell in LAMMPS against this DEM", "[lammps]") {
+  const std::filesystem::path dir = lammps_scratch("segflow_lammps_cell");
+  if (dir.empty()) return;
+  std::filesystem::create_directories(dir);
+  const ShearCellSpec spec = lammps_cell_spec();
+  const ShearCell start(spec);
+  const LammpsFiles f = lammps_shear_cell(start);
+  std::ofstream(dir / kLammpsInput) << f.input;
+  std::ofstream(dir / kLammpsData) << f.data;
+  REQUIRE(std::system(("cd '" + dir.string() + "' && lmp -in in.segflow -log log.lammps -screen none").c_str()) == 0);
+  const ShearRecord rec = read_lammps_record(dir, start);
+  const ShearCellResult lmp = analyze_shear_record(spec, rec, start.bed_facts());
+
+  ShearCell own(spec);
+  own.prepare();
+  const double own_prepared_lid = own.system().lid_z(), own_prepared_delta = own.system().spring().delta;
+  own.shear();
+  const ShearCellResult seg = own.analyze();
+
+  // LAMMPS's spring applies segflow's law: F_res,l = -K_r Delta / N_l at every sample, with the
+  // Delta LAMMPS measured (its own centres of mass).
+  const double K_r = start.system().physics().K_r, N_l = static_cast<double>(start.system().n_large());
+  REQUIRE(rec.t.size() == seg.t.size());
+  for (std::size_t k = 0; k < rec.t.size(); ++k)
+    CHECK(rec.F_res_l[k] == Approx(-K_r * rec.delta[k] / N_l).epsilon(1e-9).margin(1e-15));
+  // The prepared bed (settled under the lid, spring on, no shear): the lid's height agrees, and
+  // both beds are mixed. (The runs are chaotic: beyond this they are two beds, not one.)
+  double prepared_delta = 1.0, prepared_lid = 0.0;
+  {
+    std::ifstream p(dir / "prepared.txt");
+    std::string word;
+    p >> word >> prepared_delta >> prepared_lid;
+  }
+  CHECK(prepared_lid == Approx(own_prepared_lid).epsilon(0.02));
+  CHECK(std::fabs(prepared_delta) < 0.1 * spec.bed.d_l);
+  CHECK(std::fabs(own_prepared_delta) < 0.1 * spec.bed.d_l);
+  // Sheared: the lid's mean height agrees, and the stabilizer holds LAMMPS's core near the
+  // imposed profile. The force meter's agreement is a statistical question for replica beds
+  // (docs/lammps.md), not for one short run of each.
+  CHECK(lmp.lid_mean == Approx(seg.lid_mean).epsilon(0.02));
+  CHECK(std::fabs(lmp.quality.core_slope - 1.0) < 0.15);
+  CHECK(lmp.F_hat_l > 1.0);  // the large species rises in both engines' beds (F_hat_l > 1)
+  CHECK(seg.F_hat_l > 1.0);
+  CHECK(lmp.snapshots.size() == seg.snapshots.size());
+  std::filesystem::remove_all(dir);
 }
