@@ -74,8 +74,7 @@ int run_dem_lammps(const std::string& scene_path, const io::Scene& scene, const 
   std::fflush(stdout);
   // Open MPI refuses root without these (CI runs as root).
   const std::string env = dopt.ranks > 1 ? "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 " : "";
-  if (std::system(("cd '" + ldir.string() + "' && " + env + lmp + " -in " + dem::kLammpsInput +
-                   " -log log.lammps -screen none").c_str()) != 0)
+  if (std::system(("cd '" + ldir.string() + "' && " + env + run.substr(run.find("&& ") + 3)).c_str()) != 0)
     throw std::runtime_error("LAMMPS failed: see " + (ldir / "log.lammps").string());
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   const dem::ShearRecord rec = dem::read_lammps_record(ldir, cell);
