@@ -25,7 +25,15 @@ void register_calibrate_commands(CLI::App& app, int& status) {
                   "(its gain x1/4 ... x16 and the mass-scaled form) or stabilizer_limit (both forms weakened tenfold,\n"
                   "each extrapolated to no stabilizer); the mixture: calibrate.study_concentration")
       ->check(CLI::IsMember({"cost", "independence", "box", "spring", "level", "stabilizer", "stabilizer_limit"}));
-  cmd->callback([&status] { status = run_guarded([] { return calibrate::run_calibration(o); }); });
+  static std::string engine;
+  cmd->add_option("--engine", engine,
+                  "run every point on this DEM: segflow or lammps (sets dem.engine; LAMMPS points are other points "
+                  "than segflow's, each resumable)")
+      ->check(CLI::IsMember({"segflow", "lammps"}));
+  cmd->callback([&status] {
+    if (engine == "lammps") o.scene.overrides.push_back("dem.engine=lammps");
+    status = run_guarded([] { return calibrate::run_calibration(o); });
+  });
 }
 
 }  // namespace segflow::app

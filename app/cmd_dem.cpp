@@ -40,7 +40,7 @@ struct DemOptions {
   std::string device;  // "cpu" or "gpu"; empty: the scene's dem.device
   bool resume = false;
   bool dry_run = false;  // validate and print the plan; run and write nothing
-  std::string engine = "segflow";  // or "lammps": the scene written as a LAMMPS run (docs/lammps.md)
+  std::string engine;              // "segflow" or "lammps" (docs/lammps.md); empty: the scene's dem.engine
   int ranks = 1;                   // MPI ranks of the LAMMPS run
   bool write_input = false;        // with --engine lammps: write the run's files, run nothing
   std::int64_t kill_after_step = 0;  // hidden, for the resume test: checkpoint after this step, then SIGKILL
@@ -59,7 +59,9 @@ int run_dem_lammps(const std::string& scene_path, const io::Scene& scene, const 
   fs::create_directories(ldir);
   io::write_text_atomic(ldir / dem::kLammpsData, files.data);
   io::write_text_atomic(ldir / dem::kLammpsInput, files.input);
-  const std::string lmp = dopt.ranks > 1 ? "mpirun -np " + std::to_string(dopt.ranks) + " lmp" : "lmp";
+  // --threads gives the MPI ranks here (what a calibration's points pass), unless --ranks does.
+  const int ranks = dopt.ranks > 1 ? dopt.ranks : std::max(1, dopt.threads);
+  const std::string lmp = ranks > 1 ? "mpirun -np " + std::to_string(ranks) + " lmp" : "lmp";
   const std::string run = "cd '" + ldir.string() + "' && " + lmp + " -in " + dem::kLammpsInput + " -log log.lammps -screen none";
   if (dopt.write_input) {
     std::printf("segflow dem --engine lammps --write-input: %s and %s in %s\n  run it with: %s\n", dem::kLammpsInput,
@@ -73,7 +75,7 @@ int run_dem_lammps(const std::string& scene_path, const io::Scene& scene, const 
               "  running    %s\n", scene_path.c_str(), cell.system().n_large(), cell.system().n_small(), run.c_str());
   std::fflush(stdout);
   // Open MPI refuses root without these (CI runs as root).
-  const std::string env = dopt.ranks > 1 ? "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 " : "";
+  const std::string env = ranks > 1 ? "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 " : "";
   if (std::system(("cd '" + ldir.string() + "' && " + env + run.substr(run.find("&& ") + 3)).c_str()) != 0)
     throw std::runtime_error("LAMMPS failed: see " + (ldir / "log.lammps").string());
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
@@ -81,7 +83,7 @@ int run_dem_lammps(const std::string& scene_path, const io::Scene& scene, const 
   const dem::ShearCellResult r = dem::analyze_shear_record(spec, rec, cell.bed_facts());
   const fs::path h5 = dir / "dem_run.h5", xdmf = dir / "dem_run.xdmf";
   const double dt = cell.system().dt();
-  calibrate::DemRunEngine engine{"lammps", std::llround((spec.settle_time + spec.shear_time) / dt), dopt.ranks};
+  calibrate::DemRunEngine engine{"lammps", std::llround((spec.settle_time + spec.shear_time) / dt), ranks};
   calibrate::write_dem_run(h5, xdmf, scene.resolved_toml(), command_line(), cell, r, wall, engine);
   std::printf("\nsegflow dem --engine lammps: results over [%.3g, %.3g] s after shear onset (%zu samples)\n",
               spec.average_start, spec.shear_time, r.stats_l.n);
@@ -109,7 +111,9 @@ int run_dem(const SceneOptions& opt, const DemOptions& dopt) {
       throw std::invalid_argument(std::string(dopt.device.empty() ? "dem.device = \"gpu\"" : "--device gpu") + ": " +
                                   st.detail);
   }
-  if (dopt.engine == "lammps" && !dopt.dry_run) return run_dem_lammps(opt.scene_path, scene, spec, dir, dopt);
+  const std::string engine =
+      !dopt.engine.empty() ? dopt.engine : scene.has("dem.engine") ? scene.string("dem.engine") : std::string("segflow");
+  if (engine == "lammps" && !dopt.dry_run) return run_dem_lammps(opt.scene_path, scene, spec, dir, dopt);
   if (dopt.write_input) throw std::invalid_argument("--write-input: only with --engine lammps");
   const std::string identity = dem::run_physics_text(scene.resolved_toml());
   if (dopt.resume && !fs::exists(ckpt))
@@ -130,6 +134,7 @@ int run_dem(const SceneOptions& opt, const DemOptions& dopt) {
     std::string names;
     for (const auto& e : spec.effects.names()) names += (names.empty() ? "" : ", ") + e;
     std::printf("  effects  %s\n", names.c_str());
+    std::printf("  engine   %s\n", engine.c_str());
     std::printf("  device   %s\n  output   %s (nothing was run or written)\n", device.c_str(), dir.string().c_str());
     return kExitOk;
   }
@@ -286,9 +291,11 @@ void register_dem_commands(CLI::App& app, int& status) {
                 "time); refused for a checkpoint of another scene");
   dem->add_option("--device", dopt.device, "cpu (OpenMP) or gpu (the CUDA backend); default: the scene's dem.device")
       ->check(CLI::IsMember({"cpu", "gpu"}));
-  dem->add_option("--engine", dopt.engine, "segflow (this DEM) or lammps (the scene as a LAMMPS run, docs/lammps.md)")
-      ->check(CLI::IsMember({"segflow", "lammps"}))->capture_default_str();
-  dem->add_option("--ranks", dopt.ranks, "with --engine lammps: MPI ranks (mpirun -np N lmp)")->check(CLI::Range(1, 4096));
+  dem->add_option("--engine", dopt.engine,
+                  "segflow (this DEM) or lammps (the scene as a LAMMPS run, docs/lammps.md); default: the scene's "
+                  "dem.engine, else segflow")
+      ->check(CLI::IsMember({"segflow", "lammps"}));
+  dem->add_option("--ranks", dopt.ranks, "with --engine lammps: MPI ranks (mpirun -np N lmp; default: --threads, else 1)")->check(CLI::Range(1, 4096));
   dem->add_flag("--write-input", dopt.write_input,
                 "with --engine lammps: write DIR/lammps/in.segflow and bed.data for a cluster job; run nothing");
   dem->add_flag("--dry-run", dopt.dry_run, "validate the scene and print the plan (bed, steps, output); run and write nothing");

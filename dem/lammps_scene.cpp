@@ -39,22 +39,24 @@ Steps protocol_steps(const ShearCellSpec& spec, double dt) {
   return s;
 }
 
-void refuse_what_has_no_equivalent(const ShearCellSpec& spec) {
-  const Effects& e = spec.effects;
-  if (!e.contacts)
-    throw std::invalid_argument("dem.effects: the LAMMPS engine runs the contact law; \"contacts\" must be listed");
-  if (!e.walls)
-    throw std::invalid_argument("dem.effects: the LAMMPS engine runs the walled shear cell; \"walls\" must be listed");
-  if (spec.bumpy_walls)
-    throw std::invalid_argument("dem.walls.type = \"bumpy\": the LAMMPS engine has no glued-sphere walls yet (allowed: "
-                                "\"flat\")");
-}
-
 }  // namespace
+
+std::optional<LammpsRefusal> lammps_refusal(const ShearCellSpec& spec) {
+  const Effects& e = spec.effects;
+  if (!e.contacts) return LammpsRefusal{"dem.effects", "the LAMMPS engine runs the contact law: list \"contacts\""};
+  if (!e.walls) return LammpsRefusal{"dem.effects", "the LAMMPS engine runs the walled shear cell: list \"walls\""};
+  if (spec.bumpy_walls)
+    return LammpsRefusal{"dem.walls.type", "= \"bumpy\": the LAMMPS engine has no glued-sphere walls yet (allowed: \"flat\")"};
+  if (spec.bed.spread != 0.0)
+    return LammpsRefusal{"dem.material.spread",
+                         "the LAMMPS engine needs one diameter per species (allowed: 0): its pair coefficients are "
+                         "per type pair, and a spread gives every pair its own effective mass"};
+  return std::nullopt;
+}
 
 LammpsFiles lammps_shear_cell(const ShearCell& cell) {
   const ShearCellSpec& spec = cell.spec();
-  refuse_what_has_no_equivalent(spec);
+  if (const auto no = lammps_refusal(spec)) throw std::invalid_argument(no->key + ": " + no->reason);
   const System& sys = cell.system();
   const Physics& ph = sys.physics();
   const Particles& p = sys.particles();

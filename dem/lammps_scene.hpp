@@ -22,6 +22,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,13 @@ inline constexpr const char* kLammpsInput = "in.segflow";
 inline constexpr const char* kLammpsData = "bed.data";
 inline constexpr const char* kLammpsSeries = "series.txt";      // one row per sample while shearing
 inline constexpr const char* kLammpsProfiles = "profiles.txt";  // window-averaged bins
+
+// Why a scene cannot run on LAMMPS as segflow runs it: the scene key and the reason (allowed
+// values included), or nothing. shear_cell_spec() refuses a scene with dem.engine = "lammps" so.
+struct LammpsRefusal {
+  std::string key, reason;
+};
+std::optional<LammpsRefusal> lammps_refusal(const ShearCellSpec& spec);
 
 // The run of `cell` (a ShearCell before its preparation: its System holds the generated bed).
 // Throws std::invalid_argument naming the scene key of a part LAMMPS cannot run as segflow does.

@@ -1,5 +1,7 @@
 #include "dem/scene_spec.hpp"
 
+#include "dem/lammps_scene.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -23,7 +25,9 @@ bool run_control_key(const std::string& line, const std::string& table) {
     const std::size_t n = std::char_traits<char>::length(k);
     if (line.compare(0, n, k) == 0 && line.size() > n && (line[n] == ' ' || line[n] == '=')) return true;
   }
-  return false;
+  // The engine is part of a run's identity, except segflow's own, which is what a scene without
+  // the key runs: naming it must not change a point's hash.
+  return line.rfind("engine = \"segflow\"", 0) == 0;
 }
 
 }  // namespace
@@ -136,6 +140,8 @@ ShearCellSpec shear_cell_spec(const io::Scene& sc) {
                                         g4(static_cast<double>(n.n_large) + static_cast<double>(n.n_small)) +
                                         " particles (dem.box.length x width x depth at R = " + g4(R) + "); at most " +
                                         g4(kMaxParticles));
+  if (sc.has("dem.engine") && sc.string("dem.engine") == "lammps")
+    if (const auto no = lammps_refusal(s)) throw sc.error(no->key, no->reason);
   return s;
 }
 

@@ -230,6 +230,10 @@ const Schema& scene_schema() {
       real("dem.checkpoint_interval", "s", "wall time between checkpoints for --resume (0: none)", 300.0, 0.0,
            std::nullopt),
       choice("dem.device", "where the DEM runs: CPU (OpenMP) or the CUDA backend", "cpu", {"cpu", "gpu"}),
+      // Optional, so a scene without it keeps its identity (and its finished points' content hash).
+      optional(choice("dem.engine", "which DEM runs the scene (absent: segflow): segflow's own, or LAMMPS (lmp; "
+                      "docs/lammps.md). Part of a run's identity: the engines' points are different points",
+                      "", {"segflow", "lammps"})),
       real("dem.c_l", "", "large-species volume concentration c_l of the bed", 0.5, 0.0, 1.0),
       real("dem.material.d_l", "m", "nominal large diameter d_l (d_s = d_l / mixture.size_ratio)", 0.004, 0.0,
            std::nullopt, true),

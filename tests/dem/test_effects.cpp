@@ -374,3 +374,34 @@ TEST_CASE("the tangential ratios reach the contact law, absent, they leave the r
     CHECK_THAT(e.what(), Catch::Contains("dem.material.tangential_stiffness_ratio") && Catch::Contains("t.toml"));
   }
 }
+
+TEST_CASE("the engine is part of a run's identity, segflow's own the same as none named", "[dem][scene][lammps_scene]") {
+  using namespace segflow::io;
+  const std::string base = "[mixture]\nsize_ratio = 2.0\n[dem.material]\nspread = 0.0\n";
+  auto identity = [&](const std::string& extra) {
+    return run_physics_text(load_scene_text(base + extra, "t.toml", scene_schema()).resolved_toml());
+  };
+  const std::string none = identity("");
+  CHECK(none.find("engine") == std::string::npos);  // the finished points of older scenes keep their hash
+  CHECK(identity("[dem]\nengine = \"segflow\"\n") == none);
+  const std::string lammps = identity("[dem]\nengine = \"lammps\"\n");
+  CHECK(lammps != none);
+  CHECK(lammps.find("engine = \"lammps\"") != std::string::npos);
+}
+
+TEST_CASE("a scene for the LAMMPS engine is refused at validation, naming the key", "[dem][scene][lammps_scene]") {
+  using namespace segflow::io;
+  auto refusal = [](const std::string& text) -> std::string {
+    try {
+      (void)shear_cell_spec(load_scene_text("[mixture]\nsize_ratio = 2.0\n" + text, "t.toml", scene_schema()));
+    } catch (const SceneError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  CHECK(refusal("[dem]\nengine = \"lammps\"\n[dem.material]\nspread = 0.0\n").empty());
+  CHECK_THAT(refusal("[dem]\nengine = \"lammps\"\n"), Catch::Matchers::Contains("dem.material.spread"));
+  CHECK(refusal("[dem]\nengine = \"segflow\"\n").empty());  // spread is fine for segflow's own DEM
+  CHECK_THAT(refusal("[dem]\nengine = \"lammps\"\n[dem.material]\nspread = 0.0\n[dem.walls]\ntype = \"bumpy\"\n"),
+             Catch::Matchers::Contains("dem.walls.type"));
+}
