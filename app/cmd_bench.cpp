@@ -18,6 +18,7 @@
 
 #include "app/commands.hpp"
 #include "dem/cuda/backend.hpp"
+#include "dem/lammps_scene.hpp"
 #include "dem/scene_spec.hpp"
 #include "dem/shear_cell.hpp"
 #include "dem/throughput.hpp"
@@ -40,6 +41,7 @@ struct BenchOptions {
   std::string cases;          // folder of the shipped scenes (default: ./cases, else the source tree's)
   double size_ratio = 0.0;    // > 0: replaces the scene's mixture.size_ratio
   int cpu_steps = 0;          // with --device gpu: also time the CPU on the GPU-prepared state
+  std::string engine = "segflow";  // "lammps": the same bed (one diameter per species) in both engines
 };
 
 long peak_rss_kib() {
@@ -64,6 +66,8 @@ dem::ShearCellSpec bench_spec(const BenchOptions& o, std::string& scene_file) {
                        : shipped_cases_folder(o.cases) / (o.bed == "paper" ? "shear_cell_paper.toml" : "bench_dem.toml");
   scene_file = file.string();
   std::vector<std::string> overrides;
+  // The LAMMPS engine takes one diameter per species; the comparison runs that bed in both.
+  if (o.engine == "lammps") overrides.push_back("dem.material.spread=0");
   if (o.size_ratio > 0.0) {
     char r[32];
     std::snprintf(r, sizeof r, "%.17g", o.size_ratio);
@@ -75,6 +79,44 @@ dem::ShearCellSpec bench_spec(const BenchOptions& o, std::string& scene_file) {
   return s;
 }
 
+// The same bed timed in LAMMPS: settled for the same steps, sheared for the warm-up, then `steps`
+// timed (the last `run` of the input, read from LAMMPS's "Loop time"), on T MPI ranks each.
+std::vector<dem::ThroughputRun> lammps_throughput(const dem::ShearCellSpec& spec_in, std::int64_t settle_steps,
+                                                  const BenchOptions& o) {
+  if (!dem::lmp_installed()) throw std::invalid_argument("--engine lammps: lmp not found (Debian: apt-get install lammps)");
+  dem::ShearCellSpec spec = spec_in;
+  const double dt = spec.physics.collision_time / spec.numerics.steps_per_collision;
+  spec.settle_time = static_cast<double>(settle_steps) * dt;
+  spec.average_start = static_cast<double>(o.warmup) * dt;
+  spec.shear_time = static_cast<double>(o.warmup + o.steps) * dt;
+  spec.sample_interval = std::min(spec.sample_interval, 0.5 * static_cast<double>(o.steps) * dt);
+  spec.snapshot_interval = 0.0;
+  const dem::ShearCell cell(spec);
+  const dem::LammpsFiles files = dem::lammps_shear_cell(cell);
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("segflow_bench_lammps_" + std::to_string(::getpid()));
+  std::vector<dem::ThroughputRun> runs;
+  for (int T : o.threads) {
+    std::filesystem::create_directories(dir);
+    std::ofstream(dir / dem::kLammpsInput) << files.input;
+    std::ofstream(dir / dem::kLammpsData) << files.data;
+    if (std::system(dem::lammps_shell_command(dir, T).c_str()) != 0)
+      throw std::runtime_error("LAMMPS failed: see " + (dir / "log.lammps").string());
+    const dem::LammpsLoop loop = dem::last_lammps_loop(dir / "log.lammps");
+    dem::ThroughputRun r;
+    r.device = "lammps";
+    r.particles = cell.system().particles().size();
+    r.steps = static_cast<int>(loop.steps);
+    r.threads = T;
+    r.seconds = loop.seconds;
+    r.particle_steps_per_s = static_cast<double>(r.particles) * static_cast<double>(r.steps) / r.seconds;
+    r.ns_per_particle_step = 1e9 / r.particle_steps_per_s;
+    runs.push_back(r);
+    std::filesystem::remove_all(dir);
+  }
+  return runs;
+}
+
 int run_bench(const BenchOptions& o) {
   if (o.size_ratio != 0.0 && (o.size_ratio < 1.0 || o.size_ratio > 4.0))
     throw std::invalid_argument("--size-ratio: 1 <= R <= 4");
@@ -83,6 +125,7 @@ int run_bench(const BenchOptions& o) {
     const dem::CudaStatus st = dem::cuda_status();
     if (!st.device) throw std::invalid_argument("--device gpu: " + st.detail);
   }
+  if (gpu && o.engine == "lammps") throw std::invalid_argument("--engine lammps: not with --device gpu");
   std::string scene_file;
   const dem::ShearCellSpec spec = bench_spec(o, scene_file);
   omp_set_num_threads(1);
@@ -122,6 +165,8 @@ int run_bench(const BenchOptions& o) {
       s.set_threads(T);
       runs.push_back(measure_throughput(s, o.steps, T));
     }
+    if (o.engine == "lammps")
+      for (const dem::ThroughputRun& r : lammps_throughput(spec, settle_steps, o)) runs.push_back(r);
   }
   if (o.json) {
     std::ostringstream j;
@@ -130,6 +175,13 @@ int run_bench(const BenchOptions& o) {
       << (gpu ? dem::cuda_status().detail : std::string("none")) << "\", \"runs\": [";
     for (std::size_t k = 0; k < runs.size(); ++k) {
       const dem::ThroughputRun& r = runs[k];
+      if (r.device == "lammps") {  // LAMMPS's loop time only: no section split, no segflow memory
+        j << (k ? ", " : "") << "{\"device\": \"lammps\", \"particles\": " << r.particles << ", \"steps\": " << r.steps
+          << ", \"mpi_ranks\": " << r.threads << ", \"seconds\": " << r.seconds
+          << ", \"particle_steps_per_s\": " << r.particle_steps_per_s << ", \"ns_per_particle_step\": " << r.ns_per_particle_step
+          << "}";
+        continue;
+      }
       j << (k ? ", " : "") << "{\"device\": \"" << r.device << "\", \"particles\": " << r.particles << ", \"steps\": " << r.steps
         << ", \"threads\": " << r.threads << ", \"seconds\": " << r.seconds
         << ", \"particle_steps_per_s\": " << r.particle_steps_per_s
@@ -148,6 +200,11 @@ int run_bench(const BenchOptions& o) {
                 sysconf(_SC_NPROCESSORS_ONLN));
     for (const dem::ThroughputRun& r : runs) {
       const double tot = r.seconds;
+      if (r.device == "lammps") {
+        std::printf("  LAMMPS, %d MPI rank%s: %.2f M particle-steps/s (%.1f ns per particle-step), %.2f s (its loop time)\n",
+                    r.threads, r.threads > 1 ? "s" : " ", r.particle_steps_per_s / 1e6, r.ns_per_particle_step, tot);
+        continue;
+      }
       if (r.device == "gpu")
         std::printf("  GPU (%s): %.2f M particle-steps/s (%.2f ns per particle-step), %.2f s\n",
                     dem::cuda_status().detail.c_str(), r.particle_steps_per_s / 1e6, r.ns_per_particle_step, tot);
@@ -195,6 +252,11 @@ void register_bench_dem(CLI::App& app, int& status) {
   dem->add_option("--scene", o.scene, "benchmark this shear-cell scene instead of --bed's");
   dem->add_option("--cases", o.cases, "folder of the shipped scenes (default: ./cases, else the source tree's)");
   dem->add_option("--size-ratio", o.size_ratio, "replace the scene's R = d_l / d_s (1 to 4)");
+  dem->add_option("--engine", o.engine,
+                  "lammps: also time the same bed in LAMMPS (lmp, one MPI rank per --threads entry); the bed then has "
+                  "one diameter per species in both engines (dem.material.spread = 0)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"segflow", "lammps"}));
   dem->add_option("--cpu-steps", o.cpu_steps,
                   "with --device gpu: also time the CPU (--threads) for this many steps from the GPU-prepared state")
       ->capture_default_str();

@@ -61,22 +61,19 @@ int run_dem_lammps(const std::string& scene_path, const io::Scene& scene, const 
   io::write_text_atomic(ldir / dem::kLammpsInput, files.input);
   // --threads gives the MPI ranks here (what a calibration's points pass), unless --ranks does.
   const int ranks = dopt.ranks > 1 ? dopt.ranks : std::max(1, dopt.threads);
-  const std::string lmp = ranks > 1 ? "mpirun -np " + std::to_string(ranks) + " lmp" : "lmp";
-  const std::string run = "cd '" + ldir.string() + "' && " + lmp + " -in " + dem::kLammpsInput + " -log log.lammps -screen none";
+  const std::string run = dem::lammps_shell_command(ldir, ranks);
   if (dopt.write_input) {
     std::printf("segflow dem --engine lammps --write-input: %s and %s in %s\n  run it with: %s\n", dem::kLammpsInput,
                 dem::kLammpsData, ldir.string().c_str(), run.c_str());
     return kExitOk;
   }
-  if (std::system("command -v lmp > /dev/null 2>&1") != 0)
+  if (!dem::lmp_installed())
     throw std::invalid_argument("--engine lammps: lmp not found (Debian: apt-get install lammps; the input is in " +
                                 ldir.string() + ")");
   std::printf("segflow dem --engine lammps: %s\n  bed        N_l = %zu  N_s = %zu (the scene's seed, as segflow generates it)\n"
               "  running    %s\n", scene_path.c_str(), cell.system().n_large(), cell.system().n_small(), run.c_str());
   std::fflush(stdout);
-  // Open MPI refuses root without these (CI runs as root).
-  const std::string env = ranks > 1 ? "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 " : "";
-  if (std::system(("cd '" + ldir.string() + "' && " + env + run.substr(run.find("&& ") + 3)).c_str()) != 0)
+  if (std::system(run.c_str()) != 0)
     throw std::runtime_error("LAMMPS failed: see " + (ldir / "log.lammps").string());
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   const dem::ShearRecord rec = dem::read_lammps_record(ldir, cell);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -186,6 +187,31 @@ LammpsFiles lammps_shear_cell(const ShearCell& cell) {
   in << "run " << st.shear - st.start << "\n";
   out.input = in.str();
   return out;
+}
+
+bool lmp_installed() { return std::system("command -v lmp > /dev/null 2>&1") == 0; }
+
+std::string lammps_shell_command(const std::filesystem::path& dir, int ranks) {
+  const std::string lmp = ranks > 1 ? "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun -np " +
+                                          std::to_string(ranks) + " lmp"
+                                    : std::string("lmp");
+  return "cd '" + dir.string() + "' && " + lmp + " -in " + kLammpsInput + " -log log.lammps -screen none";
+}
+
+LammpsLoop last_lammps_loop(const std::filesystem::path& log) {
+  std::ifstream in(log);
+  std::string line;
+  LammpsLoop loop;
+  bool found = false;
+  while (std::getline(in, line)) {
+    LammpsLoop l;
+    if (std::sscanf(line.c_str(), "Loop time of %lf on %d procs for %lld steps", &l.seconds, &l.procs, &l.steps) == 3) {
+      loop = l;
+      found = true;
+    }
+  }
+  if (!found) throw std::runtime_error(log.string() + ": no \"Loop time\" line (LAMMPS did not finish a run)");
+  return loop;
 }
 
 namespace {

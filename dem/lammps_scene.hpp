@@ -51,6 +51,22 @@ std::optional<LammpsRefusal> lammps_refusal(const ShearCellSpec& spec);
 // Throws std::invalid_argument naming the scene key of a part LAMMPS cannot run as segflow does.
 LammpsFiles lammps_shear_cell(const ShearCell& cell);
 
+// Whether `lmp` is on the PATH.
+bool lmp_installed();
+
+// The shell command that runs dir's input with lmp, under mpirun for ranks > 1 (Open MPI's
+// run-as-root permission included: CI runs as root), its log in dir/log.lammps.
+std::string lammps_shell_command(const std::filesystem::path& dir, int ranks);
+
+// The wall seconds of the last `run` in a LAMMPS log ("Loop time of T on P procs for N steps"),
+// with its step count; throws std::runtime_error naming the log when there is none.
+struct LammpsLoop {
+  double seconds = 0.0;
+  long long steps = 0;
+  int procs = 0;
+};
+LammpsLoop last_lammps_loop(const std::filesystem::path& log);
+
 // Reads dir/series.txt and dir/profiles.txt of a finished run of `cell`'s scene into a record.
 // Throws std::runtime_error naming the file when one is missing, truncated or not of this scene.
 ShearRecord read_lammps_record(const std::filesystem::path& dir, const ShearCell& cell);

@@ -564,7 +564,7 @@ TEST_CASE("LAMMPS scene: the small shear cell in LAMMPS against this DEM", "[lam
   const LammpsFiles f = lammps_shear_cell(start);
   std::ofstream(dir / kLammpsInput) << f.input;
   std::ofstream(dir / kLammpsData) << f.data;
-  REQUIRE(std::system(("cd '" + dir.string() + "' && lmp -in in.segflow -log log.lammps -screen none").c_str()) == 0);
+  REQUIRE(std::system(lammps_shell_command(dir, 1).c_str()) == 0);
   const ShearRecord rec = read_lammps_record(dir, start);
   const ShearCellResult lmp = analyze_shear_record(spec, rec, start.bed_facts());
 
@@ -600,4 +600,24 @@ TEST_CASE("LAMMPS scene: the small shear cell in LAMMPS against this DEM", "[lam
   CHECK(seg.F_hat_l > 1.0);
   CHECK(lmp.snapshots.size() == seg.snapshots.size());
   std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("LAMMPS scene: the run command and the timing read from a log", "[dem][lammps_scene]") {
+  CHECK(lammps_shell_command("/tmp/x", 1) == "cd '/tmp/x' && lmp -in in.segflow -log log.lammps -screen none");
+  const std::string mpi = lammps_shell_command("/tmp/x", 4);
+  CHECK_THAT(mpi, Catch::Matchers::Contains("mpirun -np 4 lmp -in in.segflow"));
+  CHECK_THAT(mpi, Catch::Matchers::Contains("OMPI_ALLOW_RUN_AS_ROOT=1"));
+  const auto log = std::filesystem::temp_directory_path() / ("segflow_loop_" + std::to_string(::getpid()) + ".lammps");
+  {
+    std::ofstream f(log);
+    f << "Loop time of 0.937335 on 1 procs for 13333 steps with 414 atoms\n\nStep Atoms\n"
+      << "Loop time of 2.5 on 2 procs for 2000 steps with 4456 atoms\n\n22.1% CPU use\n";
+  }
+  const LammpsLoop l = last_lammps_loop(log);
+  CHECK(l.seconds == 2.5);
+  CHECK(l.steps == 2000);
+  CHECK(l.procs == 2);
+  { std::ofstream f(log); f << "ERROR: Lost atoms\n"; }
+  CHECK_THROWS_WITH(last_lammps_loop(log), Catch::Matchers::Contains("Loop time"));
+  std::filesystem::remove(log);
 }
