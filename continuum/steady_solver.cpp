@@ -66,8 +66,9 @@ int precond_solve(N_Vector, N_Vector, N_Vector, N_Vector, N_Vector vv, void* ud)
 // A full-step solve that stops short of its tolerance is not wasted when its last iterate is closer
 // to steady state than the step's start (a lower rms distance d): pseudo-transient continuation
 // needs each step to make progress toward L(u) = 0, not an exact backward-Euler step (inexact
-// steps are within Kelley & Keyes's 1998 analysis; that any decrease of d suffices is measured
-// here, not proved). That iterate is kept, dtau held, and
+// steps are within Kelley & Keyes's 1998 analysis; that a decrease of d by 0.1 % suffices is
+// measured here, not proved). d is that of the iterate as it would be accepted (a closed
+// domain's mass put back). That iterate is kept, dtau held, and
 // only a solve without progress is retried. Measured on the tumbler under last-bit perturbations
 // of its rotation rate (scripts/steady_path_ensemble.py, nine draws): without this rule the solve
 // took 23 to 284 pseudo steps and one draw stalled into the march (368 s); with it 22 to 42, a
@@ -76,6 +77,9 @@ int precond_solve(N_Vector, N_Vector, N_Vector, N_Vector, N_Vector vv, void* ud)
 // [0, 1] to within kOvershoot: a short solve of the h/lambda = 1e4 layer undershot to -2.4e-5
 // and its state would have been carried to the end.
 constexpr int kFullStepIters = 30, kLineSearchIters = 12;
+// "Lower" means lower by at least this fraction of the step's start: kept steps hold dtau, so a
+// run of them making vanishing progress would otherwise creep to max_steps.
+constexpr double kKeptShortMargin = 1e-3;
 // The steady state is bounded, so a converged iterate further outside [0, 1] than this is not
 // taken as the answer (the caller then marches). Only the end is checked: the loose early solves
 // of steep fluxes overshoot by more on their way (rejecting those stalls the R = 4
@@ -196,6 +200,7 @@ SteadySolution solve_steady(const Operator& model, const Numerics& num, const st
   double* fs = N_VGetArrayPointer(o.fscale);
   bool line_search = false;  // the retry of a pseudo step whose full-step solve failed
   std::vector<double> trial_f(static_cast<std::size_t>(n));  // L of a short solve's last iterate
+  std::vector<double> trial_u;                                // that iterate as it would be accepted
   while (out.pseudo_steps < opt.max_steps) {
     ps.c_n = out.c;
     std::copy(out.c.begin(), out.c.end(), u);
@@ -223,8 +228,12 @@ SteadySolution solve_steady(const Operator& model, const Numerics& num, const st
     for (int k = 0; k < n && finite; ++k) finite = std::isfinite(u[k]);
     bool kept_short = false;
     if (flag < 0 && !line_search && finite_values(u, n) && within_bounds(u, n)) {
-      model.rhs(u, trial_f.data());
-      kept_short = rms_distance(trial_f, relaxation_rates(model, u)) < rms_distance(f, rate);
+      // Judged as it would be accepted (a closed domain's mass put back first), and only for a
+      // real decrease: a run of kept steps holds dtau, so vanishing decreases must not count.
+      trial_u.assign(u, u + n);
+      if (closed) keep_mass(trial_u, ps.c_n);
+      model.rhs(trial_u.data(), trial_f.data());
+      kept_short = rms_distance(trial_f, relaxation_rates(model, trial_u.data())) < (1.0 - kKeptShortMargin) * d_prev;
       if (kept_short) {
         ++out.kept_short_solves;
         finite = true;

@@ -84,7 +84,10 @@ TEST_CASE("steady solver: the tumbler converges whatever the last bits of its in
     INFO("rotation rate " << w);
     const Trajectory tr = solve_case("tumbler_2d.toml", {std::string("continuum.rotation_rate=") + w}, newton);
     REQUIRE(tr.method == "newton");
-    CHECK(tr.pseudo_steps <= 60);  // measured 23 and 25 and 25 (the shipped draw: 22)
+    // measured 23, 25 and 25 (the shipped draw: 22; all nine draws of the ensemble 22 to 42); the
+    // solver that threw short solves away took 272, 284 and stalled. Other libms give other
+    // draws, hence the margin.
+    CHECK(tr.pseudo_steps <= 100);
     // the same steady state to what the tolerance on |L_k| / |J_kk| leaves in the drum's slowly
     // relaxing bed: measured 5e-5 to 8e-5 between draws
     CHECK(max_diff(tr.fields.back(), base.fields.back()) <= 2e-4);
