@@ -46,6 +46,9 @@ catch_discover_tests(segflow_dem_tests TEST_SPEC "[gpu]" PROPERTIES LABELS gpu T
 # Through LAMMPS (Debian's lammps package): reported as skipped where lmp is not installed.
 catch_discover_tests(segflow_dem_tests TEST_SPEC "[lammps]" PROPERTIES LABELS lammps TIMEOUT 300
                      SKIP_REGULAR_EXPRESSION "SKIPPED: lmp not found")
+# Both engines over replica beds (a few minutes): label "physics" too, so it runs in the Release suite only.
+catch_discover_tests(segflow_dem_tests TEST_SPEC "[lammps_replicas]" PROPERTIES LABELS "lammps;physics" TIMEOUT 900
+                     SKIP_REGULAR_EXPRESSION "SKIPPED: lmp not found")
 # The end-to-end shear cell (a few minutes on 2 cores): label "physics" so CI can schedule it.
 catch_discover_tests(segflow_dem_tests TEST_SPEC "[physics]" PROPERTIES LABELS physics TIMEOUT 600)
 

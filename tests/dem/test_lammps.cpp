@@ -10,6 +10,7 @@
 #include <iostream>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <unistd.h>
@@ -620,4 +621,67 @@ TEST_CASE("LAMMPS scene: the run command and the timing read from a log", "[dem]
   { std::ofstream f(log); f << "ERROR: Lost atoms\n"; }
   CHECK_THROWS_WITH(last_lammps_loop(log), Catch::Matchers::Contains("Loop time"));
   std::filesystem::remove(log);
+}
+
+namespace {
+
+struct MeanSem {
+  double mean = 0.0, sem = 0.0;
+};
+MeanSem mean_sem(const std::vector<double>& v) {
+  MeanSem m;
+  for (double x : v) m.mean += x / static_cast<double>(v.size());
+  double ss = 0.0;
+  for (double x : v) ss += (x - m.mean) * (x - m.mean);
+  m.sem = std::sqrt(ss / static_cast<double>(v.size() - 1) / static_cast<double>(v.size()));
+  return m;
+}
+
+}  // namespace
+
+// Label "physics" as well (tests/CMakeLists.txt): four beds on each engine take a few minutes, too
+// long for the sanitizer build.
+TEST_CASE("LAMMPS scene: four small beds on each engine agree within the replicas' scatter", "[lammps_replicas]") {
+  const std::filesystem::path dir = lammps_scratch("segflow_lammps_replicas");
+  if (dir.empty()) return;
+  // The bed of "the small shear cell" test, sheared longer: 1.2 s, the window from 0.4 s.
+  ShearCellSpec spec = lammps_cell_spec();
+  spec.shear_time = 1.2;
+  spec.snapshot_interval = 0.0;
+  std::vector<double> F_own, F_lmp, H_own, H_lmp, slope_own, slope_lmp;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    spec.bed.seed = seed;
+    const std::filesystem::path d = dir / ("seed" + std::to_string(seed));
+    std::filesystem::create_directories(d);
+    const ShearCell start(spec);
+    const LammpsFiles f = lammps_shear_cell(start);
+    std::ofstream(d / kLammpsInput) << f.input;
+    std::ofstream(d / kLammpsData) << f.data;
+    REQUIRE(std::system(lammps_shell_command(d, 1).c_str()) == 0);
+    const ShearCellResult lmp = analyze_shear_record(spec, read_lammps_record(d, start), start.bed_facts());
+    ShearCell own(spec);
+    own.prepare();
+    own.shear();
+    const ShearCellResult seg = own.analyze();
+    F_own.push_back(seg.F_hat_l);
+    F_lmp.push_back(lmp.F_hat_l);
+    H_own.push_back(seg.lid_mean);
+    H_lmp.push_back(lmp.lid_mean);
+    slope_own.push_back(seg.quality.core_slope);
+    slope_lmp.push_back(lmp.quality.core_slope);
+  }
+  // Each engine's mean against the other's within three combined standard errors of the mean
+  // (the beds' scatter). Measured on this bed as a scene (shear_cell_quick.toml with its box, spread,
+  // phases) through `segflow dem` on both engines
+  // (scripts/compare_engines.py): F_hat_l 1.763 +- 0.088 (segflow) against 1.661 +- 0.12 (LAMMPS),
+  // -0.7 sigma; the lid 21.446 against 21.397 mm, -1.3 sigma; core slopes 0.997 and 0.989.
+  for (const auto& [name, a, b] : {std::tuple{"F_hat_l", F_own, F_lmp}, std::tuple{"lid height", H_own, H_lmp},
+                                   std::tuple{"core slope", slope_own, slope_lmp}}) {
+    const MeanSem x = mean_sem(a), y = mean_sem(b);
+    INFO(name << ": segflow " << x.mean << " +- " << x.sem << ", LAMMPS " << y.mean << " +- " << y.sem);
+    REQUIRE(x.sem > 0.0);
+    REQUIRE(y.sem > 0.0);
+    CHECK(std::fabs(x.mean - y.mean) < 3.0 * std::hypot(x.sem, y.sem));
+  }
+  std::filesystem::remove_all(dir);
 }
