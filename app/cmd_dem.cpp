@@ -11,6 +11,7 @@
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 
 #include "app/commands.hpp"
 #include "calibrate/dem_run_file.hpp"
@@ -80,7 +81,9 @@ int run_dem_lammps(const std::string& scene_path, const io::Scene& scene, const 
   const dem::ShearCellResult r = dem::analyze_shear_record(spec, rec, cell.bed_facts());
   const fs::path h5 = dir / "dem_run.h5", xdmf = dir / "dem_run.xdmf";
   const double dt = cell.system().dt();
-  calibrate::DemRunEngine engine{"lammps", std::llround((spec.settle_time + spec.shear_time) / dt), ranks};
+  std::string version;  // "LAMMPS (29 Sep 2021 - Update 2)": the first line of its log
+  std::getline(std::ifstream(ldir / "log.lammps"), version);
+  calibrate::DemRunEngine engine{"lammps", std::llround((spec.settle_time + spec.shear_time) / dt), ranks, version};
   calibrate::write_dem_run(h5, xdmf, scene.resolved_toml(), command_line(), cell, r, wall, engine);
   std::printf("\nsegflow dem --engine lammps: results over [%.3g, %.3g] s after shear onset (%zu samples)\n",
               spec.average_start, spec.shear_time, r.stats_l.n);

@@ -132,6 +132,7 @@ void write_dem_run(const fs::path& h5, const fs::path& xdmf, const std::string& 
   w.attribute("/results", "threads", static_cast<std::int64_t>(own ? sys.threads() : 1));
   w.attribute("/results", "device", own ? std::string(sys.accelerated() ? "gpu" : "cpu") : engine.name);
   if (!own) w.attribute("/results", "mpi_ranks", static_cast<std::int64_t>(engine.ranks));
+  if (!own) w.attribute("/results", "engine_version", engine.version);
   w.group("/quality");
   auto Q = [&](const char* name, bool ok) { w.attribute("/quality", name, static_cast<std::int64_t>(ok ? 1 : 0)); };
   w.attribute("/quality", "core_slope_over_shear_rate", r.quality.core_slope);

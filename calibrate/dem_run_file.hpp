@@ -35,6 +35,7 @@ struct DemRunEngine {
   std::string name;
   long long steps = 0;
   int ranks = 1;
+  std::string version;  // the engine's own version line (LAMMPS: its log's first line)
 };
 void write_dem_run(const std::filesystem::path& h5, const std::filesystem::path& xdmf, const std::string& resolved_scene,
                    const std::string& command, const dem::ShearCell& cell, const dem::ShearCellResult& result,
