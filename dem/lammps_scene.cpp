@@ -46,8 +46,6 @@ std::optional<LammpsRefusal> lammps_refusal(const ShearCellSpec& spec) {
   const Effects& e = spec.effects;
   if (!e.contacts) return LammpsRefusal{"dem.effects", "the LAMMPS engine runs the contact law: list \"contacts\""};
   if (!e.walls) return LammpsRefusal{"dem.effects", "the LAMMPS engine runs the walled shear cell: list \"walls\""};
-  if (spec.bumpy_walls)
-    return LammpsRefusal{"dem.walls.type", "= \"bumpy\": the LAMMPS engine has no glued-sphere walls yet (allowed: \"flat\")"};
   if (spec.bed.spread != 0.0)
     return LammpsRefusal{"dem.material.spread",
                          "the LAMMPS engine needs one diameter per species (allowed: 0): its pair coefficients are "
@@ -72,12 +70,17 @@ LammpsFiles lammps_shear_cell(const ShearCell& cell) {
   const double N_l = static_cast<double>(sys.n_large()), N_s = static_cast<double>(sys.n_small());
   const double g = spec.effects.gravity ? ph.gravity : 0.0;
   const double pi = 3.14159265358979323846;
+  // Bumpy walls: the glued spheres as atoms of type 4 (floor, never moved) and 5 (lid, moved with
+  // the lid's point mass), after the lid.
+  const GluedWalls& G = sys.glued_walls();
+  const std::size_t n_glued = G.count();
+  const bool bumpy = n_glued > 0;
 
   LammpsFiles out;
   {  // the bed as generated (id order, velocities and spins included) and the lid's point mass
     std::ostringstream d;
     d << "segflow shear cell: the generated bed, and the lid as atom " << lid_id << "\n\n"
-      << n + 1 << " atoms\n3 atom types\n\n"
+      << n + 1 + n_glued << " atoms\n" << (bumpy ? 5 : 3) << " atom types\n\n"
       << "0 " << num(L) << " xlo xhi\n0 " << num(W) << " ylo yhi\n0 " << num(z_top) << " zlo zhi\n\nAtoms # sphere\n\n";
     std::vector<std::size_t> by_id(n);
     for (std::size_t q = 0; q < n; ++q) by_id[static_cast<std::size_t>(p.id[q])] = q;
@@ -89,13 +92,20 @@ LammpsFiles lammps_shear_cell(const ShearCell& cell) {
     }
     // The lid: one diameter d_s (it takes part in no pair), its density giving the lid mass M.
     d << lid_id << " 3 " << num(d_s) << " " << num(ph.lid_mass / (pi / 6.0 * d_s * d_s * d_s)) << " " << num(0.5 * L) << " "
-      << num(0.5 * W) << " " << num(H0) << "\n\nVelocities\n\n";
+      << num(0.5 * W) << " " << num(H0) << "\n";
+    // Glued spheres (density: the bed's; their mass enters no force, the coefficients are given).
+    for (std::size_t k = 0; k < n_glued; ++k) {
+      const bool floor = k < G.n_floor;
+      d << n + 2 + k << (floor ? " 4 " : " 5 ") << num(2.0 * G.radius) << " " << num(spec.bed.density) << " " << num(G.x[k])
+        << " " << num(G.y[k]) << " " << num(floor ? 0.0 : H0) << "\n";
+    }
+    d << "\nVelocities\n\n";
     for (std::size_t k = 0; k < n; ++k) {
       const std::size_t q = by_id[k];
       d << k + 1 << " " << num(p.vx[q]) << " " << num(p.vy[q]) << " " << num(p.vz[q]) << " " << num(p.wx[q]) << " "
         << num(p.wy[q]) << " " << num(p.wz[q]) << "\n";
     }
-    d << lid_id << " 0 0 0 0 0 0\n";
+    for (std::size_t k = 0; k <= n_glued; ++k) d << n + 1 + k << " 0 0 0 0 0 0\n";
     out.data = d.str();
   }
 
@@ -110,6 +120,17 @@ LammpsFiles lammps_shear_cell(const ShearCell& cell) {
   // The lid's point mass is excluded from every pair; its lines only complete the table.
   for (int t = 1; t <= 3; ++t)
     in << "pair_coeff " << t << " 3 " << lammps_model_arguments(lammps_wall_coefficients(law, types[1])) << "\n";
+  if (bumpy) {
+    // A bed sphere on a glued one: the sphere-sphere law with m_eff = m_k, as on a flat wall.
+    for (int t = 1; t <= 2; ++t)
+      for (int gt = 4; gt <= 5; ++gt)
+        in << "pair_coeff " << t << " " << gt << " "
+           << lammps_model_arguments(lammps_wall_coefficients(law, types[static_cast<std::size_t>(t - 1)])) << "\n";
+    for (const char* pair : {"3 4", "3 5", "4 4", "4 5", "5 5"})
+      in << "pair_coeff " << pair << " " << lammps_model_arguments(lammps_wall_coefficients(law, types[1])) << "\n";
+    in << "neigh_modify exclude type 3 4 exclude type 3 5 exclude type 4 4 exclude type 4 5 exclude type 5 5\n"
+       << "group lidglued type 5\n";
+  }
   in << "neigh_modify exclude type 1 3 exclude type 2 3 exclude type 3 3\n"
      << "neighbor " << num(sys.numerics().skin) << " bin\nneigh_modify delay 0 every 1 check yes\n"
      << "timestep " << num(dt) << "\n"
@@ -126,12 +147,20 @@ LammpsFiles lammps_shear_cell(const ShearCell& cell) {
        << lammps_model_arguments(lammps_wall_coefficients(law, types[t])) << " region lidplane contacts\n"
        << "compute lidf" << T << " type" << T << " reduce sum f_lidwall" << T << "[4]\n";
   }
-  // The particles' z force on the lid is minus the lid walls' forces on the particles.
-  in << "variable lidf equal -(c_lidf1+c_lidf2)\n"
+  // The particles' z force on the lid is minus the lid walls' forces on the particles, plus the
+  // pair forces on the lid's glued spheres.
+  if (bumpy) in << "compute gluedf lidglued reduce sum fz\n";
+  in << "variable lidf equal -(c_lidf1+c_lidf2)" << (bumpy ? "+c_gluedf" : "") << "\n"
      << "variable lidnet equal v_lidf-" << num(ph.P_wall * L * W) << "\n"
      << "fix lidload lid addforce 0.0 0.0 v_lidnet\n";
   if (g > 0.0) in << "fix gravity bed gravity " << num(g) << " vector 0 0 -1\n";
-  in << "variable gd equal 0.0\n";
+  in << "variable gd equal 0.0\nvariable ulid equal v_gd*z[" << lid_id << "]\n";
+  // The lid's glued spheres ride with its point mass: displaced as it is since the fix was made,
+  // at its velocity (fix move keeps no forces, so they never drift).
+  const std::string glued_move = "fix gluedmove lidglued move variable v_gx NULL v_gz v_ulid NULL v_lidvz\n";
+  if (bumpy)
+    in << "variable lidvz equal vz[" << lid_id << "]\nvariable gx equal v_lidx\nvariable gz equal v_liddz\n"
+       << glued_move;
   if (spec.effects.shear_stabilizer) {
     in << "variable fstab atom -(" << num(ph.K_s) << "+" << num(ph.K_s_per_mass) << "*mass)*(vx-v_gd*z)\n"
        << "fix stabilizer bed addforce v_fstab 0.0 0.0\n";
@@ -151,10 +180,11 @@ LammpsFiles lammps_shear_cell(const ShearCell& cell) {
 
   // Shear: the step counter restarts at shear onset (the lid's motion fix is time dependent, so
   // it is made after the reset).
-  in << "unfix lidint\nreset_timestep 0\n"
+  in << "unfix lidint\n" << (bumpy ? "unfix gluedmove\n" : "") << "reset_timestep 0\n"
      << "variable gd equal " << num(ph.shear_rate) << "\n"
-     << "variable ulid equal v_gd*z[" << lid_id << "]\n"
      << "fix lidmove lid move variable NULL NULL NULL v_ulid NULL NULL\n";
+  if (bumpy)  // made anew, its displacements from the lid's state at shear onset (x: none yet)
+    in << "variable gz equal v_liddz-$(v_liddz:%.17g)\n" << glued_move;
   if (spring && spec.release_spring_at_shear) in << "unfix spring\nvariable Fl equal 0.0\nvariable Fs equal 0.0\n";
   if (spec.effects.species_drive && ph.drive_alpha != 0.0) {
     const double f_l = ph.drive_alpha * sys.mean_mass(kLarge) * ph.gravity;

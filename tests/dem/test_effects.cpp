@@ -402,6 +402,8 @@ TEST_CASE("a scene for the LAMMPS engine is refused at validation, naming the ke
   CHECK(refusal("[dem]\nengine = \"lammps\"\n[dem.material]\nspread = 0.0\n").empty());
   CHECK_THAT(refusal("[dem]\nengine = \"lammps\"\n"), Catch::Matchers::Contains("dem.material.spread"));
   CHECK(refusal("[dem]\nengine = \"segflow\"\n").empty());  // spread is fine for segflow's own DEM
-  CHECK_THAT(refusal("[dem]\nengine = \"lammps\"\n[dem.material]\nspread = 0.0\n[dem.walls]\ntype = \"bumpy\"\n"),
-             Catch::Matchers::Contains("dem.walls.type"));
+  CHECK(refusal("[dem]\nengine = \"lammps\"\n[dem.material]\nspread = 0.0\n[dem.walls]\ntype = \"bumpy\"\n").empty());
+  CHECK_THAT(refusal("[dem]\nengine = \"lammps\"\neffects = [\"gravity\", \"contacts\", \"shear_stabilizer\"]\n"
+                     "[dem.material]\nspread = 0.0\n"),
+             Catch::Matchers::Contains("dem.effects"));
 }

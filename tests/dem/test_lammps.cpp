@@ -535,6 +535,42 @@ TEST_CASE("LAMMPS scene: every setting of the shear cell reaches the input, read
   CHECK(lines_starting(f.input, "fix lidmove lid move variable NULL NULL NULL v_ulid NULL NULL").size() == 1);
 }
 
+TEST_CASE("LAMMPS scene: bumpy walls' glued spheres are atoms, the lid's moving with it", "[dem][lammps_scene]") {
+  ShearCellSpec spec = lammps_cell_spec();
+  spec.bumpy_walls = true;
+  const ShearCell cell(spec);
+  const System& sys = cell.system();
+  const GluedWalls& G = sys.glued_walls();
+  REQUIRE(G.count() > G.n_floor);
+  REQUIRE(G.n_floor > 0);
+  const LammpsFiles f = lammps_shear_cell(cell);
+  const std::size_t n = sys.particles().size();
+  CHECK(lines_starting(f.data, std::to_string(n + 1 + G.count()) + " atoms").size() == 1);
+  CHECK(lines_starting(f.data, "5 atom types").size() == 1);
+  std::size_t floor = 0, lid = 0;
+  for (const auto& line : lines_starting(f.data, "")) {
+    std::istringstream a(line);
+    double id, type, d, rho, x, y, z;
+    if (!(a >> id >> type >> d >> rho >> x >> y >> z) || line.find("atoms") != std::string::npos) continue;
+    if (type == 4) { ++floor; CHECK(z == 0.0); CHECK(d == Approx(2.0 * G.radius)); }
+    if (type == 5) { ++lid; CHECK(z == sys.lid_z()); }
+  }
+  CHECK(floor == G.n_floor);
+  CHECK(lid == G.count() - G.n_floor);
+  // A bed sphere on a glued one: the wall's coefficients of its type (m_eff = m_k).
+  const std::vector<LammpsType> types = lammps_types(spec.bed.d_l, spec.bed.d_l / spec.bed.size_ratio, spec.bed.density, 0.0);
+  for (int t = 1; t <= 2; ++t)
+    for (int g = 4; g <= 5; ++g) {
+      const auto line = lines_starting(f.input, "pair_coeff " + std::to_string(t) + " " + std::to_string(g) + " ");
+      REQUIRE(line.size() == 1);
+      CHECK(numbers_after(line[0], "hooke")[0] ==
+            Approx(lammps_wall_coefficients(sys.law(), types[static_cast<std::size_t>(t - 1)]).k_n).epsilon(1e-15));
+    }
+  // The lid's spheres move with its point mass, and their pair forces load it.
+  CHECK(lines_starting(f.input, "fix gluedmove lidglued move variable v_gx NULL v_gz v_ulid NULL v_lidvz").size() == 2);
+  CHECK(lines_starting(f.input, "variable lidf equal -(c_lidf1+c_lidf2)+c_gluedf").size() == 1);
+}
+
 TEST_CASE("LAMMPS scene: parts without a LAMMPS equivalent are refused, naming the key", "[dem][lammps_scene]") {
   auto refused = [](ShearCellSpec spec, const std::string& key) {
     const ShearCell cell(spec);
@@ -548,9 +584,6 @@ TEST_CASE("LAMMPS scene: parts without a LAMMPS equivalent are refused, naming t
   ShearCellSpec spread = lammps_cell_spec();
   spread.bed.spread = 0.1;
   refused(spread, "dem.material.spread");
-  ShearCellSpec bumpy = lammps_cell_spec();
-  bumpy.bumpy_walls = true;
-  refused(bumpy, "dem.walls.type");
   ShearCellSpec open = lammps_cell_spec();
   open.effects.walls = false;
   refused(open, "dem.effects");
@@ -683,5 +716,46 @@ TEST_CASE("LAMMPS scene: four small beds on each engine agree within the replica
     REQUIRE(y.sem > 0.0);
     CHECK(std::fabs(x.mean - y.mean) < 3.0 * std::hypot(x.sem, y.sem));
   }
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("LAMMPS scene: bumpy walls in LAMMPS, the lid's glued spheres riding with the lid", "[lammps]") {
+  const std::filesystem::path dir = lammps_scratch("segflow_lammps_bumpy");
+  if (dir.empty()) return;
+  std::filesystem::create_directories(dir);
+  ShearCellSpec spec = lammps_cell_spec();
+  spec.bumpy_walls = true;
+  spec.shear_time = 0.5;
+  spec.snapshot_interval = 0.0;
+  const ShearCell start(spec);
+  const LammpsFiles f = lammps_shear_cell(start);
+  const std::size_t n = start.system().particles().size();
+  const std::string lid = std::to_string(n + 1), glued = std::to_string(n + 2 + start.system().glued_walls().n_floor);
+  // After the run: one of the lid's glued spheres against the lid's point mass.
+  std::ofstream(dir / kLammpsInput) << f.input << "variable gz equal z[" << glued << "]\nvariable gvx equal vx[" << glued
+                                    << "]\nvariable lz equal z[" << lid << "]\nvariable lvx equal vx[" << lid << "]\n"
+                                    << "print \"$(v_gz:%.17g) $(v_gvx:%.17g) $(v_lz:%.17g) $(v_lvx:%.17g)\" file glued.txt screen no\n";
+  std::ofstream(dir / kLammpsData) << f.data;
+  REQUIRE(std::system(lammps_shell_command(dir, 1).c_str()) == 0);
+  double gz = 0, gvx = 0, lz = 0, lvx = 0;
+  std::ifstream(dir / "glued.txt") >> gz >> gvx >> lz >> lvx;
+  const double U = spec.physics.shear_rate * lz;
+  // U = gammadot H from the lid's height of the step before (a lag of vz dt, ~1e-6 relative here)
+  CHECK(lvx == Approx(U).epsilon(1e-5));
+  CHECK(gvx == Approx(U).epsilon(1e-5));
+  CHECK(std::fabs(gz - lz) < 1e-6 * spec.bed.d_l);  // at most one step's lag of the lid's motion
+  // The prepared beds: the lids settle to the same height (measured 1.3 % apart for this bed).
+  double prepared_delta = 1.0, prepared_lid = 0.0;
+  {
+    std::ifstream p(dir / "prepared.txt");
+    std::string word;
+    p >> word >> prepared_delta >> prepared_lid;
+  }
+  ShearCell own(spec);
+  own.prepare();
+  CHECK(prepared_lid == Approx(own.system().lid_z()).epsilon(0.02));
+  CHECK(std::fabs(prepared_delta) < 0.1 * spec.bed.d_l);
+  const ShearCellResult lmp = analyze_shear_record(spec, read_lammps_record(dir, start), start.bed_facts());
+  CHECK(std::fabs(lmp.quality.core_slope - 1.0) < 0.15);
   std::filesystem::remove_all(dir);
 }
