@@ -81,11 +81,10 @@ dem::ShearCellSpec bench_spec(const BenchOptions& o, std::string& scene_file) {
 
 // The same bed timed in LAMMPS: settled for the same steps, sheared for the warm-up, then `steps`
 // timed (the last `run` of the input, read from LAMMPS's "Loop time"), on T MPI ranks each.
-std::vector<dem::ThroughputRun> lammps_throughput(const dem::ShearCellSpec& spec_in, std::int64_t settle_steps,
-                                                  const BenchOptions& o) {
+std::vector<dem::ThroughputRun> lammps_throughput(const dem::ShearCellSpec& spec_in, double dt,
+                                                  std::int64_t settle_steps, const BenchOptions& o) {
   if (!dem::lmp_installed()) throw std::invalid_argument("--engine lammps: lmp not found (Debian: apt-get install lammps)");
   dem::ShearCellSpec spec = spec_in;
-  const double dt = spec.physics.collision_time / spec.numerics.steps_per_collision;
   spec.settle_time = static_cast<double>(settle_steps) * dt;
   spec.average_start = static_cast<double>(o.warmup) * dt;
   spec.shear_time = static_cast<double>(o.warmup + o.steps) * dt;
@@ -166,7 +165,7 @@ int run_bench(const BenchOptions& o) {
       runs.push_back(measure_throughput(s, o.steps, T));
     }
     if (o.engine == "lammps")
-      for (const dem::ThroughputRun& r : lammps_throughput(spec, settle_steps, o)) runs.push_back(r);
+      for (const dem::ThroughputRun& r : lammps_throughput(spec, base.dt(), settle_steps, o)) runs.push_back(r);
   }
   if (o.json) {
     std::ostringstream j;

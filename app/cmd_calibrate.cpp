@@ -31,7 +31,7 @@ void register_calibrate_commands(CLI::App& app, int& status) {
                   "than segflow's, each resumable)")
       ->check(CLI::IsMember({"segflow", "lammps"}));
   cmd->callback([&status] {
-    if (engine == "lammps") o.scene.overrides.push_back("dem.engine=lammps");
+    if (!engine.empty()) o.scene.overrides.push_back("dem.engine=" + engine);
     status = run_guarded([] { return calibrate::run_calibration(o); });
   });
 }

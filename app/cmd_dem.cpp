@@ -42,7 +42,7 @@ struct DemOptions {
   bool resume = false;
   bool dry_run = false;  // validate and print the plan; run and write nothing
   std::string engine;              // "segflow" or "lammps" (docs/lammps.md); empty: the scene's dem.engine
-  int ranks = 1;                   // MPI ranks of the LAMMPS run
+  int ranks = 0;                   // MPI ranks of the LAMMPS run (0: --threads, else 1)
   bool write_input = false;        // with --engine lammps: write the run's files, run nothing
   std::int64_t kill_after_step = 0;  // hidden, for the resume test: checkpoint after this step, then SIGKILL
 };
@@ -52,7 +52,6 @@ struct DemOptions {
 int run_dem_lammps(const std::string& scene_path, const io::Scene& scene, const dem::ShearCellSpec& spec, const fs::path& dir,
                    const DemOptions& dopt) {
   if (dopt.resume) throw std::invalid_argument("--resume: not available with --engine lammps (LAMMPS writes no segflow checkpoint)");
-  if (dopt.device == "gpu") throw std::invalid_argument("--device gpu: not available with --engine lammps");
   const auto t_start = std::chrono::steady_clock::now();
   const dem::ShearCell cell(spec);  // the bed generated from the scene's seed, as the own engine starts it
   const dem::LammpsFiles files = dem::lammps_shear_cell(cell);
@@ -61,7 +60,7 @@ int run_dem_lammps(const std::string& scene_path, const io::Scene& scene, const 
   io::write_text_atomic(ldir / dem::kLammpsData, files.data);
   io::write_text_atomic(ldir / dem::kLammpsInput, files.input);
   // --threads gives the MPI ranks here (what a calibration's points pass), unless --ranks does.
-  const int ranks = dopt.ranks > 1 ? dopt.ranks : std::max(1, dopt.threads);
+  const int ranks = dopt.ranks > 0 ? dopt.ranks : std::max(1, dopt.threads);
   const std::string run = dem::lammps_shell_command(ldir, ranks);
   if (dopt.write_input) {
     std::printf("segflow dem --engine lammps --write-input: %s and %s in %s\n  run it with: %s\n", dem::kLammpsInput,
@@ -99,22 +98,27 @@ int run_dem_lammps(const std::string& scene_path, const io::Scene& scene, const 
 
 int run_dem(const SceneOptions& opt, const DemOptions& dopt) {
   if (opt.scene_path.empty()) throw std::invalid_argument("segflow dem needs a scene file (e.g. cases/shear_cell_quick.toml)");
-  const io::Scene scene = io::load_scene_file(opt.scene_path, io::scene_schema(), opt.overrides);
+  // --engine is the scene's dem.engine: validated with it, and recorded in the run's scene.
+  std::vector<std::string> overrides = opt.overrides;
+  if (!dopt.engine.empty()) overrides.push_back("dem.engine=" + dopt.engine);
+  const io::Scene scene = io::load_scene_file(opt.scene_path, io::scene_schema(), overrides);
   const dem::ShearCellSpec spec = dem::shear_cell_spec(scene);
   if (dopt.threads > 0) omp_set_num_threads(dopt.threads);
   const fs::path dir = opt.output_dir.empty() ? fs::path(scene.string("output.dir")) : fs::path(opt.output_dir);
   const fs::path ckpt = dir / "dem_checkpoint.h5";
   const std::string device = dopt.device.empty() ? scene.string("dem.device") : dopt.device;
+  const std::string engine = scene.has("dem.engine") ? scene.string("dem.engine") : std::string("segflow");
+  if (engine == "lammps" && device == "gpu")
+    throw std::invalid_argument(std::string(dopt.device.empty() ? "dem.device = \"gpu\"" : "--device gpu") +
+                                ": the LAMMPS engine runs on the CPU (its own GPU packages are not used here)");
+  if (dopt.write_input && engine != "lammps") throw std::invalid_argument("--write-input: only with --engine lammps");
   if (device == "gpu") {  // refuse before any work when no GPU can be had
     const dem::CudaStatus st = dem::cuda_status();
     if (!st.device)
       throw std::invalid_argument(std::string(dopt.device.empty() ? "dem.device = \"gpu\"" : "--device gpu") + ": " +
                                   st.detail);
   }
-  const std::string engine =
-      !dopt.engine.empty() ? dopt.engine : scene.has("dem.engine") ? scene.string("dem.engine") : std::string("segflow");
   if (engine == "lammps" && !dopt.dry_run) return run_dem_lammps(opt.scene_path, scene, spec, dir, dopt);
-  if (dopt.write_input) throw std::invalid_argument("--write-input: only with --engine lammps");
   const std::string identity = dem::run_physics_text(scene.resolved_toml());
   if (dopt.resume && !fs::exists(ckpt))
     throw std::invalid_argument("--resume: no checkpoint " + ckpt.string() +

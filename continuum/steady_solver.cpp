@@ -227,13 +227,15 @@ SteadySolution solve_steady(const Operator& model, const Numerics& num, const st
     bool finite = flag >= 0;
     for (int k = 0; k < n && finite; ++k) finite = std::isfinite(u[k]);
     bool kept_short = false;
-    if (flag < 0 && !line_search && finite_values(u, n) && within_bounds(u, n)) {
+    if (flag < 0 && !line_search && finite_values(u, n)) {
       // Judged as it would be accepted (a closed domain's mass put back first), and only for a
       // real decrease: a run of kept steps holds dtau, so vanishing decreases must not count.
       trial_u.assign(u, u + n);
       if (closed) keep_mass(trial_u, ps.c_n);
-      model.rhs(trial_u.data(), trial_f.data());
-      kept_short = rms_distance(trial_f, relaxation_rates(model, trial_u.data())) < (1.0 - kKeptShortMargin) * d_prev;
+      if (within_bounds(trial_u.data(), n)) {
+        model.rhs(trial_u.data(), trial_f.data());
+        kept_short = rms_distance(trial_f, relaxation_rates(model, trial_u.data())) < (1.0 - kKeptShortMargin) * d_prev;
+      }
       if (kept_short) {
         ++out.kept_short_solves;
         finite = true;

@@ -35,7 +35,8 @@ Steps protocol_steps(const ShearCellSpec& spec, double dt) {
   s.every = std::max<long long>(1, std::llround(spec.sample_interval / dt));
   s.start = std::llround(spec.average_start / dt);
   s.snap_every = spec.snapshot_interval > 0.0 ? std::max<long long>(1, std::llround(spec.snapshot_interval / dt)) : 0;
-  s.first_profile = (s.start + s.every - 1) / s.every * s.every;
+  // ShearCell samples at k = every, 2 every, ... (never at shear onset, k = 0)
+  s.first_profile = std::max(s.every, (s.start + s.every - 1) / s.every * s.every);
   s.last_profile = s.shear / s.every * s.every;
   return s;
 }
@@ -159,8 +160,7 @@ LammpsFiles lammps_shear_cell(const ShearCell& cell) {
   // at its velocity (fix move keeps no forces, so they never drift).
   const std::string glued_move = "fix gluedmove lidglued move variable v_gx NULL v_gz v_ulid NULL v_lidvz\n";
   if (bumpy)
-    in << "variable lidvz equal vz[" << lid_id << "]\nvariable gx equal v_lidx\nvariable gz equal v_liddz\n"
-       << glued_move;
+    in << "variable lidvz equal vz[" << lid_id << "]\nvariable gx equal v_lidx\nvariable gz equal v_liddz\n";
   if (spec.effects.shear_stabilizer) {
     in << "variable fstab atom -(" << num(ph.K_s) << "+" << num(ph.K_s_per_mass) << "*mass)*(vx-v_gd*z)\n"
        << "fix stabilizer bed addforce v_fstab 0.0 0.0\n";
@@ -172,7 +172,8 @@ LammpsFiles lammps_shear_cell(const ShearCell& cell) {
   } else {
     in << "variable Fl equal 0.0\nvariable Fs equal 0.0\n";
   }
-  in << "fix integrate bed nve/sphere\nfix lidint lid nve\n"
+  // the lid's glued spheres after the lid itself: they take its position of the same step
+  in << "fix integrate bed nve/sphere\nfix lidint lid nve\n" << (bumpy ? glued_move : std::string())
      << "variable delta equal xcm(type1,z)-xcm(type2,z)\n"
      << "thermo " << std::max<long long>(1, st.settle / 20) << "\nthermo_style custom step atoms v_lidz v_delta\n"
      << "run " << st.settle << "\n"

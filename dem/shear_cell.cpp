@@ -121,6 +121,11 @@ void ShearCell::shear(const Progress& progress, const StepHook& after_step) {
   const auto snap_every =
       spec_.snapshot_interval > 0.0 ? std::max<std::int64_t>(1, std::llround(spec_.snapshot_interval / dt)) : 0;
   const auto start_step = static_cast<std::int64_t>(std::llround(spec_.average_start / dt));
+  if (start_step == 0 && phase_step_ == 0) {  // the window opens at shear onset
+    sys_.synchronize_state();
+    rec_.delta_at_start = sys_.spring().delta;
+    rec_.window_started = true;
+  }
   while (phase_step_ < steps) {
     sys_.step();
     const std::int64_t k = ++phase_step_;

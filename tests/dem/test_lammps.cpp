@@ -526,6 +526,17 @@ TEST_CASE("LAMMPS scene: every setting of the shear cell reaches the input, read
   const auto stab = lines_starting(f.input, "variable fstab atom ");
   REQUIRE(stab.size() == 1);
   CHECK(std::stod(stab[0].substr(stab[0].find("-(") + 2)) == Approx(ph.K_s).epsilon(1e-15));
+  CHECK(stab[0].find("*mass)*(vx-v_gd*z)") != std::string::npos);  // F_x = -K (u - gammadot z)
+  {  // the mass-scaled form: K_s,k = m_k / tau_s
+    ShearCellSpec scaled = spec;
+    scaled.physics.K_s = 0.0;
+    scaled.physics.K_s_per_mass = 1.0 / 4.19e-4;
+    const auto line = lines_starting(lammps_shear_cell(ShearCell(scaled)).input, "variable fstab atom ");
+    REQUIRE(line.size() == 1);
+    const std::string gain = line[0].substr(line[0].find("-(") + 2);
+    CHECK(std::stod(gain) == 0.0);
+    CHECK(std::stod(gain.substr(gain.find('+') + 1)) == Approx(1.0 / 4.19e-4).epsilon(1e-15));
+  }
   const auto gd = lines_starting(f.input, "variable gd equal ");
   REQUIRE(gd.size() == 2);  // 0 while settling, gammadot while shearing
   CHECK(numbers_after(gd[0], "equal")[0] == 0.0);
@@ -681,7 +692,7 @@ TEST_CASE("LAMMPS scene: four small beds on each engine agree within the replica
   ShearCellSpec spec = lammps_cell_spec();
   spec.shear_time = 1.2;
   spec.snapshot_interval = 0.0;
-  std::vector<double> F_own, F_lmp, H_own, H_lmp, slope_own, slope_lmp;
+  std::vector<double> F_own, F_lmp, H_own, H_lmp, slope_own, slope_lmp, P_own, P_lmp;
   for (std::uint64_t seed = 1; seed <= 4; ++seed) {
     spec.bed.seed = seed;
     const std::filesystem::path d = dir / ("seed" + std::to_string(seed));
@@ -702,6 +713,8 @@ TEST_CASE("LAMMPS scene: four small beds on each engine agree within the replica
     H_lmp.push_back(lmp.lid_mean);
     slope_own.push_back(seg.quality.core_slope);
     slope_lmp.push_back(lmp.quality.core_slope);
+    P_own.push_back(seg.core_pressure);
+    P_lmp.push_back(lmp.core_pressure);
   }
   // Each engine's mean against the other's within three combined standard errors of the mean
   // (the beds' scatter). Measured on this bed as a scene (shear_cell_quick.toml with its box, spread,
@@ -709,7 +722,8 @@ TEST_CASE("LAMMPS scene: four small beds on each engine agree within the replica
   // (scripts/compare_engines.py): F_hat_l 1.763 +- 0.088 (segflow) against 1.661 +- 0.12 (LAMMPS),
   // -0.7 sigma; the lid 21.446 against 21.397 mm, -1.3 sigma; core slopes 0.997 and 0.989.
   for (const auto& [name, a, b] : {std::tuple{"F_hat_l", F_own, F_lmp}, std::tuple{"lid height", H_own, H_lmp},
-                                   std::tuple{"core slope", slope_own, slope_lmp}}) {
+                                   std::tuple{"core slope", slope_own, slope_lmp},
+                                   std::tuple{"core pressure", P_own, P_lmp}}) {
     const MeanSem x = mean_sem(a), y = mean_sem(b);
     INFO(name << ": segflow " << x.mean << " +- " << x.sem << ", LAMMPS " << y.mean << " +- " << y.sem);
     REQUIRE(x.sem > 0.0);
@@ -758,4 +772,87 @@ TEST_CASE("LAMMPS scene: bumpy walls in LAMMPS, the lid's glued spheres riding w
   const ShearCellResult lmp = analyze_shear_record(spec, read_lammps_record(dir, start), start.bed_facts());
   CHECK(std::fabs(lmp.quality.core_slope - 1.0) < 0.15);
   std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("LAMMPS scene: a run's output files read back as ShearCell records them", "[dem][lammps_scene]") {
+  // Synthetic output of a run whose window opens between two samples: the series at every sample
+  // (with the rows LAMMPS repeats or adds at a run's start), one block of bins, Delta at the start.
+  ShearCellSpec spec = lammps_cell_spec();
+  spec.shear_time = 0.1;
+  spec.sample_interval = 0.01;
+  spec.average_start = 0.035;
+  spec.snapshot_interval = 0.0;
+  const ShearCell cell(spec);
+  const double dt = cell.system().dt(), area = cell.system().lid_area();
+  const long long every = std::llround(spec.sample_interval / dt), steps = std::llround(spec.shear_time / dt);
+  const long long first = 4 * every, last = 10 * every;  // the window's samples: 0.04 ... 0.10 s
+  REQUIRE(std::llround(spec.average_start / dt) > 3 * every);
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("segflow_lammps_read_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const double F_lid = 12.5, H = 0.02;
+  {
+    std::ofstream s(dir / kLammpsSeries);
+    s << "# Time-averaged data for fix series\n# TimeStep v_Fl v_Fs v_delta v_lidz v_ke v_lidf v_contacts\n";
+    s << "0 9 9 9 9 9 9 9\n";  // shear onset: not a sample
+    for (long long k = every; k <= steps; k += every) {
+      s << k << " " << -1e-3 * static_cast<double>(k / every) << " 2e-4 " << 1e-5 * static_cast<double>(k / every) << " "
+        << H << " 0.5 " << F_lid << " 300\n";
+      if (k == 3 * every) s << k << " 7 7 7 7 7 7 7\n";  // a run's repeated first row: the first one counts
+    }
+  }
+  std::ofstream(dir / "delta_at_start.txt") << "3.5e-5\n";
+  const std::size_t chunks = 20;
+  const double count = 4.0, vx_sum = 0.1, vol = 2e-7, vol_l = 1e-7, w = 0.05;
+  {
+    std::ofstream p(dir / kLammpsProfiles);
+    p << "# Chunk-averaged data for fix profiles and group bed\n# Timestep Number-of-chunks Total-count\n"
+      << "# Chunk Coord1 Ncount vx v_vol v_voll v_w\n" << last << " " << chunks << " 80\n";
+    for (std::size_t b = 0; b < chunks; ++b)
+      p << b + 1 << " " << (b + 0.5) * spec.profile_bin << " " << count << " " << vx_sum << " " << vol << " " << vol_l << " "
+        << w << "\n";
+  }
+  const ShearRecord rec = read_lammps_record(dir, cell);
+  REQUIRE(rec.t.size() == static_cast<std::size_t>(steps / every));
+  CHECK(rec.t.front() == Approx(spec.sample_interval));
+  CHECK(rec.t.back() == Approx(spec.shear_time));
+  CHECK(rec.F_res_l[2] == Approx(-3e-3));  // the first row of step 3 every, not the repeat
+  CHECK(rec.touching_sum == 150 * static_cast<std::int64_t>(rec.t.size()));
+  CHECK(rec.delta_at_start == 3.5e-5);
+  // The window's samples and ShearCell's bins: ceil(1.2 H / bin) of them, sums over the samples.
+  const double S = static_cast<double>((last - first) / every + 1);
+  REQUIRE(rec.profile_samples == 7);
+  const auto nb = static_cast<std::size_t>(std::ceil(1.2 * H / spec.profile_bin));
+  REQUIRE(rec.bin_n.size() == nb);
+  CHECK(rec.bin_n[0] == Approx(S * count));
+  CHECK(rec.bin_u[3] == Approx(S * vx_sum));
+  CHECK(rec.bin_vol_l[nb - 1] == Approx(S * vol_l));
+  // sigma_zz at bin b: the lid's force plus the weight of the bins above and half its own, per area
+  for (std::size_t b = 0; b < nb; ++b)
+    CHECK(rec.bin_sigma[b] / S == Approx(F_lid / area + (static_cast<double>(nb - 1 - b) + 0.5) * w / area));
+  // An unfinished run's series is refused, naming the file.
+  {
+    std::ofstream s(dir / kLammpsSeries);
+    s << every << " 0 0 0 0.02 0 1 0\n";
+  }
+  CHECK_THROWS_WITH(read_lammps_record(dir, cell), Catch::Matchers::Contains(kLammpsSeries));
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("LAMMPS scene: the window opening at shear onset", "[dem][lammps_scene]") {
+  ShearCellSpec spec = lammps_cell_spec();
+  spec.average_start = 0.0;
+  const ShearCell cell(spec);
+  const LammpsFiles f = lammps_shear_cell(cell);
+  const double dt = cell.system().dt();
+  const long long every = std::llround(spec.sample_interval / dt), steps = std::llround(spec.shear_time / dt);
+  // ShearCell samples from k = every on: so do the profiles (LAMMPS refuses Nrepeat Nevery > Nfreq)
+  const auto prof = lines_starting(f.input, "fix profiles bed ave/chunk ");
+  REQUIRE(prof.size() == 1);
+  const std::vector<double> v = numbers_after(prof[0], "ave/chunk");
+  REQUIRE(v.size() >= 3);
+  CHECK(v[0] == every);
+  CHECK(v[1] == steps / every);
+  CHECK(v[2] == steps / every * every);
+  CHECK(v[1] * v[0] <= v[2]);
 }
