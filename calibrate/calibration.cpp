@@ -465,6 +465,23 @@ void warn_fit(const FitResult& f) {
               "include the excess scatter\n", f.closure.name(), f.reduced_chi2, f.dof, f.p_value, f.error_scale);
 }
 
+// The sweep's --set overrides for the fit job's command line, which sits inside --wrap="...":
+// each in single quotes, and the characters a double-quoted string still expands escaped. Without
+// them the fit would look for another scene's points.
+std::string slurm_set_options(const std::vector<std::string>& overrides) {
+  std::string out;
+  for (const std::string& v : overrides) {
+    std::string q;
+    for (char c : v) {
+      if (c == '\'') q += "'\\''";
+      else if (c == '"' || c == '$' || c == '`' || c == '\\') q += std::string("\\") + c;
+      else q += c;
+    }
+    out += " --set '" + q + "'";
+  }
+  return out;
+}
+
 }  // namespace
 
 int run_calibration(const CalibrationRequest& o) {
@@ -512,7 +529,8 @@ int run_calibration(const CalibrationRequest& o) {
     s << ")\nif [ \"${SLURM_ARRAY_TASK_ID}\" = 0 ]; then\n"
       << "  # the fit runs after every point has finished\n"
       << "  sbatch --dependency=afterok:${SLURM_ARRAY_JOB_ID} --job-name=segflow-fit --wrap=\"" << io::self_executable()
-      << " calibrate " << fs::absolute(o.scene.scene_path).string() << " --fit-only -o " << fs::absolute(dir).string() << "\"\nfi\n"
+      << " calibrate " << fs::absolute(o.scene.scene_path).string() << slurm_set_options(o.scene.overrides) << " --fit-only -o "
+      << fs::absolute(dir).string() << "\"\nfi\n"
       << "p=${points[$SLURM_ARRAY_TASK_ID]}\n"
       << "resume=\"\"; [ -f \"$p/dem_checkpoint.h5\" ] && resume=--resume  # a preempted task continues\n"
       << "[ -f \"$p/dem_run.h5\" ] || " << io::self_executable() << " dem \"$p/scene.toml\" -o \"$p\" --threads " << threads

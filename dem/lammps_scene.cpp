@@ -115,6 +115,9 @@ LammpsFiles lammps_shear_cell(const ShearCell& cell) {
   in << "# segflow shear cell (docs/lammps.md): settle " << spec.settle_time << " s, shear " << spec.shear_time
      << " s at gammadot = " << ph.shear_rate << " 1/s\n"
      << "units si\natom_style sphere\natom_modify map array\nboundary p p f\ncomm_modify vel yes\n"
+     // Ranks split the periodic plane only: the settled bed fills the bottom half of the box's
+     // height, so a split in z gave one of two ranks every atom (measured: no speed-up at 2 ranks).
+     << "processors * * 1\n"
      << "read_data " << kLammpsData << "\n"
      << "group bed type 1 2\ngroup lid id " << lid_id << "\n"
      << lammps_pair_lines(law, types);

@@ -226,6 +226,17 @@ TEST_CASE("SLURM emission writes a job array of every point and their scenes", "
     CHECK_THAT(script, Catch::Contains(fs::absolute(p.dir).string()));
     CHECK_FALSE(fs::exists(calibrate::point_result_file(p)));  // nothing was run
   }
+  // The fit job sees the sweep's overrides: without them it would look for another scene's points.
+  const fs::path e = fresh_dir("cal_slurm_set");
+  REQUIRE(run("calibrate " + kTiny + " -o " + e.string() + " --set dem.box.width=4.5 --emit-slurm " +
+              (e / "job.sh").string()) == 0);
+  std::ifstream in(e / "job.sh");
+  const std::string with_set((std::istreambuf_iterator<char>(in)), {});
+  const std::size_t fit = with_set.find("--fit-only");
+  REQUIRE(fit != std::string::npos);
+  const std::size_t line = with_set.rfind("--wrap=", fit);
+  CHECK(with_set.substr(line, fit - line).find("--set 'dem.box.width=4.5'") != std::string::npos);
+  fs::remove_all(e);
   fs::remove_all(d);
 }
 
