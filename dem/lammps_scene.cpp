@@ -160,10 +160,12 @@ LammpsFiles lammps_shear_cell(const ShearCell& cell) {
   if (g > 0.0) in << "fix gravity bed gravity " << num(g) << " vector 0 0 -1\n";
   in << "variable gd equal 0.0\nvariable ulid equal v_gd*z[" << lid_id << "]\n";
   // The lid's glued spheres ride with its point mass: displaced as it is since the fix was made,
-  // at its velocity (fix move keeps no forces, so they never drift).
-  const std::string glued_move = "fix gluedmove lidglued move variable v_gx NULL v_gz v_ulid NULL v_lidvz\n";
+  // at its velocity, and held in y (fix move integrates a dimension left NULL from the force, and
+  // the bed's contacts push on them).
+  const std::string glued_move = "fix gluedmove lidglued move variable v_gx v_zero v_gz v_ulid v_zero v_lidvz\n";
   if (bumpy)
-    in << "variable lidvz equal vz[" << lid_id << "]\nvariable gx equal v_lidx\nvariable gz equal v_liddz\n";
+    in << "variable lidvz equal vz[" << lid_id << "]\nvariable gx equal v_lidx\nvariable gz equal v_liddz\n"
+       << "variable zero equal 0.0\n";
   if (spec.effects.shear_stabilizer) {
     in << "variable fstab atom -(" << num(ph.K_s) << "+" << num(ph.K_s_per_mass) << "*mass)*(vx-v_gd*z)\n"
        << "fix stabilizer bed addforce v_fstab 0.0 0.0\n";

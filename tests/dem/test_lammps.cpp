@@ -578,7 +578,7 @@ TEST_CASE("LAMMPS scene: bumpy walls' glued spheres are atoms, the lid's moving 
             Approx(lammps_wall_coefficients(sys.law(), types[static_cast<std::size_t>(t - 1)]).k_n).epsilon(1e-15));
     }
   // The lid's spheres move with its point mass, and their pair forces load it.
-  CHECK(lines_starting(f.input, "fix gluedmove lidglued move variable v_gx NULL v_gz v_ulid NULL v_lidvz").size() == 2);
+  CHECK(lines_starting(f.input, "fix gluedmove lidglued move variable v_gx v_zero v_gz v_ulid v_zero v_lidvz").size() == 2);
   CHECK(lines_starting(f.input, "variable lidf equal -(c_lidf1+c_lidf2)+c_gluedf").size() == 1);
 }
 
@@ -717,8 +717,8 @@ TEST_CASE("LAMMPS scene: four small beds on each engine agree within the replica
     P_lmp.push_back(lmp.core_pressure);
   }
   // Each engine's mean against the other's within three combined standard errors of the mean
-  // (the beds' scatter). Measured on this bed as a scene (shear_cell_quick.toml with its box, spread,
-  // phases) through `segflow dem` on both engines
+  // (the beds' scatter). Measured on this bed as a scene (shear_cell_quick.toml with this test's
+  // box, one diameter per species, its phases) through `segflow dem` on both engines
   // (scripts/compare_engines.py): F_hat_l 1.763 +- 0.088 (segflow) against 1.661 +- 0.12 (LAMMPS),
   // -0.7 sigma; the lid 21.446 against 21.397 mm, -1.3 sigma; core slopes 0.997 and 0.989.
   for (const auto& [name, a, b] : {std::tuple{"F_hat_l", F_own, F_lmp}, std::tuple{"lid height", H_own, H_lmp},
@@ -748,16 +748,20 @@ TEST_CASE("LAMMPS scene: bumpy walls in LAMMPS, the lid's glued spheres riding w
   // After the run: one of the lid's glued spheres against the lid's point mass.
   std::ofstream(dir / kLammpsInput) << f.input << "variable gz equal z[" << glued << "]\nvariable gvx equal vx[" << glued
                                     << "]\nvariable lz equal z[" << lid << "]\nvariable lvx equal vx[" << lid << "]\n"
-                                    << "print \"$(v_gz:%.17g) $(v_gvx:%.17g) $(v_lz:%.17g) $(v_lvx:%.17g)\" file glued.txt screen no\n";
+                                    << "variable gy equal y[" << glued << "]\n"
+                                    << "print \"$(v_gz:%.17g) $(v_gvx:%.17g) $(v_lz:%.17g) $(v_lvx:%.17g) $(v_gy:%.17g)\" "
+                                       "file glued.txt screen no\n";
   std::ofstream(dir / kLammpsData) << f.data;
   REQUIRE(std::system(lammps_shell_command(dir, 1).c_str()) == 0);
-  double gz = 0, gvx = 0, lz = 0, lvx = 0;
-  std::ifstream(dir / "glued.txt") >> gz >> gvx >> lz >> lvx;
+  double gz = 0, gvx = 0, lz = 0, lvx = 0, gy = -1;
+  std::ifstream(dir / "glued.txt") >> gz >> gvx >> lz >> lvx >> gy;
+  // held in y where it was glued, though the bed's contacts push on it
+  CHECK(gy == Approx(start.system().glued_walls().y[start.system().glued_walls().n_floor]).margin(1e-12));
   const double U = spec.physics.shear_rate * lz;
   // U = gammadot H from the lid's height of the step before (a lag of vz dt, ~1e-6 relative here)
   CHECK(lvx == Approx(U).epsilon(1e-5));
   CHECK(gvx == Approx(U).epsilon(1e-5));
-  CHECK(std::fabs(gz - lz) < 1e-6 * spec.bed.d_l);  // at most one step's lag of the lid's motion
+  CHECK(std::fabs(gz - lz) < 1e-6 * spec.bed.d_l);  // the lid's height of the same step
   // The prepared beds: the lids settle to the same height (measured 1.3 % apart for this bed).
   double prepared_delta = 1.0, prepared_lid = 0.0;
   {
@@ -855,4 +859,21 @@ TEST_CASE("LAMMPS scene: the window opening at shear onset", "[dem][lammps_scene
   CHECK(v[1] == steps / every);
   CHECK(v[2] == steps / every * every);
   CHECK(v[1] * v[0] <= v[2]);
+}
+
+TEST_CASE("ShearCell: a window opening at shear onset records Delta there", "[dem][lammps_scene]") {
+  ShearCellSpec spec = lammps_cell_spec();
+  spec.settle_time = 0.02;
+  spec.shear_time = 0.02;
+  spec.average_start = 0.0;
+  spec.block_time = 0.01;
+  spec.snapshot_interval = 0.0;
+  ShearCell cell(spec);
+  cell.prepare();
+  const double onset = cell.system().spring().delta;
+  cell.shear();
+  const ShearCellResult r = cell.analyze();
+  CHECK(r.quality.delta_at_start == onset);
+  CHECK(r.quality.delta_ok == (std::fabs(onset) <= 0.1 * spec.bed.d_l));
+  CHECK(r.stats_l.n == r.t.size());  // every sample is in the window
 }
