@@ -38,7 +38,7 @@ target_compile_definitions(segflow_dem_tests PRIVATE
   SEGFLOW_BIN="$<TARGET_FILE:segflow>" SEGFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(segflow_dem_tests segflow)
 segflow_target_defaults(segflow_dem_tests)
-catch_discover_tests(segflow_dem_tests TEST_SPEC "~[physics]~[gpu]~[lammps]"
+catch_discover_tests(segflow_dem_tests TEST_SPEC "~[physics]~[gpu]~[lammps]~[lammps_replicas]"
                      PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED: a CUDA device is present")
 # The CUDA backend on the device: reported as skipped where no GPU is present.
 catch_discover_tests(segflow_dem_tests TEST_SPEC "[gpu]" PROPERTIES LABELS gpu TIMEOUT 600
