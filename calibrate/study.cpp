@@ -85,8 +85,10 @@ std::vector<Variant> cost_variants(const io::Scene& s) {
 
 std::vector<Variant> independence_variants(const io::Scene& s) {
   // the stabilizer as the scene sets it: one gain for every particle, or a relaxation time
-  const std::string stab_key = s.has("dem.shear_stabilizer.relaxation_time") ? "dem.shear_stabilizer.relaxation_time"
-                                                                              : "dem.shear_stabilizer.gain";
+  // (per particle or of the bed)
+  std::string stab_key = "dem.shear_stabilizer.gain";
+  for (const char* key : {"dem.shear_stabilizer.relaxation_time", "dem.shear_stabilizer.bed_relaxation_time"})
+    if (s.has(key)) stab_key = key;
   const double Ks = s.real(stab_key);
   // the spring as the scene sizes it: kappa (K_r relative to the bed's weight) or a fixed K_r
   const std::string spring_key =
@@ -164,8 +166,9 @@ struct StabilizerBase {
   double K_s = 0.0, m_l = 0.0;
 };
 StabilizerBase stabilizer_base(const io::Scene& s, const std::string& kind) {
-  if (s.has("dem.shear_stabilizer.relaxation_time"))
-    throw s.error("dem.shear_stabilizer.relaxation_time", "--study " + kind + " starts from a scene with a gain");
+  for (const char* key : {"dem.shear_stabilizer.relaxation_time", "dem.shear_stabilizer.bed_relaxation_time"})
+    if (s.has(key))
+      throw s.error(key, "--study " + kind + " starts from a scene with one gain (add --set dem.shear_stabilizer.gain=K)");
   const double pi = 3.14159265358979323846, d_l = s.real("dem.material.d_l");
   return {s.real("dem.shear_stabilizer.gain"), s.real("dem.material.density") * pi * d_l * d_l * d_l / 6.0};
 }
@@ -268,15 +271,9 @@ std::vector<SweepPoint> points_for(const io::SceneOptions& base, const std::vect
   // quantity's alternative key (a gain given on the command line against a relaxation-time variant)
   const io::Schema& schema = io::scene_schema();
   auto key_of = [](const std::string& item) { return item.substr(0, item.find('=')); };
-  auto same_quantity = [&](const std::string& a, const std::string& b) {
-    if (a == b) return true;
-    const io::KeySpec* ka = schema.find(a);
-    const io::KeySpec* kb = schema.find(b);
-    return (ka && ka->alternative == b) || (kb && kb->alternative == a);
-  };
   for (const std::string& set : sets)
     o.overrides.erase(std::remove_if(o.overrides.begin(), o.overrides.end(),
-                                     [&](const std::string& item) { return same_quantity(key_of(item), key_of(set)); }),
+                                     [&](const std::string& item) { return io::same_quantity(schema, key_of(item), key_of(set)); }),
                       o.overrides.end());
   o.overrides.insert(o.overrides.end(), sets.begin(), sets.end());
   o.overrides.push_back("calibrate.concentrations=[" + g6(io::load_scene(base).real("calibrate.study_concentration")) + "]");

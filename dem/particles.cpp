@@ -106,13 +106,21 @@ double large_volume_fraction(const Particles& p) {
   return v > 0.0 ? vl / v : 0.0;
 }
 
+namespace {
+// Each species' mean sphere volume, its diameters uniform within the spread:
+// E[u^3] for u uniform in [1-a, 1+a] is ((1+a)^4 - (1-a)^4) / (8a) = 1 + a^2.
+struct MeanVolumes {
+  double large = 0.0, small = 0.0;
+};
+MeanVolumes mean_volumes(const BedSpec& s) {
+  const double d_s = s.d_l / s.size_ratio, mean_cube = 1.0 + s.spread * s.spread;
+  return {kPi / 6.0 * s.d_l * s.d_l * s.d_l * mean_cube, kPi / 6.0 * d_s * d_s * d_s * mean_cube};
+}
+}  // namespace
+
 BedCounts bed_counts(const BedSpec& s) {
-  const double d_s = s.d_l / s.size_ratio;
-  // E[u^3] for u uniform in [1-a, 1+a]: ((1+a)^4 - (1-a)^4) / (8a) = 1 + a^2.
-  const double mean_cube = 1.0 + s.spread * s.spread;
   const double v_solid = 0.6 * s.length * s.width * s.depth;
-  const double v_l = kPi / 6.0 * s.d_l * s.d_l * s.d_l * mean_cube;
-  const double v_s = kPi / 6.0 * d_s * d_s * d_s * mean_cube;
+  const auto [v_l, v_s] = mean_volumes(s);
   // counted in double first: a huge box must give a huge count, not an overflowed one
   const double nl = std::round(s.c_l * v_solid / v_l), ns = std::round((1.0 - s.c_l) * v_solid / v_s);
   const double cap = 1e18;
@@ -120,6 +128,14 @@ BedCounts bed_counts(const BedSpec& s) {
   n.n_large = static_cast<std::size_t>(std::isfinite(nl) ? std::min(nl, cap) : cap);
   n.n_small = static_cast<std::size_t>(std::isfinite(ns) ? std::min(ns, cap) : cap);
   return n;
+}
+
+double expected_mean_mass(const BedSpec& s) {
+  const BedCounts n = bed_counts(s);
+  const double count = static_cast<double>(n.n_large) + static_cast<double>(n.n_small);
+  if (count == 0.0) return 0.0;
+  const auto [v_l, v_s] = mean_volumes(s);
+  return s.density * (static_cast<double>(n.n_large) * v_l + static_cast<double>(n.n_small) * v_s) / count;
 }
 
 BedInfo generate_bed(const BedSpec& s, Particles& p) {

@@ -88,6 +88,10 @@ struct BedCounts {
 };
 BedCounts bed_counts(const BedSpec& spec);
 
+// The mean mass of the particles bed_counts asks for, each of its species' mean sphere mass
+// (the bed stabilizer's gain is sized by it before the bed exists); 0 for an empty bed.
+double expected_mean_mass(const BedSpec& spec);
+
 // Random sequential insertion without overlaps at low solid fraction in [0,L)x[0,W)x[0,h],
 // large particles first, seeded and reproducible (same seed, same bed, bit for bit).
 BedInfo generate_bed(const BedSpec& spec, Particles& p);

@@ -77,11 +77,18 @@ ShearCellSpec shear_cell_spec(const io::Scene& sc) {
     s.physics.tangential_damping_ratio = sc.real("dem.material.tangential_damping_ratio");
   s.physics.gravity = sc.real("dem.flow.gravity");
   s.physics.shear_rate = sc.real("dem.flow.shear_rate");
+  // The gain key the scene's stabilizer is sized by, named in its errors.
+  std::string gain_key = "dem.shear_stabilizer.gain";
   if (sc.has("dem.shear_stabilizer.relaxation_time")) {
     s.physics.K_s = 0.0;
     s.physics.K_s_per_mass = 1.0 / sc.real("dem.shear_stabilizer.relaxation_time");
+  } else if (sc.has("dem.shear_stabilizer.bed_relaxation_time")) {
+    // one gain for every particle with sum_k K_s / sum_k m_k = 1 / tau_b: the bed's mean
+    // velocity relaxes toward the imposed profile in tau_b, whatever its composition
+    gain_key = "dem.shear_stabilizer.bed_relaxation_time";
+    s.physics.K_s = expected_mean_mass(s.bed) / sc.real(gain_key);
   } else {
-    s.physics.K_s = sc.real("dem.shear_stabilizer.gain");
+    s.physics.K_s = sc.real(gain_key);
   }
   if (sc.has("dem.restoring_spring.stiffness")) s.physics.K_r = sc.real("dem.restoring_spring.stiffness");
   else s.spring_kappa = sc.real("dem.restoring_spring.kappa");
@@ -128,9 +135,9 @@ ShearCellSpec shear_cell_spec(const io::Scene& sc) {
   // The lightest sphere under one gain K_s relaxes in m_min / K_s: the same bound as above.
   const double m_min = s.bed.density * kPi / 6.0 * std::pow((1.0 - s.bed.spread) * d_s, 3);
   if (s.effects.shear_stabilizer && s.physics.K_s > 0.0 && m_min / s.physics.K_s < dt)
-    throw sc.error("dem.shear_stabilizer.gain", "relaxes the lightest sphere in m_min / K_s = " + g4(m_min / s.physics.K_s) +
-                                                    " s, below the time step dt = " + g4(dt) +
-                                                    " s; lower the gain or use relaxation_time");
+    throw sc.error(gain_key, "gives K_s = " + g4(s.physics.K_s) + " N s/m, which relaxes the lightest sphere in "
+                             "m_min / K_s = " + g4(m_min / s.physics.K_s) + " s, below the time step dt = " + g4(dt) +
+                             " s; weaken the stabilizer or use relaxation_time");
   const BedCounts n = bed_counts(s.bed);
   if (n.n_large + n.n_small == 0)
     throw sc.error("dem.box.depth", "the box holds no particle (L x W x depth too small for d_l = " + g4(d_l) +

@@ -13,6 +13,10 @@ namespace segflow::io {
 
 namespace {
 
+bool is_alternative(const KeySpec& k, const std::string& path) {
+  return std::find(k.alternatives.begin(), k.alternatives.end(), path) != k.alternatives.end();
+}
+
 const char* type_name(KeyType t) {
   switch (t) {
     case KeyType::real: return "a number";
@@ -222,7 +226,7 @@ struct Loader {
         if (inherited) {
           inherited->erase(path);
           for (const KeySpec& k : schema.keys()) {
-            const bool paired = k.path == spec->alternative || k.alternative == path;
+            const bool paired = is_alternative(*spec, k.path) || is_alternative(k, path);
             if (paired && inherited->erase(k.path)) {
               values.erase(k.path);
               origins.erase(k.path);
@@ -271,6 +275,13 @@ const KeySpec* Schema::find(const std::string& path) const {
   for (const KeySpec& k : keys_)
     if (k.path == path) return &k;
   return nullptr;
+}
+
+bool same_quantity(const Schema& schema, const std::string& a, const std::string& b) {
+  if (a == b) return true;
+  const KeySpec* ka = schema.find(a);
+  const KeySpec* kb = schema.find(b);
+  return (ka && is_alternative(*ka, b)) || (kb && is_alternative(*kb, a));
 }
 
 bool Schema::is_table(const std::string& path) const {
@@ -433,13 +444,18 @@ Scene load_scene_text(const std::string& text, const std::string& file, const Sc
     Loader{schema, label, scene, scene.values_, scene.origins_, &inherited, nullptr, true}.walk(o, "");
   }
   for (const KeySpec& k : schema.keys()) {
-    if (k.alternative.empty() || !scene.values_.count(k.path) || !scene.values_.count(k.alternative)) continue;
-    throw SceneError(scene.origin_of(k.path) + ": key '" + k.path + "' and key '" + k.alternative + "' (" +
-                     scene.origin_of(k.alternative) + ") set the same quantity; give one of them");
+    if (!scene.values_.count(k.path)) continue;
+    for (const std::string& other : k.alternatives) {
+      if (!scene.values_.count(other)) continue;
+      throw SceneError(scene.origin_of(k.path) + ": key '" + k.path + "' and key '" + other + "' (" +
+                       scene.origin_of(other) + ") set the same quantity; give one of them");
+    }
   }
   for (const KeySpec& k : schema.keys()) {
     if (scene.values_.count(k.path)) continue;
-    if (!k.alternative.empty() && scene.values_.count(k.alternative)) continue;
+    if (std::any_of(k.alternatives.begin(), k.alternatives.end(),
+                    [&](const std::string& other) { return scene.values_.count(other) > 0; }))
+      continue;
     if (k.default_value) scene.values_[k.path] = *k.default_value;
     else if (!k.optional)
       throw SceneError(file + ": missing required key '" + k.path + "' (" + allowed_text(k) +

@@ -38,9 +38,10 @@ struct KeySpec {
   std::optional<double> min, max;
   bool min_open = false, max_open = false;
   std::vector<std::string> choices;  // allowed strings (string and string_list keys)
-  // Two ways to set one quantity: this key's default applies only when `alternative` is absent,
-  // and a scene that gives both is refused (naming both keys).
-  std::string alternative;
+  // Other ways to set the same quantity: this key's default applies only when none of them is
+  // given, a scene that gives two is refused (naming both keys), and a layer that gives one
+  // replaces the others a base scene gave.
+  std::vector<std::string> alternatives;
   bool unique_items = true;          // lists: no repeated entries
   std::size_t min_items = 0;         // lists: at least this many entries
 };
@@ -59,6 +60,10 @@ class Schema {
   std::string name_;
   std::vector<KeySpec> keys_;
 };
+
+// Whether two keys set one quantity: the same key, or alternatives of each other.
+bool same_quantity(const Schema& schema, const std::string& a, const std::string& b);
+
 
 class Scene {
  public:

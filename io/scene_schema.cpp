@@ -113,9 +113,9 @@ KeySpec repeats_allowed(KeySpec k) {
   return k;
 }
 
-// The key's default holds unless `other` is given; giving both is refused.
-KeySpec alternative_to(KeySpec k, std::string other) {
-  k.alternative = std::move(other);
+// The key's default holds unless one of `others` is given; giving two is refused.
+KeySpec alternative_to(KeySpec k, std::vector<std::string> others) {
+  k.alternatives = std::move(others);
   return k;
 }
 
@@ -269,16 +269,23 @@ const Schema& scene_schema() {
       real("dem.walls.bumpy_diameter", "d_l", "diameter of the glued spheres of bumpy walls", 1.0, 0.0, 2.0, true),
       real("dem.walls.bumpy_coverage", "", "area fraction of each wall the glued spheres cover (random addition)", 0.45,
            0.0, 0.5, true),
+      // three forms of one stabilizer: one gain, a gain per unit mass, or one gain sized by the bed
       alternative_to(real("dem.shear_stabilizer.gain", "N s/m", "K_s of F_x = -K_s (u - gammadot z), the same for every "
                           "particle (the paper's form)", 8e-2, 0.0, std::nullopt),
-                     "dem.shear_stabilizer.relaxation_time"),
-      optional(real("dem.shear_stabilizer.relaxation_time", "s", "mass-scaled stabilizer instead of the gain: "
-                    "F_x = -(m_k / tau_s)(u - gammadot z), every particle relaxes in tau_s", std::nullopt, 0.0,
-                    std::nullopt, true)),
+                     {"dem.shear_stabilizer.relaxation_time", "dem.shear_stabilizer.bed_relaxation_time"}),
+      alternative_to(optional(real("dem.shear_stabilizer.relaxation_time", "s", "mass-scaled stabilizer instead of the "
+                                   "gain: F_x = -(m_k / tau_s)(u - gammadot z), every particle relaxes in tau_s",
+                                   std::nullopt, 0.0, std::nullopt, true)),
+                     {"dem.shear_stabilizer.gain", "dem.shear_stabilizer.bed_relaxation_time"}),
+      alternative_to(optional(real("dem.shear_stabilizer.bed_relaxation_time", "s", "one gain for every particle "
+                                   "sized by the bed: K_s = m_mean / tau_b (m_mean: the bed's expected mean particle "
+                                   "mass), so the bed's mean velocity relaxes in tau_b at every composition",
+                                   std::nullopt, 0.0, std::nullopt, true)),
+                     {"dem.shear_stabilizer.gain", "dem.shear_stabilizer.relaxation_time"}),
       alternative_to(real("dem.restoring_spring.kappa", "", "spring sized by the bed: K_r = kappa M g / d_l (M: the "
                           "bed's mass), so <Delta>/d_l = c_l (F_hat_l - 1) / kappa in any box",
                           10.0, 0.0, std::nullopt, true),
-                     "dem.restoring_spring.stiffness"),
+                     {"dem.restoring_spring.stiffness"}),
       optional(real("dem.restoring_spring.stiffness", "N/m", "K_r of F_res,l = -K_r Delta / N_l, fixed (instead of "
                     "dem.restoring_spring.kappa)", std::nullopt, 0.0, std::nullopt)),
       choice("dem.restoring_spring.acts", "when the spring acts: the whole run (the force meter), or only while the bed "

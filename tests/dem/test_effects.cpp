@@ -353,6 +353,62 @@ TEST_CASE("mass-scaled stabilizer: every particle relaxes to the imposed profile
                   SceneError);
 }
 
+TEST_CASE("bed-sized stabilizer: one gain whose total pull relaxes the bed's mean velocity in tau_b",
+          "[dem][effects][scene]") {
+  using namespace segflow::io;
+  const double tau_b = 2.5e-4;
+  const std::string base = "[mixture]\nsize_ratio = 2.0\n[dem]\nc_l = 0.25\n";
+  const std::string bed_key = "[dem.shear_stabilizer]\nbed_relaxation_time = 2.5e-4\n";
+  // sum_k K_s / sum_k m_k = 1 / tau_b, checked on the beds generated from the scene (the gain is
+  // sized before the bed exists, from the counts it asks for)
+  for (const char* spread : {"0.0", "0.1"}) {
+    const Scene sc = load_scene_text(base + bed_key + "[dem.material]\nspread = " + spread + "\n", "t.toml", scene_schema());
+    CHECK_FALSE(sc.has("dem.shear_stabilizer.gain"));
+    const ShearCellSpec spec = shear_cell_spec(sc);
+    CHECK(spec.physics.K_s_per_mass == 0.0);
+    Particles p;
+    generate_bed(spec.bed, p);
+    double mass = 0.0;
+    for (std::size_t k = 0; k < p.size(); ++k) mass += p.mass[k];
+    INFO("spread " << spread);
+    // exact without a spread; with it, the drawn diameters' mean cube within a few per cent
+    CHECK(spec.physics.K_s * tau_b * static_cast<double>(p.size()) / mass ==
+          Approx(1.0).epsilon(std::string(spread) == "0.0" ? 1e-12 : 0.03));
+  }
+  // one species (R = 1, no spread): every particle has the bed's mean mass, so the bed's gain is
+  // the mass-scaled form with tau_s = tau_b
+  const Scene mono = load_scene_text("[mixture]\nsize_ratio = 1.0\n[dem.material]\nspread = 0.0\n" + bed_key, "t.toml",
+                                     scene_schema());
+  const ShearCellSpec ms = shear_cell_spec(mono);
+  const double m = 1000.0 * 3.14159265358979323846 / 6.0 * std::pow(0.004, 3);
+  CHECK(stabilizer_gain(ms.physics.K_s, ms.physics.K_s_per_mass, m) == Approx(stabilizer_gain(0.0, 1.0 / tau_b, m)));
+  // one of the three forms at a time; a --set of another replaces the file's
+  for (const char* other : {"gain = 0.08\n", "relaxation_time = 4e-4\n"}) {
+    try {
+      load_scene_text(base + bed_key + other, "t.toml", scene_schema());
+      FAIL("two stabilizer forms were accepted");
+    } catch (const SceneError& e) {
+      CHECK_THAT(e.what(), Catch::Contains("dem.shear_stabilizer.bed_relaxation_time"));
+    }
+  }
+  const Scene over = load_scene_text(base + bed_key, "t.toml", scene_schema(), {"dem.shear_stabilizer.gain=0.08"});
+  CHECK(over.real("dem.shear_stabilizer.gain") == 0.08);
+  CHECK_FALSE(over.has("dem.shear_stabilizer.bed_relaxation_time"));
+  const Scene back = load_scene_text(base + "[dem.shear_stabilizer]\nrelaxation_time = 4e-4\n", "t.toml", scene_schema(),
+                                     {"dem.shear_stabilizer.bed_relaxation_time=2.5e-4"});
+  CHECK_FALSE(back.has("dem.shear_stabilizer.relaxation_time"));
+  CHECK_FALSE(back.has("dem.shear_stabilizer.gain"));
+  // a gain the step cannot resolve is refused by the key that set it
+  const Scene stiff = load_scene_text(base + "[dem.shear_stabilizer]\nbed_relaxation_time = 1e-7\n", "t.toml",
+                                      scene_schema());
+  try {
+    shear_cell_spec(stiff);
+    FAIL("an unresolvable stabilizer was accepted");
+  } catch (const SceneError& e) {
+    CHECK_THAT(e.what(), Catch::Contains("dem.shear_stabilizer.bed_relaxation_time") && Catch::Contains("time step"));
+  }
+}
+
 TEST_CASE("the tangential ratios reach the contact law, absent, they leave the resolved scene as before", "[dem][effects][scene]") {
   using namespace segflow::io;
   const std::string base = "[mixture]\nsize_ratio = 2.0\n";

@@ -489,9 +489,11 @@ TEST_CASE("LAMMPS scene: every setting of the shear cell reaches the input, read
   CHECK(numbers_after(lines_starting(f.input, "timestep ")[0], "timestep")[0] == Approx(dt).epsilon(1e-15));
   const auto runs = lines_starting(f.input, "run ");
   REQUIRE(runs.size() == 3);  // settle; shear to the window; the window
-  CHECK(numbers_after(runs[0], "run")[0] == std::llround(spec.settle_time / dt));
-  CHECK(numbers_after(runs[1], "run")[0] + numbers_after(runs[2], "run")[0] == std::llround(spec.shear_time / dt));
-  CHECK(numbers_after(runs[1], "run")[0] == std::llround(spec.average_start / dt));
+  // step counts, exact in double
+  auto steps_of = [&](double t) { return static_cast<double>(std::llround(t / dt)); };
+  CHECK(numbers_after(runs[0], "run")[0] == steps_of(spec.settle_time));
+  CHECK(numbers_after(runs[1], "run")[0] + numbers_after(runs[2], "run")[0] == steps_of(spec.shear_time));
+  CHECK(numbers_after(runs[1], "run")[0] == steps_of(spec.average_start));
   // The spring: K_r as the bed's kappa gives it, between the species' centres along z only.
   const auto spring = lines_starting(f.input, "fix spring type1 spring couple type2 ");
   REQUIRE(spring.size() == 1);
@@ -813,7 +815,7 @@ TEST_CASE("LAMMPS scene: a run's output files read back as ShearCell records the
     p << "# Chunk-averaged data for fix profiles and group bed\n# Timestep Number-of-chunks Total-count\n"
       << "# Chunk Coord1 Ncount vx v_vol v_voll v_w\n" << last << " " << chunks << " 80\n";
     for (std::size_t b = 0; b < chunks; ++b)
-      p << b + 1 << " " << (b + 0.5) * spec.profile_bin << " " << count << " " << vx_sum << " " << vol << " " << vol_l << " "
+      p << b + 1 << " " << (static_cast<double>(b) + 0.5) * spec.profile_bin << " " << count << " " << vx_sum << " " << vol << " " << vol_l << " "
         << w << "\n";
   }
   const ShearRecord rec = read_lammps_record(dir, cell);
@@ -855,9 +857,9 @@ TEST_CASE("LAMMPS scene: the window opening at shear onset", "[dem][lammps_scene
   REQUIRE(prof.size() == 1);
   const std::vector<double> v = numbers_after(prof[0], "ave/chunk");
   REQUIRE(v.size() >= 3);
-  CHECK(v[0] == every);
-  CHECK(v[1] == steps / every);
-  CHECK(v[2] == steps / every * every);
+  CHECK(v[0] == static_cast<double>(every));
+  CHECK(v[1] == static_cast<double>(steps / every));
+  CHECK(v[2] == static_cast<double>(steps / every * every));
   CHECK(v[1] * v[0] <= v[2]);
 }
 
