@@ -112,6 +112,8 @@ int run_dem(const SceneOptions& opt, const DemOptions& dopt) {
     throw std::invalid_argument(std::string(dopt.device.empty() ? "dem.device = \"gpu\"" : "--device gpu") +
                                 ": the LAMMPS engine runs on the CPU (its own GPU packages are not used here)");
   if (dopt.write_input && engine != "lammps") throw std::invalid_argument("--write-input: only with --engine lammps");
+  if (dopt.ranks > 0 && engine != "lammps")
+    throw std::invalid_argument("--ranks: only with --engine lammps (segflow's own engine takes --threads)");
   if (device == "gpu") {  // refuse before any work when no GPU can be had
     const dem::CudaStatus st = dem::cuda_status();
     if (!st.device)

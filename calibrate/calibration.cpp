@@ -465,20 +465,31 @@ void warn_fit(const FitResult& f) {
               "include the excess scatter\n", f.closure.name(), f.reduced_chi2, f.dof, f.p_value, f.error_scale);
 }
 
+// A word a POSIX shell reads back as `v`: single-quoted, each of its own single quotes closed,
+// escaped and reopened ('\'').
+std::string shell_word(const std::string& v) {
+  std::string q = "'";
+  for (char c : v) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+// The same word inside a double-quoted string that a shell runs again (sbatch --wrap="..."): the
+// characters double quotes still expand are escaped.
+std::string wrapped_shell_word(const std::string& v) {
+  std::string q;
+  for (char c : shell_word(v)) {
+    if (c == '"' || c == '$' || c == '`' || c == '\\') q += '\\';
+    q += c;
+  }
+  return q;
+}
+
 // The sweep's --set overrides for the fit job's command line, which sits inside --wrap="...":
-// each in single quotes, and the characters a double-quoted string still expands escaped. Without
+// each a wrapped shell word. Without
 // them the fit would look for another scene's points.
 std::string slurm_set_options(const std::vector<std::string>& overrides) {
   std::string out;
-  for (const std::string& v : overrides) {
-    std::string q;
-    for (char c : v) {
-      if (c == '\'') q += "'\\''";
-      else if (c == '"' || c == '$' || c == '`' || c == '\\') q += std::string("\\") + c;
-      else q += c;
-    }
-    out += " --set '" + q + "'";
-  }
+  for (const std::string& v : overrides) out += " --set " + wrapped_shell_word(v);
   return out;
 }
 
@@ -524,16 +535,17 @@ int run_calibration(const CalibrationRequest& o) {
     for (const SweepPoint& p : pts) {
       fs::create_directories(p.dir);
       io::write_text_atomic(p.dir / "scene.toml", p.scene_text);
-      s << "  \"" << fs::absolute(p.dir).string() << "\"\n";
+      s << "  " << shell_word(fs::absolute(p.dir).string()) << "\n";
     }
     s << ")\nif [ \"${SLURM_ARRAY_TASK_ID}\" = 0 ]; then\n"
       << "  # the fit runs after every point has finished\n"
-      << "  sbatch --dependency=afterok:${SLURM_ARRAY_JOB_ID} --job-name=segflow-fit --wrap=\"" << io::self_executable()
-      << " calibrate " << fs::absolute(o.scene.scene_path).string() << slurm_set_options(o.scene.overrides) << " --fit-only -o "
-      << fs::absolute(dir).string() << "\"\nfi\n"
+      << "  sbatch --dependency=afterok:${SLURM_ARRAY_JOB_ID} --job-name=segflow-fit --wrap=\""
+      << wrapped_shell_word(io::self_executable()) << " calibrate "
+      << wrapped_shell_word(fs::absolute(o.scene.scene_path).string()) << slurm_set_options(o.scene.overrides)
+      << " --fit-only -o " << wrapped_shell_word(fs::absolute(dir).string()) << "\"\nfi\n"
       << "p=${points[$SLURM_ARRAY_TASK_ID]}\n"
       << "resume=\"\"; [ -f \"$p/dem_checkpoint.h5\" ] && resume=--resume  # a preempted task continues\n"
-      << "[ -f \"$p/dem_run.h5\" ] || " << io::self_executable() << " dem \"$p/scene.toml\" -o \"$p\" --threads " << threads
+      << "[ -f \"$p/dem_run.h5\" ] || " << shell_word(io::self_executable()) << " dem \"$p/scene.toml\" -o \"$p\" --threads " << threads
       << " $resume >> \"$p/log.txt\" 2>&1\n";
     io::write_text_atomic(o.emit_slurm, s.str());
     std::printf("results: %s (SLURM job array of %zu points + the fit)\n", o.emit_slurm.c_str(), pts.size());

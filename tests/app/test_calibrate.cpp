@@ -237,6 +237,34 @@ TEST_CASE("SLURM emission writes a job array of every point and their scenes", "
   const std::size_t line = with_set.rfind("--wrap=", fit);
   CHECK(with_set.substr(line, fit - line).find("--set 'dem.box.width=4.5'") != std::string::npos);
   fs::remove_all(e);
+  // Paths a shell would split or expand (a space, quotes, $) come back whole: bash reads the
+  // script's point list and the fit job's wrapped command (sbatch stubbed) into the same words.
+  const fs::path odd = fresh_dir("cal_slurm_odd") / "out dir 'q' $HOME \"x\"";
+  auto sq = [](const std::string& v) {  // this test's own shell quoting of the odd path
+    std::string q = "'";
+    for (char c : v) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+  };
+  REQUIRE(run("calibrate " + kTiny + " -o " + sq(odd.string()) + " --set dem.box.width=4.5 --emit-slurm " +
+              (odd.parent_path() / "job.sh").string()) == 0);
+  const fs::path words = odd.parent_path() / "words.txt";
+  const std::string probe =
+      "cd '" + odd.parent_path().string() + "' && bash -c '"
+      "sbatch() { for a; do case $a in --wrap=*) eval \"set -- ${a#--wrap=}\"; printf \"%s\\n\" \"$@\";; esac; done; }; "
+      "SLURM_ARRAY_TASK_ID=0; SLURM_ARRAY_JOB_ID=1; eval \"$(sed -n \"/^points=(/,/^fi$/p\" job.sh)\"; "
+      "printf \"%s\\n\" \"${points[@]}\"' > words.txt";
+  REQUIRE(std::system(probe.c_str()) == 0);
+  std::ifstream w(words);
+  std::vector<std::string> got;
+  for (std::string l; std::getline(w, l);) got.push_back(l);
+  CHECK(std::find(got.begin(), got.end(), fs::absolute(odd).string()) != got.end());   // the fit's -o
+  CHECK(std::find(got.begin(), got.end(), "dem.box.width=4.5") != got.end());          // its --set
+  io::SceneOptions oo;
+  oo.scene_path = kTiny;
+  oo.overrides = {"dem.box.width=4.5"};
+  for (const auto& p : calibrate::sweep_points(oo, odd))
+    CHECK(std::find(got.begin(), got.end(), fs::absolute(p.dir).string()) != got.end());  // the point list
+  fs::remove_all(odd.parent_path());
   fs::remove_all(d);
 }
 

@@ -49,6 +49,16 @@ TEST_CASE("bad scenes exit with status 2 and write nothing", "[cli]") {
   fs::remove_all(d);
 }
 
+TEST_CASE("segflow dem refuses the LAMMPS engine's options on its own engine, writing nothing", "[cli]") {
+  const fs::path d = fresh_dir("cli_engine_options");
+  const std::string scene = std::string(SEGFLOW_SOURCE_DIR) + "/cases/shear_cell_quick.toml";
+  CHECK(run("dem " + scene + " --ranks 2 -o " + (d / "out").string()) == 2);
+  CHECK(run("dem " + scene + " --write-input -o " + (d / "out").string()) == 2);
+  CHECK(run("dem " + scene + " --engine segflow --ranks 2 -o " + (d / "out").string()) == 2);
+  CHECK_FALSE(fs::exists(d / "out"));
+  fs::remove_all(d);
+}
+
 TEST_CASE("the default closure table writes HDF5 and CSV with provenance", "[cli]") {
   const fs::path d = fresh_dir("cli_good");
   REQUIRE(run("closure table -q -o " + d.string()) == 0);

@@ -153,7 +153,7 @@ namespace {
 // A scratch folder for one test's LAMMPS runs, or an empty path (and the test reported as skipped)
 // where lmp is not installed.
 std::filesystem::path lammps_scratch(const std::string& name) {
-  if (std::system("command -v lmp > /dev/null 2>&1") != 0) {
+  if (!segflow::dem::lmp_installed()) {
     std::cout << "SKIPPED: lmp not found (Debian: apt-get install lammps)" << std::endl;
     WARN("SKIPPED: lmp not found (Debian: apt-get install lammps)");
     return {};
