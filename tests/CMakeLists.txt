@@ -90,6 +90,15 @@ else()
   set_tests_properties(dataset_commands PROPERTIES SKIP_RETURN_CODE 77)
 endif()
 
+# A sweep's points carried without their snapshots (scripts/carry_points.py) are reused by hash.
+if(SEGFLOW_PYTHON)
+  add_test(NAME carry_points COMMAND ${SEGFLOW_PYTHON} ${PROJECT_SOURCE_DIR}/tests/calibrate/check_carry_points.py
+                                     $<TARGET_FILE:segflow> ${PROJECT_SOURCE_DIR})
+else()
+  add_test(NAME carry_points COMMAND sh -c "echo 'SKIPPED: /usr/bin/python3 not found'; exit 77")
+  set_tests_properties(carry_points PROPERTIES SKIP_RETURN_CODE 77)
+endif()
+
 # The report in a real browser (headless Chromium): figures load and fit, tables present, no
 # sideways scrolling at 500 px. Skipped (exit 77, counted as skipped) where Chromium is missing;
 # `scripts/setup.sh test` (CI) installs it.
