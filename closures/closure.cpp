@@ -8,13 +8,26 @@ namespace segflow::closures {
 
 namespace {
 
+// tanh x from one exponential where that is exact to a few ulp: tanh x = 1 - 2 / (e^{2x} + 1).
+// While tanh x >= 1/2 (|x| >= 0.55) the subtraction cancels nothing, so the result carries the
+// exp's and the division's rounding only. glibc's tanh goes through expm1, which took a quarter
+// of a heap solve's samples (perf); its table-driven exp is several times cheaper. Nearer zero,
+// where the form above would cancel, glibc's tanh.
+double tanh_fast(double x) {
+  const double ax = std::fabs(x);
+  if (ax < 0.55) return std::tanh(x);
+  if (ax > 20.0) return std::copysign(1.0, x);  // 1 - tanh < 1e-17: tanh rounds to 1
+  const double t = 1.0 - 2.0 / (std::exp(2.0 * ax) + 1.0);
+  return std::copysign(t, x);
+}
+
 // tanh(x)/x, exact to round-off at x -> 0 (series) and x -> inf (tanh = 1, ratio -> 0).
 double tanh_over_x(double x) {
   if (std::fabs(x) < 1e-3) {
     const double x2 = x * x;
     return 1.0 - x2 / 3.0 + 2.0 * x2 * x2 / 15.0;  // next term 17 x^6/315 < 1e-19
   }
-  return std::tanh(x) / x;
+  return tanh_fast(x) / x;
 }
 
 // Solvers may probe just outside [0, 1] (a Newton iterate, a limiter); the closures are defined
@@ -101,7 +114,7 @@ double Closure::excess_l(double c) const {
       const double a = p0_, b = p1_;
       if (a == 0.0) return 0.0;
       if (c == 0.0) return a;  // x -> inf
-      return a * std::tanh(b * cs / (a * c));
+      return a * tanh_fast(b * cs / (a * c));
     }
     case Model::linear: return p0_ * cs;
     case Model::quadratic: return cs * (p0_ + p1_ * cs);
@@ -140,7 +153,11 @@ double Closure::dG_dc(double c) const {
       if (a == 0.0) return 0.0;
       if (c == 0.0) return a;  // sech^2(x)/c ~ 4 exp(-2 b/(a c))/c -> 0
       const double x = b * cs / (a * c);
-      const double ch = std::cosh(x);  // inf for large x: sech^2 = 0, as it should be
+      if (x >= 0.55) {  // both from one exponential, as tanh_fast: E = e^{-2x}, sech^2 = 4E / (1 + E)^2
+        const double E = std::exp(-2.0 * x);
+        return a * (1.0 - 2.0 * E / (1.0 + E)) - b * 4.0 * E / ((1.0 + E) * (1.0 + E) * c);
+      }
+      const double ch = std::cosh(x);
       return a * std::tanh(x) - b / (ch * ch * c);
     }
     case Model::linear: return p0_ * (1.0 - 2.0 * c);

@@ -3,6 +3,9 @@
 // forms of the tanh model.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <limits>
+#include <utility>
+#include <vector>
 
 #include "closures/closure.hpp"
 #include "closures/intruder.hpp"
@@ -130,6 +133,34 @@ TEST_CASE("dG/dc equals a centred finite difference of G", "[closures]") {
         INFO(cl.name() << " R=" << R << " c=" << c);
         REQUIRE(cl.dG_dc(c) == Approx(fd).margin(1e-6).epsilon(1e-5));
       }
+}
+
+TEST_CASE("tanh: the closure's values agree with libm's tanh and cosh to a few ulp", "[closures]") {
+  // The closure evaluates tanh and sech^2 from one exponential away from zero; the reference
+  // here is the textbook form with std::tanh and std::cosh, on dense concentrations and on a
+  // sweep of x = (b/a) c_s/c through the switch at 0.55 and out to where tanh rounds to 1.
+  const double ulp4 = 4.0 * std::numeric_limits<double>::epsilon();
+  for (const auto& [Fl0, Fs0] : std::vector<std::pair<double, double>>{{1.7, 0.05}, {2.0, 0.1}, {1.3, 0.37}, {1.05, 0.9}}) {
+    const Closure cl = Closure::tanh(Fl0, Fs0);
+    const double a = Fl0 - 1.0, b = 1.0 - Fs0;
+    std::vector<double> cs = concentrations();
+    for (int i = 0; i <= 4000; ++i) {  // x from 0 to 25
+      const double x = 25.0 * i / 4000.0;
+      cs.push_back(b / (a * x + b));  // c with (b/a)(1 - c)/c = x
+    }
+    for (double c : cs) {
+      if (c <= 0.0 || c >= 1.0) continue;
+      const double x = b * (1.0 - c) / (a * c), ch = std::cosh(x);
+      const double el = a * std::tanh(x);
+      const double es = x < 1e-3 ? -b * (1.0 - x * x / 3.0 + 2.0 * std::pow(x, 4) / 15.0) : -b * std::tanh(x) / x;
+      const double dG = a * std::tanh(x) - b / (ch * ch * c);
+      INFO("F_l0 " << Fl0 << " F_s0 " << Fs0 << " c " << c << " x " << x);
+      CHECK(std::fabs(cl.excess_l(c) - el) <= ulp4 * std::fabs(el));
+      CHECK(std::fabs(cl.excess_s(c) - es) <= ulp4 * std::fabs(es) + 1e-300);
+      // dG/dc is a difference of two terms: a few ulp of the larger
+      CHECK(std::fabs(cl.dG_dc(c) - dG) <= ulp4 * (std::fabs(a * std::tanh(x)) + std::fabs(b / (ch * ch * c))) + 1e-300);
+    }
+  }
 }
 
 TEST_CASE("tanh: the small-particle row equals the paper's Eq. 5 second branch", "[closures]") {
