@@ -46,6 +46,22 @@ std::string fmt(double v) {
 
 }  // namespace
 
+namespace {
+// Particles times steps of a point's run; 1 where the DEM would refuse its scene (a study's row
+// that fails, counted as one run).
+double expected_work(const io::Scene& s) {
+  try {
+    const dem::ShearCellSpec spec = dem::shear_cell_spec(s);
+    const dem::BedCounts n = dem::bed_counts(spec.bed);
+    const double dt = spec.physics.collision_time / spec.numerics.steps_per_collision;
+    const double work = static_cast<double>(n.n_large + n.n_small) * (spec.settle_time + spec.shear_time) / dt;
+    return work > 0.0 && std::isfinite(work) ? work : 1.0;
+  } catch (const std::exception&) {
+    return 1.0;
+  }
+}
+}  // namespace
+
 std::vector<SweepPoint> sweep_points(const io::SceneOptions& opt, const fs::path& out_dir, bool validate_dem) {
   const io::Scene base = io::load_scene(opt);
   const auto& cs = base.real_list("calibrate.concentrations");
@@ -103,6 +119,7 @@ std::vector<SweepPoint> sweep_points(const io::SceneOptions& opt, const fs::path
           p.box_depth = s.real("dem.box.depth");
           p.scene_text = s.resolved_toml();
           p.hash = point_hash(p.scene_text);
+          p.work = expected_work(s);
           p.dir = out_dir / "points" /
                   ("R" + fmt(R) + "_gd" + fmt(gd) + "_c" + fmt(c) + "_seed" + std::to_string(p.seed) + "_" +
                    p.hash.substr(0, 12));
@@ -329,10 +346,11 @@ pid_t start_point(const SweepPoint& p, std::int64_t threads) {
 
 }  // namespace
 
-double sweep_time_remaining(double wall, std::size_t finished, std::size_t remaining, std::size_t jobs) {
-  if (finished == 0 || jobs == 0) return 0.0;
-  const double per_run = wall / static_cast<double>(finished) * static_cast<double>(jobs);
-  return std::ceil(static_cast<double>(remaining) / static_cast<double>(jobs)) * per_run;
+double sweep_time_remaining(double wall, double finished_work, double remaining_work, std::size_t remaining_runs,
+                            std::size_t jobs) {
+  if (!(finished_work > 0.0) || jobs == 0 || remaining_runs == 0) return 0.0;
+  const double idle = remaining_runs < jobs ? static_cast<double>(jobs) / static_cast<double>(remaining_runs) : 1.0;
+  return wall * remaining_work / finished_work * idle;
 }
 
 void run_sweep_points(const std::vector<SweepPoint>& pts, std::int64_t jobs, std::int64_t threads) {
@@ -348,6 +366,8 @@ void run_sweep_points(const std::vector<SweepPoint>& pts, std::int64_t jobs, std
   std::vector<std::string> failed;
   const auto t0 = std::chrono::steady_clock::now();
   std::size_t next = 0, finished = 0;
+  double todo_work = 0.0, done_work = 0.0;
+  for (std::size_t k : todo) todo_work += pts[k].work;
   while (next < todo.size() || !running.empty()) {
     while (next < todo.size() && static_cast<std::int64_t>(running.size()) < jobs) {
       const std::size_t k = todo[next++];
@@ -365,9 +385,10 @@ void run_sweep_points(const std::vector<SweepPoint>& pts, std::int64_t jobs, std
     const std::size_t k = it->second;
     running.erase(it);
     ++finished;
+    done_work += pts[k].work;
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const double eta = sweep_time_remaining(wall, finished, todo.size() - finished,
-                                            static_cast<std::size_t>(std::min<std::int64_t>(jobs, static_cast<std::int64_t>(todo.size()))));
+    const double eta = sweep_time_remaining(wall, done_work, todo_work - done_work, todo.size() - finished,
+                                            static_cast<std::size_t>(jobs));
     const auto r = read_point(pts[k]);
     if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && r) {
       std::printf("  run %zu/%zu  c_l = %.3f  seed %lld: F_hat_l = %.4f +- %.4f, F_hat_s = %.4f +- %.4f (this run's own "

@@ -30,6 +30,8 @@ struct SweepPoint {
                                                               // calibrate.dilute_below, dem.box otherwise)
   std::string scene_text;  // the point's resolved scene (what its DEM run reads)
   std::string hash;        // of the physics in scene_text (not of [calibrate] or [output])
+  double work = 1.0;       // the run's particle-steps as its scene asks for them (1 where the DEM
+                           // would refuse it), the weight of its share of the sweep's ETA
   std::filesystem::path dir;
 };
 
@@ -97,11 +99,14 @@ std::optional<PointResult> read_point(const SweepPoint& p);  // nullopt: not don
 // line per start and per finish (with an ETA). Throws if any point failed (finished ones stay).
 void run_sweep_points(const std::vector<SweepPoint>& pts, std::int64_t jobs, std::int64_t threads);
 
-// The wall time still needed when `finished` runs took `wall` seconds with `jobs` running at once and
-// `remaining` are left: wall / finished is already the sweep's time per run with the parallelism in
-// it, so one run lasts jobs times that, and the rest take ceil(remaining / jobs) such rounds (the
-// last round cannot share out fewer runs than cores).
-double sweep_time_remaining(double wall, std::size_t finished, std::size_t remaining, std::size_t jobs);
+// The wall time still needed when runs of `finished_work` particle-steps took `wall` seconds with
+// `jobs` running at once and `remaining_runs` runs of `remaining_work` are left: the sweep's rate
+// finished_work / wall already has the parallelism in it, and fewer runs than jobs cannot use every
+// core (a last run alone goes at 1/jobs of the sweep's rate). Runs of one size: wall * remaining /
+// finished; runs of unequal size (a sweep over c_l: 4 200 particles at c_l = 0.03, 660 at 0.97) are
+// weighted by their work, where a count of runs would be several times off at the start.
+double sweep_time_remaining(double wall, double finished_work, double remaining_work, std::size_t remaining_runs,
+                            std::size_t jobs);
 
 // The force points of the usable mixtures; sigma is the replica-backed error of each.
 std::vector<closures::ForcePoint> force_points(const std::vector<MeasuredPoint>& points);

@@ -493,28 +493,45 @@ TEST_CASE("the stabilizer study: every row's bias is against the scene's own gai
 }
 
 TEST_CASE("the sweep's time-remaining estimate follows a simulated two-job schedule", "[calibrate]") {
-  // Fails if the estimate divides by the job count twice (wall time per finished run already has
-  // the parallelism in it): it would then say half the time that remains, as the main job once did
-  // ("12/24 new runs, 866 s, ETA 433 s", with the second twelve as long as the first).
+  // A greedy two-worker schedule of 24 runs whose durations follow their work (as a sweep over
+  // c_l: the first runs six times the last) with +-20 % noise. The estimate, at each finish, is
+  // checked against the schedule's true remaining time. It fails if the job count divides twice
+  // (wall time per finished work already has the parallelism in it: "12/24 new runs, 866 s, ETA
+  // 433 s", as the main job once said), or if runs are counted instead of weighed (several times
+  // too long at the start of a sweep that begins with its largest beds).
   std::mt19937_64 rng(5);
-  std::uniform_real_distribution<double> dur(80.0, 120.0);
+  std::uniform_real_distribution<double> noise(0.8, 1.2);
   const std::size_t runs = 24, jobs = 2;
-  std::vector<double> ends;  // completion times of a greedy two-worker schedule
+  std::vector<double> work;
+  for (std::size_t k = 0; k < runs; ++k) work.push_back(6.0 - 5.0 * static_cast<double>(k / 3) / 7.0);  // 8 mixtures x 3
+  struct Finish {
+    double at;
+    std::size_t run;
+  };
+  std::vector<Finish> ends;
   std::vector<double> free_at(jobs, 0.0);
   for (std::size_t k = 0; k < runs; ++k) {
     auto w = std::min_element(free_at.begin(), free_at.end());
-    *w += dur(rng);
-    ends.push_back(*w);
+    *w += 60.0 * work[k] * noise(rng);
+    ends.push_back({*w, k});
   }
-  std::sort(ends.begin(), ends.end());
-  double worst = 0.0;
+  std::sort(ends.begin(), ends.end(), [](const Finish& a, const Finish& b) { return a.at < b.at; });
+  double worst = 0.0, worst_counted = 0.0;
   for (std::size_t f = 4; f + 2 < runs; ++f) {
-    const double wall = ends[f - 1], truth = ends.back() - wall;
-    const double eta = segflow::calibrate::sweep_time_remaining(wall, f, runs - f, jobs);
+    const double wall = ends[f - 1].at, truth = ends.back().at - wall;
+    double done = 0.0, total = 0.0;
+    for (std::size_t i = 0; i < runs; ++i) total += work[i];
+    for (std::size_t i = 0; i < f; ++i) done += work[ends[i].run];
+    const double eta = segflow::calibrate::sweep_time_remaining(wall, done, total - done, runs - f, jobs);
+    const double counted = segflow::calibrate::sweep_time_remaining(wall, double(f), double(runs - f), runs - f, jobs);
     worst = std::max(worst, std::fabs(eta / truth - 1.0));
+    worst_counted = std::max(worst_counted, std::fabs(counted / truth - 1.0));
   }
-  INFO("largest relative error of the estimate over the sweep: " << worst);
+  INFO("largest relative error over the sweep: weighed " << worst << ", counted " << worst_counted);
   CHECK(worst < 0.25);
-  // half-way through, the estimate is about the time already spent
-  CHECK(segflow::calibrate::sweep_time_remaining(866.0, 12, 12, 2) == Approx(866.0).epsilon(1e-12));
+  CHECK(worst_counted > 0.5);  // the schedule is one where counting runs would mislead
+  // equal runs, half-way through: the estimate is about the time already spent
+  CHECK(segflow::calibrate::sweep_time_remaining(866.0, 12.0, 12.0, 12, 2) == Approx(866.0).epsilon(1e-12));
+  // a last run alone uses one core of two
+  CHECK(segflow::calibrate::sweep_time_remaining(100.0, 10.0, 1.0, 1, 2) == Approx(20.0).epsilon(1e-12));
 }
