@@ -184,7 +184,12 @@ int run_dem(const SceneOptions& opt, const DemOptions& dopt) {
     std::printf("  flow       gammadot = %.4g 1/s  stabilizer gain m_k / tau_s, tau_s = %.3g s  g = %.4g m/s^2\n",
                 ph.shear_rate, 1.0 / ph.K_s_per_mass, ph.gravity);
   else
-    std::printf("  flow       gammadot = %.4g 1/s  K_s = %.3g N s/m  g = %.4g m/s^2\n", ph.shear_rate, ph.K_s, ph.gravity);
+    std::printf("  flow       gammadot = %.4g 1/s  K_s = %.3g N s/m%s  g = %.4g m/s^2\n", ph.shear_rate, ph.K_s,
+                scene.has("dem.shear_stabilizer.bed_relaxation_time")
+                    ? (" = m_mean / tau_b, tau_b = " + fmt_g(scene.real("dem.shear_stabilizer.bed_relaxation_time")) + " s")
+                          .c_str()
+                    : "",
+                ph.gravity);
   if (spec.effects.restoring_spring && ph.gravity > 0.0)
     std::printf("  spring     K_r = %.4g N/m = kappa M g / d_l with kappa = %.3g (%s; M = %.4g kg, the bed's mass)\n",
                 ph.K_r, ph.K_r * b.d_l / (sys.total_mass() * ph.gravity),

@@ -14,6 +14,7 @@
 #include "calibrate/study.hpp"
 #include "calibrate/sweep.hpp"
 #include "closures/intruder.hpp"
+#include "io/shell_word.hpp"
 #include "io/atomic_file.hpp"
 #include "io/closure_io.hpp"
 #include "io/h5.hpp"
@@ -465,31 +466,12 @@ void warn_fit(const FitResult& f) {
               "include the excess scatter\n", f.closure.name(), f.reduced_chi2, f.dof, f.p_value, f.error_scale);
 }
 
-// A word a POSIX shell reads back as `v`: single-quoted, each of its own single quotes closed,
-// escaped and reopened ('\'').
-std::string shell_word(const std::string& v) {
-  std::string q = "'";
-  for (char c : v) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-// The same word inside a double-quoted string that a shell runs again (sbatch --wrap="..."): the
-// characters double quotes still expand are escaped.
-std::string wrapped_shell_word(const std::string& v) {
-  std::string q;
-  for (char c : shell_word(v)) {
-    if (c == '"' || c == '$' || c == '`' || c == '\\') q += '\\';
-    q += c;
-  }
-  return q;
-}
-
 // The sweep's --set overrides for the fit job's command line, which sits inside --wrap="...":
 // each a wrapped shell word. Without
 // them the fit would look for another scene's points.
 std::string slurm_set_options(const std::vector<std::string>& overrides) {
   std::string out;
-  for (const std::string& v : overrides) out += " --set " + wrapped_shell_word(v);
+  for (const std::string& v : overrides) out += " --set " + io::wrapped_shell_word(v);
   return out;
 }
 
@@ -528,6 +510,8 @@ int run_calibration(const CalibrationRequest& o) {
     return 0;
   }
   if (!o.emit_slurm.empty()) {
+    if (o.emit_slurm.find('\n') != std::string::npos)  // it is named in the script's comment lines
+      throw std::invalid_argument("--emit-slurm: the script's path holds a newline");
     std::ostringstream s;
     s << "#!/bin/bash\n# written by segflow calibrate --emit-slurm: one array task per DEM point, then the fit.\n"
       << "# Submit: sbatch " << o.emit_slurm << "\n#SBATCH --job-name=segflow-points\n#SBATCH --array=0-" << pts.size() - 1
@@ -535,17 +519,17 @@ int run_calibration(const CalibrationRequest& o) {
     for (const SweepPoint& p : pts) {
       fs::create_directories(p.dir);
       io::write_text_atomic(p.dir / "scene.toml", p.scene_text);
-      s << "  " << shell_word(fs::absolute(p.dir).string()) << "\n";
+      s << "  " << io::shell_word(fs::absolute(p.dir).string()) << "\n";
     }
     s << ")\nif [ \"${SLURM_ARRAY_TASK_ID}\" = 0 ]; then\n"
       << "  # the fit runs after every point has finished\n"
       << "  sbatch --dependency=afterok:${SLURM_ARRAY_JOB_ID} --job-name=segflow-fit --wrap=\""
-      << wrapped_shell_word(io::self_executable()) << " calibrate "
-      << wrapped_shell_word(fs::absolute(o.scene.scene_path).string()) << slurm_set_options(o.scene.overrides)
-      << " --fit-only -o " << wrapped_shell_word(fs::absolute(dir).string()) << "\"\nfi\n"
+      << io::wrapped_shell_word(io::self_executable()) << " calibrate "
+      << io::wrapped_shell_word(fs::absolute(o.scene.scene_path).string()) << slurm_set_options(o.scene.overrides)
+      << " --fit-only -o " << io::wrapped_shell_word(fs::absolute(dir).string()) << "\"\nfi\n"
       << "p=${points[$SLURM_ARRAY_TASK_ID]}\n"
       << "resume=\"\"; [ -f \"$p/dem_checkpoint.h5\" ] && resume=--resume  # a preempted task continues\n"
-      << "[ -f \"$p/dem_run.h5\" ] || " << shell_word(io::self_executable()) << " dem \"$p/scene.toml\" -o \"$p\" --threads " << threads
+      << "[ -f \"$p/dem_run.h5\" ] || " << io::shell_word(io::self_executable()) << " dem \"$p/scene.toml\" -o \"$p\" --threads " << threads
       << " $resume >> \"$p/log.txt\" 2>&1\n";
     io::write_text_atomic(o.emit_slurm, s.str());
     std::printf("results: %s (SLURM job array of %zu points + the fit)\n", o.emit_slurm.c_str(), pts.size());

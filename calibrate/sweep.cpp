@@ -47,8 +47,8 @@ std::string fmt(double v) {
 }  // namespace
 
 namespace {
-// Particles times steps of a point's run; 1 where the DEM would refuse its scene (a study's row
-// that fails, counted as one run).
+// Particles times steps of a point's run; 1 (a negligible weight) where the DEM would refuse its
+// scene, a study's row that fails at once.
 double expected_work(const io::Scene& s) {
   try {
     const dem::ShearCellSpec spec = dem::shear_cell_spec(s);
@@ -346,11 +346,14 @@ pid_t start_point(const SweepPoint& p, std::int64_t threads) {
 
 }  // namespace
 
-double sweep_time_remaining(double wall, double finished_work, double remaining_work, std::size_t remaining_runs,
-                            std::size_t jobs) {
-  if (!(finished_work > 0.0) || jobs == 0 || remaining_runs == 0) return 0.0;
-  const double idle = remaining_runs < jobs ? static_cast<double>(jobs) / static_cast<double>(remaining_runs) : 1.0;
-  return wall * remaining_work / finished_work * idle;
+double sweep_time_remaining(const SweepClock& c, std::size_t jobs) {
+  if (!(c.finished_work > 0.0) || !(c.finished_seconds > 0.0) || jobs == 0) return 0.0;
+  const double rate = c.finished_work / c.finished_seconds;
+  std::vector<double> free_at(std::max(jobs, c.running_work.size()), 0.0);
+  for (std::size_t k = 0; k < c.running_work.size(); ++k)
+    free_at[k] = std::max(0.0, c.running_work[k] / rate - c.running_elapsed[k]);
+  for (double w : c.queued_work) *std::min_element(free_at.begin(), free_at.end()) += w / rate;
+  return *std::max_element(free_at.begin(), free_at.end());
 }
 
 void run_sweep_points(const std::vector<SweepPoint>& pts, std::int64_t jobs, std::int64_t threads) {
@@ -363,15 +366,20 @@ void run_sweep_points(const std::vector<SweepPoint>& pts, std::int64_t jobs, std
   }
   std::fflush(stdout);
   std::map<pid_t, std::size_t> running;
+  std::map<pid_t, std::chrono::steady_clock::time_point> started;
   std::vector<std::string> failed;
   const auto t0 = std::chrono::steady_clock::now();
+  auto seconds_since = [](std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+  };
   std::size_t next = 0, finished = 0;
-  double todo_work = 0.0, done_work = 0.0;
-  for (std::size_t k : todo) todo_work += pts[k].work;
+  SweepClock clock;
   while (next < todo.size() || !running.empty()) {
     while (next < todo.size() && static_cast<std::int64_t>(running.size()) < jobs) {
       const std::size_t k = todo[next++];
-      running[start_point(pts[k], threads)] = k;
+      const pid_t pid = start_point(pts[k], threads);
+      running[pid] = k;
+      started[pid] = std::chrono::steady_clock::now();
       std::printf("  run %zu/%zu  R = %g  gammadot = %g  c_l = %g  seed %lld: running (log: %s)\n", k + 1, pts.size(),
                   pts[k].size_ratio, pts[k].shear_rate, pts[k].c_l, static_cast<long long>(pts[k].seed),
                   (pts[k].dir / "log.txt").string().c_str());
@@ -385,12 +393,24 @@ void run_sweep_points(const std::vector<SweepPoint>& pts, std::int64_t jobs, std
     const std::size_t k = it->second;
     running.erase(it);
     ++finished;
-    done_work += pts[k].work;
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const double eta = sweep_time_remaining(wall, done_work, todo_work - done_work, todo.size() - finished,
-                                            static_cast<std::size_t>(jobs));
+    const double wall = seconds_since(t0);
+    const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    if (ok) {  // a failed run's duration says nothing of the rate
+      clock.finished_work += pts[k].work;
+      clock.finished_seconds += seconds_since(started[pid]);
+    }
+    started.erase(pid);
+    clock.running_work.clear();
+    clock.running_elapsed.clear();
+    for (const auto& [p, kk] : running) {
+      clock.running_work.push_back(pts[kk].work);
+      clock.running_elapsed.push_back(seconds_since(started[p]));
+    }
+    clock.queued_work.clear();
+    for (std::size_t q = next; q < todo.size(); ++q) clock.queued_work.push_back(pts[todo[q]].work);
+    const double eta = sweep_time_remaining(clock, static_cast<std::size_t>(jobs));
     const auto r = read_point(pts[k]);
-    if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && r) {
+    if (ok && r) {
       std::printf("  run %zu/%zu  c_l = %.3f  seed %lld: F_hat_l = %.4f +- %.4f, F_hat_s = %.4f +- %.4f (this run's own "
                   "error)%s  [%zu/%zu new runs, %.0f s, ETA %.0f s]\n",
                   k + 1, pts.size(), r->c_l, static_cast<long long>(pts[k].seed), r->F_hat_l, r->se_l, r->F_hat_s, r->se_s,

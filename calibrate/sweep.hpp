@@ -99,14 +99,19 @@ std::optional<PointResult> read_point(const SweepPoint& p);  // nullopt: not don
 // line per start and per finish (with an ETA). Throws if any point failed (finished ones stay).
 void run_sweep_points(const std::vector<SweepPoint>& pts, std::int64_t jobs, std::int64_t threads);
 
-// The wall time still needed when runs of `finished_work` particle-steps took `wall` seconds with
-// `jobs` running at once and `remaining_runs` runs of `remaining_work` are left: the sweep's rate
-// finished_work / wall already has the parallelism in it, and fewer runs than jobs cannot use every
-// core (a last run alone goes at 1/jobs of the sweep's rate). Runs of one size: wall * remaining /
-// finished; runs of unequal size (a sweep over c_l: 4 200 particles at c_l = 0.03, 660 at 0.97) are
-// weighted by their work, where a count of runs would be several times off at the start.
-double sweep_time_remaining(double wall, double finished_work, double remaining_work, std::size_t remaining_runs,
-                            std::size_t jobs);
+// The wall time a sweep still needs, by replaying its schedule: a run of work w lasts w / rate,
+// rate being the particle-steps per second one job has managed (the finished runs' work over
+// their own durations); each run in progress has what it has not yet used of that left, and the
+// queued runs go in order to whichever of the `jobs` slots frees first. Runs of unequal size (a
+// sweep over c_l: 4 200 particles at c_l = 0.03, 660 at 0.97) are weighed by their work, where a
+// count of runs would be several times off at the start; a last run alone leaves the other slots
+// idle. 0 where nothing has finished yet (no rate).
+struct SweepClock {
+  double finished_work = 0.0, finished_seconds = 0.0;  // over the finished runs, each its own duration
+  std::vector<double> running_work, running_elapsed;   // the runs in progress
+  std::vector<double> queued_work;                     // in the order they will start
+};
+double sweep_time_remaining(const SweepClock& clock, std::size_t jobs);
 
 // The force points of the usable mixtures; sigma is the replica-backed error of each.
 std::vector<closures::ForcePoint> force_points(const std::vector<MeasuredPoint>& points);

@@ -8,17 +8,25 @@ namespace segflow::closures {
 
 namespace {
 
-// tanh x from one exponential where that is exact to a few ulp: tanh x = 1 - 2 / (e^{2x} + 1).
-// While tanh x >= 1/2 (|x| >= 0.55) the subtraction cancels nothing, so the result carries the
-// exp's and the division's rounding only. glibc's tanh goes through expm1, which took a quarter
-// of a heap solve's samples (perf); its table-driven exp is several times cheaper. Nearer zero,
-// where the form above would cancel, glibc's tanh.
+// tanh x and sech^2 x for x >= 0.55 from one exponential, E = e^{-2x}:
+//     tanh x = 1 - 2E / (1 + E),    sech^2 x = 4E / (1 + E)^2.
+// While tanh x >= 1/2 (x >= atanh 1/2 = 0.549) the subtraction cancels nothing, so both carry the
+// exp's and the divisions' rounding only: accurate to a few ulp. glibc's tanh goes through expm1,
+// which took a quarter of a heap solve's samples (perf); its table-driven exp is several times
+// cheaper. E underflows to 0 for large x, giving tanh = 1 and sech^2 = 0, as they round.
+struct TanhSech2 {
+  double tanh, sech2;
+};
+TanhSech2 tanh_sech2_far(double x) {
+  const double E = std::exp(-2.0 * x), q = 1.0 / (1.0 + E);
+  return {1.0 - 2.0 * E * q, 4.0 * E * q * q};
+}
+constexpr double kFar = 0.55;
+
+// tanh x: the form above where it holds, glibc's tanh nearer zero (where that form would cancel).
 double tanh_fast(double x) {
   const double ax = std::fabs(x);
-  if (ax < 0.55) return std::tanh(x);
-  if (ax > 20.0) return std::copysign(1.0, x);  // 1 - tanh < 1e-17: tanh rounds to 1
-  const double t = 1.0 - 2.0 / (std::exp(2.0 * ax) + 1.0);
-  return std::copysign(t, x);
+  return ax < kFar ? std::tanh(x) : std::copysign(tanh_sech2_far(ax).tanh, x);
 }
 
 // tanh(x)/x, exact to round-off at x -> 0 (series) and x -> inf (tanh = 1, ratio -> 0).
@@ -153,9 +161,9 @@ double Closure::dG_dc(double c) const {
       if (a == 0.0) return 0.0;
       if (c == 0.0) return a;  // sech^2(x)/c ~ 4 exp(-2 b/(a c))/c -> 0
       const double x = b * cs / (a * c);
-      if (x >= 0.55) {  // both from one exponential, as tanh_fast: E = e^{-2x}, sech^2 = 4E / (1 + E)^2
-        const double E = std::exp(-2.0 * x);
-        return a * (1.0 - 2.0 * E / (1.0 + E)) - b * 4.0 * E / ((1.0 + E) * (1.0 + E) * c);
+      if (x >= kFar) {
+        const TanhSech2 f = tanh_sech2_far(x);
+        return a * f.tanh - b * f.sech2 / c;
       }
       const double ch = std::cosh(x);
       return a * std::tanh(x) - b / (ch * ch * c);

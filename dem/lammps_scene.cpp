@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "dem/lammps_contact.hpp"
+#include "io/shell_word.hpp"
 
 namespace segflow::dem {
 
@@ -231,7 +232,7 @@ std::string lammps_shell_command(const std::filesystem::path& dir, int ranks) {
   const std::string lmp = ranks > 1 ? "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun -np " +
                                           std::to_string(ranks) + " lmp"
                                     : std::string("lmp");
-  return "cd '" + dir.string() + "' && " + lmp + " -in " + kLammpsInput + " -log log.lammps -screen none";
+  return "cd " + io::shell_word(dir.string()) + " && " + lmp + " -in " + kLammpsInput + " -log log.lammps -screen none";
 }
 
 LammpsLoop last_lammps_loop(const std::filesystem::path& log) {

@@ -83,8 +83,9 @@ ShearCellSpec shear_cell_spec(const io::Scene& sc) {
     s.physics.K_s = 0.0;
     s.physics.K_s_per_mass = 1.0 / sc.real("dem.shear_stabilizer.relaxation_time");
   } else if (sc.has("dem.shear_stabilizer.bed_relaxation_time")) {
-    // one gain for every particle with sum_k K_s / sum_k m_k = 1 / tau_b: the bed's mean
-    // velocity relaxes toward the imposed profile in tau_b, whatever its composition
+    // one gain for every particle with sum_k K_s / sum_k m_k = 1 / tau_b (in expectation, the
+    // diameters being drawn): a uniform slip of the whole bed decays in tau_b, whatever its
+    // composition (physics.md 1.3)
     gain_key = "dem.shear_stabilizer.bed_relaxation_time";
     s.physics.K_s = expected_mean_mass(s.bed) / sc.real(gain_key);
   } else {

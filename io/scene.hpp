@@ -64,7 +64,6 @@ class Schema {
 // Whether two keys set one quantity: the same key, or alternatives of each other.
 bool same_quantity(const Schema& schema, const std::string& a, const std::string& b);
 
-
 class Scene {
  public:
   double real(const std::string& path) const;

@@ -279,7 +279,7 @@ const Schema& scene_schema() {
                      {"dem.shear_stabilizer.gain", "dem.shear_stabilizer.bed_relaxation_time"}),
       alternative_to(optional(real("dem.shear_stabilizer.bed_relaxation_time", "s", "one gain for every particle "
                                    "sized by the bed: K_s = m_mean / tau_b (m_mean: the bed's expected mean particle "
-                                   "mass), so the bed's mean velocity relaxes in tau_b at every composition",
+                                   "mass), so a uniform slip of the whole bed decays in tau_b at every composition",
                                    std::nullopt, 0.0, std::nullopt, true)),
                      {"dem.shear_stabilizer.gain", "dem.shear_stabilizer.relaxation_time"}),
       alternative_to(real("dem.restoring_spring.kappa", "", "spring sized by the bed: K_r = kappa M g / d_l (M: the "

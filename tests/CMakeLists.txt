@@ -94,6 +94,7 @@ endif()
 if(SEGFLOW_PYTHON)
   add_test(NAME carry_points COMMAND ${SEGFLOW_PYTHON} ${PROJECT_SOURCE_DIR}/tests/calibrate/check_carry_points.py
                                      $<TARGET_FILE:segflow> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(carry_points PROPERTIES SKIP_RETURN_CODE 77)
 else()
   add_test(NAME carry_points COMMAND sh -c "echo 'SKIPPED: /usr/bin/python3 not found'; exit 77")
   set_tests_properties(carry_points PROPERTIES SKIP_RETURN_CODE 77)

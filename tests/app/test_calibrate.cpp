@@ -492,46 +492,62 @@ TEST_CASE("the stabilizer study: every row's bias is against the scene's own gai
   fs::remove_all(m);
 }
 
-TEST_CASE("the sweep's time-remaining estimate follows a simulated two-job schedule", "[calibrate]") {
-  // A greedy two-worker schedule of 24 runs whose durations follow their work (as a sweep over
-  // c_l: the first runs six times the last) with +-20 % noise. The estimate, at each finish, is
-  // checked against the schedule's true remaining time. It fails if the job count divides twice
-  // (wall time per finished work already has the parallelism in it: "12/24 new runs, 866 s, ETA
-  // 433 s", as the main job once said), or if runs are counted instead of weighed (several times
-  // too long at the start of a sweep that begins with its largest beds).
-  std::mt19937_64 rng(5);
-  std::uniform_real_distribution<double> noise(0.8, 1.2);
+TEST_CASE("the sweep's time-remaining estimate follows simulated two-job schedules", "[calibrate]") {
+  // Greedy two-slot schedules of 24 runs whose durations follow their work (a sweep over c_l: the
+  // first runs six times the last) with +-20 % noise, 20 noise draws. At every finish the estimate
+  // sees what the sweep sees (the finished runs' work and durations, the running runs' work and
+  // elapsed time, the queue) and is held against the schedule's true remaining time. It fails if
+  // the job count divides twice (the rate already has the parallelism in it), if runs are counted
+  // instead of weighed, or if the runs in progress are taken as not started.
   const std::size_t runs = 24, jobs = 2;
   std::vector<double> work;
   for (std::size_t k = 0; k < runs; ++k) work.push_back(6.0 - 5.0 * static_cast<double>(k / 3) / 7.0);  // 8 mixtures x 3
-  struct Finish {
-    double at;
-    std::size_t run;
-  };
-  std::vector<Finish> ends;
-  std::vector<double> free_at(jobs, 0.0);
-  for (std::size_t k = 0; k < runs; ++k) {
-    auto w = std::min_element(free_at.begin(), free_at.end());
-    *w += 60.0 * work[k] * noise(rng);
-    ends.push_back({*w, k});
+  std::vector<double> worst_per_draw;
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> noise(0.8, 1.2);
+    std::vector<double> start(runs), end(runs), free_at(jobs, 0.0);
+    for (std::size_t k = 0; k < runs; ++k) {
+      auto w = std::min_element(free_at.begin(), free_at.end());
+      start[k] = *w;
+      *w += 60.0 * work[k] * noise(rng);
+      end[k] = *w;
+    }
+    const double last = *std::max_element(end.begin(), end.end());
+    double worst = 0.0;
+    for (std::size_t f = 0; f < runs; ++f) {
+      const double now = end[f];
+      if (now >= last) continue;
+      segflow::calibrate::SweepClock c;
+      for (std::size_t k = 0; k < runs; ++k) {
+        if (end[k] <= now) {
+          c.finished_work += work[k];
+          c.finished_seconds += end[k] - start[k];
+        } else if (start[k] <= now) {
+          c.running_work.push_back(work[k]);
+          c.running_elapsed.push_back(now - start[k]);
+        } else {
+          c.queued_work.push_back(work[k]);
+        }
+      }
+      const double truth = last - now;
+      if (truth < 30.0) continue;  // the last half-minute: any estimate is a guess at the noise
+      worst = std::max(worst, std::fabs(segflow::calibrate::sweep_time_remaining(c, jobs) / truth - 1.0));
+    }
+    worst_per_draw.push_back(worst);
   }
-  std::sort(ends.begin(), ends.end(), [](const Finish& a, const Finish& b) { return a.at < b.at; });
-  double worst = 0.0, worst_counted = 0.0;
-  for (std::size_t f = 4; f + 2 < runs; ++f) {
-    const double wall = ends[f - 1].at, truth = ends.back().at - wall;
-    double done = 0.0, total = 0.0;
-    for (std::size_t i = 0; i < runs; ++i) total += work[i];
-    for (std::size_t i = 0; i < f; ++i) done += work[ends[i].run];
-    const double eta = segflow::calibrate::sweep_time_remaining(wall, done, total - done, runs - f, jobs);
-    const double counted = segflow::calibrate::sweep_time_remaining(wall, double(f), double(runs - f), runs - f, jobs);
-    worst = std::max(worst, std::fabs(eta / truth - 1.0));
-    worst_counted = std::max(worst_counted, std::fabs(counted / truth - 1.0));
-  }
-  INFO("largest relative error over the sweep: weighed " << worst << ", counted " << worst_counted);
-  CHECK(worst < 0.25);
-  CHECK(worst_counted > 0.5);  // the schedule is one where counting runs would mislead
-  // equal runs, half-way through: the estimate is about the time already spent
-  CHECK(segflow::calibrate::sweep_time_remaining(866.0, 12.0, 12.0, 12, 2) == Approx(866.0).epsilon(1e-12));
-  // a last run alone uses one core of two
-  CHECK(segflow::calibrate::sweep_time_remaining(100.0, 10.0, 1.0, 1, 2) == Approx(20.0).epsilon(1e-12));
+  std::sort(worst_per_draw.begin(), worst_per_draw.end());
+  INFO("largest relative error over a sweep, median and worst over 20 draws: " << worst_per_draw[10] << ", "
+                                                                             << worst_per_draw.back());
+  CHECK(worst_per_draw[10] < 0.25);
+  CHECK(worst_per_draw.back() < 0.5);
+  // more slots than runs left: the queued run takes a free slot at once
+  segflow::calibrate::SweepClock c;
+  c.finished_work = 10.0;
+  c.finished_seconds = 100.0;  // 0.1 work per second and slot
+  c.running_work = {2.0};
+  c.running_elapsed = {5.0};
+  c.queued_work = {1.0};
+  CHECK(segflow::calibrate::sweep_time_remaining(c, 8) == Approx(15.0).epsilon(1e-12));
+  CHECK(segflow::calibrate::sweep_time_remaining(segflow::calibrate::SweepClock{}, 2) == 0.0);  // no rate yet
 }

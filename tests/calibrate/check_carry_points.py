@@ -11,7 +11,11 @@ import subprocess
 import sys
 import tempfile
 
-import h5py
+try:
+    import h5py
+except ImportError:
+    print("SKIPPED: h5py not installed (Debian: python3-h5py)")
+    sys.exit(77)
 
 
 def run(cmd):
@@ -27,7 +31,7 @@ def main(segflow, src):
     with tempfile.TemporaryDirectory() as tmp:
         first, carried, second = (os.path.join(tmp, n) for n in ("first", "carried", "second"))
         run([segflow, "calibrate", scene, "-o", first] + sets)
-        out = run(["/usr/bin/python3", os.path.join(src, "scripts/carry_points.py"), first, carried])
+        out = run([sys.executable, os.path.join(src, "scripts/carry_points.py"), first, carried])
         if "4 point(s) carried" not in out:
             sys.exit(f"FAILED: expected 4 carried points: {out}")
         for name in os.listdir(os.path.join(first, "points")):
@@ -38,7 +42,7 @@ def main(segflow, src):
                 if "particles" in f or "scene" not in f.attrs:
                     sys.exit(f"FAILED: {name}: snapshots kept or provenance lost")
         # a second carry adds nothing
-        again = run(["/usr/bin/python3", os.path.join(src, "scripts/carry_points.py"), first, carried])
+        again = run([sys.executable, os.path.join(src, "scripts/carry_points.py"), first, carried])
         if not again.startswith("carry_points: 0 point(s) carried") or "4 there already" not in again:
             sys.exit("FAILED: a repeated carry copied again")
         shutil.copytree(os.path.join(carried, "points"), os.path.join(second, "points"))

@@ -135,11 +135,11 @@ TEST_CASE("dG/dc equals a centred finite difference of G", "[closures]") {
       }
 }
 
-TEST_CASE("tanh: the closure's values agree with libm's tanh and cosh to a few ulp", "[closures]") {
+TEST_CASE("tanh: the closure's values agree with libm's tanh and cosh to 4 ulp", "[closures]") {
   // The closure evaluates tanh and sech^2 from one exponential away from zero; the reference
   // here is the textbook form with std::tanh and std::cosh, on dense concentrations and on a
   // sweep of x = (b/a) c_s/c through the switch at 0.55 and out to where tanh rounds to 1.
-  const double ulp4 = 4.0 * std::numeric_limits<double>::epsilon();
+  auto ulp = [](double v) { return std::nextafter(std::fabs(v), INFINITY) - std::fabs(v); };
   for (const auto& [Fl0, Fs0] : std::vector<std::pair<double, double>>{{1.7, 0.05}, {2.0, 0.1}, {1.3, 0.37}, {1.05, 0.9}}) {
     const Closure cl = Closure::tanh(Fl0, Fs0);
     const double a = Fl0 - 1.0, b = 1.0 - Fs0;
@@ -155,10 +155,10 @@ TEST_CASE("tanh: the closure's values agree with libm's tanh and cosh to a few u
       const double es = x < 1e-3 ? -b * (1.0 - x * x / 3.0 + 2.0 * std::pow(x, 4) / 15.0) : -b * std::tanh(x) / x;
       const double dG = a * std::tanh(x) - b / (ch * ch * c);
       INFO("F_l0 " << Fl0 << " F_s0 " << Fs0 << " c " << c << " x " << x);
-      CHECK(std::fabs(cl.excess_l(c) - el) <= ulp4 * std::fabs(el));
-      CHECK(std::fabs(cl.excess_s(c) - es) <= ulp4 * std::fabs(es) + 1e-300);
-      // dG/dc is a difference of two terms: a few ulp of the larger
-      CHECK(std::fabs(cl.dG_dc(c) - dG) <= ulp4 * (std::fabs(a * std::tanh(x)) + std::fabs(b / (ch * ch * c))) + 1e-300);
+      CHECK(std::fabs(cl.excess_l(c) - el) <= 4.0 * ulp(el));
+      CHECK(std::fabs(cl.excess_s(c) - es) <= 4.0 * ulp(es));
+      // dG/dc is a difference of two terms, each within 4 ulp
+      CHECK(std::fabs(cl.dG_dc(c) - dG) <= 4.0 * (ulp(a * std::tanh(x)) + ulp(b / (ch * ch * c))));
     }
   }
 }

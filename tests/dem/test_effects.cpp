@@ -361,19 +361,32 @@ TEST_CASE("bed-sized stabilizer: one gain whose total pull relaxes the bed's mea
   const std::string bed_key = "[dem.shear_stabilizer]\nbed_relaxation_time = 2.5e-4\n";
   // sum_k K_s / sum_k m_k = 1 / tau_b, checked on the beds generated from the scene (the gain is
   // sized before the bed exists, from the counts it asks for)
-  for (const char* spread : {"0.0", "0.1"}) {
+  for (const char* spread : {"0.0", "0.5"}) {
     const Scene sc = load_scene_text(base + bed_key + "[dem.material]\nspread = " + spread + "\n", "t.toml", scene_schema());
     CHECK_FALSE(sc.has("dem.shear_stabilizer.gain"));
     const ShearCellSpec spec = shear_cell_spec(sc);
     CHECK(spec.physics.K_s_per_mass == 0.0);
     Particles p;
     generate_bed(spec.bed, p);
-    double mass = 0.0;
-    for (std::size_t k = 0; k < p.size(); ++k) mass += p.mass[k];
-    INFO("spread " << spread);
-    // exact without a spread; with it, the drawn diameters' mean cube within a few per cent
-    CHECK(spec.physics.K_s * tau_b * static_cast<double>(p.size()) / mass ==
-          Approx(1.0).epsilon(std::string(spread) == "0.0" ? 1e-12 : 0.03));
+    // the bed's mean mass and its sampling error (each species' count is fixed, its masses drawn)
+    double mass = 0.0, var_sum = 0.0;
+    for (std::uint8_t sp : {kLarge, kSmall}) {
+      double n = 0.0, m1 = 0.0, m2 = 0.0;
+      for (std::size_t k = 0; k < p.size(); ++k)
+        if (p.species[k] == sp) n += 1.0, m1 += p.mass[k], m2 += p.mass[k] * p.mass[k];
+      mass += m1;
+      if (n > 1.0) var_sum += n * (m2 - m1 * m1 / n) / (n - 1.0);
+    }
+    const double N = static_cast<double>(p.size()), mean = mass / N, se = std::sqrt(var_sum) / N;
+    INFO("spread " << spread << ": K_s tau_b = " << spec.physics.K_s * tau_b << ", drawn mean mass " << mean << " +- " << se);
+    if (std::string(spread) == "0.0") {
+      CHECK(spec.physics.K_s * tau_b == Approx(mean).epsilon(1e-12));  // every diameter nominal: exact
+    } else {
+      // the expected mean cube of a +-50 % spread is 1.25 times the nominal one: within 4 sampling
+      // errors of the drawn bed (a gain from nominal masses would sit tens of errors away)
+      CHECK(std::fabs(spec.physics.K_s * tau_b - mean) < 4.0 * se);
+      CHECK(std::fabs(spec.physics.K_s * tau_b / 1.25 - mean) > 10.0 * se);
+    }
   }
   // one species (R = 1, no spread): every particle has the bed's mean mass, so the bed's gain is
   // the mass-scaled form with tau_s = tau_b

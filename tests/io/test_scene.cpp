@@ -159,3 +159,15 @@ TEST_CASE("base scenes: the child's keys win, its spring replaces the base's, ba
                     Catch::Contains("e.toml") && Catch::Contains("unknown key 'dem.box.lenght'"));
   fs::remove_all(d);
 }
+
+TEST_CASE("every key's alternatives are keys of the schema that name it back", "[scene]") {
+  // a misspelt alternative would silently let two forms of one quantity through
+  for (const KeySpec& k : scene_schema().keys())
+    for (const std::string& other : k.alternatives) {
+      INFO(k.path << " -> " << other);
+      const KeySpec* o = scene_schema().find(other);
+      REQUIRE(o != nullptr);
+      CHECK(o->path != k.path);
+      CHECK(same_quantity(scene_schema(), other, k.path));
+    }
+}
