@@ -70,35 +70,29 @@ else()
   set_tests_properties(fuzz_inputs PROPERTIES LABELS fuzz SKIP_RETURN_CODE 77)
 endif()
 
+# A check in Debian's python3, registered all the same where it is missing (reported skipped, exit
+# 77, never absent); a check may itself exit 77 when a module it needs is missing.
+function(segflow_python_check name)
+  if(SEGFLOW_PYTHON)
+    add_test(NAME ${name} COMMAND ${SEGFLOW_PYTHON} ${ARGN})
+  else()
+    add_test(NAME ${name} COMMAND sh -c "echo 'SKIPPED: /usr/bin/python3 not found'; exit 77")
+  endif()
+  set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77)
+endfunction()
+
 # The include graph between the top-level folders follows docs/architecture.md's layers (no
 # cycle can come back), and every docs/ section a source comment cites exists.
-if(SEGFLOW_PYTHON)
-  add_test(NAME layering COMMAND ${SEGFLOW_PYTHON} ${PROJECT_SOURCE_DIR}/tests/layering/check_layers.py ${PROJECT_SOURCE_DIR})
-else()
-  add_test(NAME layering COMMAND sh -c "echo 'SKIPPED: /usr/bin/python3 not found'; exit 77")
-  set_tests_properties(layering PROPERTIES SKIP_RETURN_CODE 77)
-endif()
+segflow_python_check(layering ${PROJECT_SOURCE_DIR}/tests/layering/check_layers.py ${PROJECT_SOURCE_DIR})
 
 # Every shipped dataset's regeneration command (calibrate/data/datasets.toml) resolves to the
 # scene the dataset stores.
-if(SEGFLOW_PYTHON)
-  add_test(NAME dataset_commands COMMAND ${SEGFLOW_PYTHON} ${PROJECT_SOURCE_DIR}/tests/calibrate/check_dataset_commands.py
-                                         $<TARGET_FILE:segflow> ${PROJECT_SOURCE_DIR})
-  set_tests_properties(dataset_commands PROPERTIES SKIP_RETURN_CODE 77)
-else()
-  add_test(NAME dataset_commands COMMAND sh -c "echo 'SKIPPED: /usr/bin/python3 not found'; exit 77")
-  set_tests_properties(dataset_commands PROPERTIES SKIP_RETURN_CODE 77)
-endif()
+segflow_python_check(dataset_commands ${PROJECT_SOURCE_DIR}/tests/calibrate/check_dataset_commands.py
+                     $<TARGET_FILE:segflow> ${PROJECT_SOURCE_DIR})
 
 # A sweep's points carried without their snapshots (scripts/carry_points.py) are reused by hash.
-if(SEGFLOW_PYTHON)
-  add_test(NAME carry_points COMMAND ${SEGFLOW_PYTHON} ${PROJECT_SOURCE_DIR}/tests/calibrate/check_carry_points.py
-                                     $<TARGET_FILE:segflow> ${PROJECT_SOURCE_DIR})
-  set_tests_properties(carry_points PROPERTIES SKIP_RETURN_CODE 77)
-else()
-  add_test(NAME carry_points COMMAND sh -c "echo 'SKIPPED: /usr/bin/python3 not found'; exit 77")
-  set_tests_properties(carry_points PROPERTIES SKIP_RETURN_CODE 77)
-endif()
+segflow_python_check(carry_points ${PROJECT_SOURCE_DIR}/tests/calibrate/check_carry_points.py
+                     $<TARGET_FILE:segflow> ${PROJECT_SOURCE_DIR})
 
 # The report in a real browser (headless Chromium): figures load and fit, tables present, no
 # sideways scrolling at 500 px. Skipped (exit 77, counted as skipped) where Chromium is missing;
