@@ -129,14 +129,12 @@ int run_dem(const SceneOptions& opt, const DemOptions& dopt) {
 
   if (dopt.dry_run) {
     const dem::BedCounts n = dem::bed_counts(spec.bed);
-    const double dt = spec.physics.collision_time / spec.numerics.steps_per_collision;
-    const double steps = (spec.settle_time + spec.shear_time) / dt;
-    const double particles = static_cast<double>(n.n_large + n.n_small);
+    const dem::RunPlan plan = dem::run_plan(spec);
     std::printf("segflow dem --dry-run: %s (valid)\n", opt.scene_path.c_str());
     std::printf("  bed      R = %.3g  c_l = %.3g  N_l ~ %zu  N_s ~ %zu  in %.4g x %.4g m, ~%.4g m deep\n",
                 spec.bed.size_ratio, spec.bed.c_l, n.n_large, n.n_small, spec.bed.length, spec.bed.width, spec.bed.depth);
     std::printf("  run      %.3g s preparation + %.3g s shear at dt = %.3g s: %.4g steps, %.4g particle-steps\n",
-                spec.settle_time, spec.shear_time, dt, steps, steps * particles);
+                spec.settle_time, spec.shear_time, plan.dt, plan.steps, plan.particle_steps());
     std::string names;
     for (const auto& e : spec.effects.names()) names += (names.empty() ? "" : ", ") + e;
     std::printf("  effects  %s\n", names.c_str());

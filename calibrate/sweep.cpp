@@ -51,10 +51,7 @@ namespace {
 // scene, a study's row that fails at once.
 double expected_work(const io::Scene& s) {
   try {
-    const dem::ShearCellSpec spec = dem::shear_cell_spec(s);
-    const dem::BedCounts n = dem::bed_counts(spec.bed);
-    const double dt = spec.physics.collision_time / spec.numerics.steps_per_collision;
-    const double work = static_cast<double>(n.n_large + n.n_small) * (spec.settle_time + spec.shear_time) / dt;
+    const double work = dem::run_plan(dem::shear_cell_spec(s)).particle_steps();
     return work > 0.0 && std::isfinite(work) ? work : 1.0;
   } catch (const std::exception&) {
     return 1.0;

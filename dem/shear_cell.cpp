@@ -16,6 +16,15 @@ std::vector<std::string> Quality::failures() const {
   return f;
 }
 
+RunPlan run_plan(const ShearCellSpec& spec) {
+  const BedCounts n = bed_counts(spec.bed);
+  RunPlan plan;
+  plan.dt = spec.physics.collision_time / spec.numerics.steps_per_collision;
+  plan.steps = (spec.settle_time + spec.shear_time) / plan.dt;
+  plan.particles = static_cast<double>(n.n_large + n.n_small);
+  return plan;
+}
+
 System make_system(const ShearCellSpec& spec, BedInfo* info_out) {
   Particles p;
   const BedInfo info = generate_bed(spec.bed, p);

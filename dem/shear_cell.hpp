@@ -110,6 +110,16 @@ struct ShearCellResult {
 // (physics.md 1.4): ShearCell::analyze() for this engine, the same for a LAMMPS run's record.
 ShearCellResult analyze_shear_record(const ShearCellSpec& spec, const ShearRecord& rec, const BedFacts& bed);
 
+// What a run of the scene costs before it is generated: the time step, the steps of preparation
+// plus shear, and the particles bed_counts asks for (the drawn bed differs by a few particles).
+struct RunPlan {
+  double dt = 0.0;         // t_c / steps_per_collision  [s]
+  double steps = 0.0;      // (settle_time + shear_time) / dt
+  double particles = 0.0;  // N_l + N_s
+  double particle_steps() const { return particles * steps; }
+};
+RunPlan run_plan(const ShearCellSpec& spec);
+
 // P_wall, lid mass and the System of a generated bed.
 System make_system(const ShearCellSpec& spec, BedInfo* info = nullptr);
 
