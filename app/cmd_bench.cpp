@@ -187,7 +187,8 @@ int run_bench(const BenchOptions& o) {
         << ", \"ns_per_particle_step\": " << r.ns_per_particle_step
         << ", \"bytes_per_particle\": " << static_cast<double>(r.data_bytes) / static_cast<double>(r.particles)
         << ", \"peak_rss_bytes\": " << peak_rss_kib() * 1024 << ", \"neighbor_builds\": " << r.rebuilds
-        << ", \"contacts_per_particle\": " << r.contacts_per_particle << ", \"time_split_s\": {\"contacts\": "
+        << ", \"contacts_per_particle\": " << r.contacts_per_particle
+        << ", \"listed_per_particle\": " << r.listed_per_particle << ", \"time_split_s\": {\"contacts\": "
         << r.split.contacts << ", \"neighbor\": " << r.split.neighbor << ", \"effects\": " << r.split.effects
         << ", \"integration\": " << r.split.integrate << ", \"outside_sections\": "
         << r.seconds - r.split.contacts - r.split.neighbor - r.split.effects - r.split.integrate << "}}";
@@ -216,9 +217,9 @@ int run_bench(const BenchOptions& o) {
                   100 * r.split.contacts / tot, 100 * r.split.neighbor / tot, 100 * r.split.effects / tot,
                   100 * r.split.integrate / tot,
                   100 * (tot - r.split.contacts - r.split.neighbor - r.split.effects - r.split.integrate) / tot);
-      std::printf("    %lld neighbour rebuilds, %.2f contacts per particle, data %.0f bytes per particle "
+      std::printf("    %lld neighbour rebuilds, %.2f contacts (%.2f listed) per particle, data %.0f bytes per particle "
                   "(peak RSS of the process %.1f MiB)\n",
-                  static_cast<long long>(r.rebuilds), r.contacts_per_particle,
+                  static_cast<long long>(r.rebuilds), r.contacts_per_particle, r.listed_per_particle,
                   static_cast<double>(r.data_bytes) / static_cast<double>(r.particles), static_cast<double>(peak_rss_kib()) / 1024.0);
     }
   }

@@ -31,6 +31,7 @@ ThroughputRun measure_throughput(System& s, int steps, int threads) {
   r.rebuilds = s.counters().neighbor_builds - c0.neighbor_builds;
   r.contacts_per_particle = gpu ? 2.0 * static_cast<double>(s.counters().touching) / static_cast<double>(r.particles)
                                 : 2.0 * static_cast<double>(touching) / ps;
+  r.listed_per_particle = gpu ? 0.0 : 2.0 * static_cast<double>(s.counters().contacts - c0.contacts) / ps;
   r.data_bytes = gpu ? s.accelerator_bytes() : s.particles().bytes() + s.neighbors().bytes() + s.buffer_bytes();
   return r;
 }

@@ -19,7 +19,8 @@ struct ThroughputRun {
   double seconds = 0.0, particle_steps_per_s = 0.0, ns_per_particle_step = 0.0;
   Timers split;                       // the System's sections over the timed steps [s]
   std::int64_t rebuilds = 0;
-  double contacts_per_particle = 0.0;
+  double contacts_per_particle = 0.0;  // touching pairs x 2 / particles
+  double listed_per_particle = 0.0;    // neighbour-list entries x 2 / particles (CPU; 0 on the GPU)
   std::size_t data_bytes = 0;         // particles, list and buffers (CPU) or device memory (GPU)
 };
 
