@@ -188,7 +188,10 @@ int run_bench(const BenchOptions& o) {
         << ", \"bytes_per_particle\": " << static_cast<double>(r.data_bytes) / static_cast<double>(r.particles)
         << ", \"peak_rss_bytes\": " << peak_rss_kib() * 1024 << ", \"neighbor_builds\": " << r.rebuilds
         << ", \"contacts_per_particle\": " << r.contacts_per_particle
-        << ", \"listed_per_particle\": " << r.listed_per_particle << ", \"time_split_s\": {\"contacts\": "
+        << ", \"listed_per_particle\": ";
+      if (r.device == "gpu") j << "null";  // the CUDA engine keeps a full list and counts no entries per step
+      else j << r.listed_per_particle;
+      j << ", \"time_split_s\": {\"contacts\": "
         << r.split.contacts << ", \"neighbor\": " << r.split.neighbor << ", \"effects\": " << r.split.effects
         << ", \"integration\": " << r.split.integrate << ", \"outside_sections\": "
         << r.seconds - r.split.contacts - r.split.neighbor - r.split.effects - r.split.integrate << "}}";
@@ -217,9 +220,11 @@ int run_bench(const BenchOptions& o) {
                   100 * r.split.contacts / tot, 100 * r.split.neighbor / tot, 100 * r.split.effects / tot,
                   100 * r.split.integrate / tot,
                   100 * (tot - r.split.contacts - r.split.neighbor - r.split.effects - r.split.integrate) / tot);
-      std::printf("    %lld neighbour rebuilds, %.2f contacts (%.2f listed) per particle, data %.0f bytes per particle "
+      char listed[48] = "";  // the CUDA engine counts no list entries per step
+      if (r.device != "gpu") std::snprintf(listed, sizeof listed, " (%.2f listed)", r.listed_per_particle);
+      std::printf("    %lld neighbour rebuilds, %.2f contacts%s per particle, data %.0f bytes per particle "
                   "(peak RSS of the process %.1f MiB)\n",
-                  static_cast<long long>(r.rebuilds), r.contacts_per_particle, r.listed_per_particle,
+                  static_cast<long long>(r.rebuilds), r.contacts_per_particle, listed,
                   static_cast<double>(r.data_bytes) / static_cast<double>(r.particles), static_cast<double>(peak_rss_kib()) / 1024.0);
     }
   }

@@ -77,15 +77,12 @@ int precond_solve(N_Vector, N_Vector, N_Vector, N_Vector, N_Vector vv, void* ud)
 // [0, 1] to within kOvershoot: a short solve of the h/lambda = 1e4 layer undershot to -2.4e-5
 // and its state would have been carried to the end.
 constexpr int kFullStepIters = 30, kLineSearchIters = 12;
-// Where d rises (a front moving through the domain), the distance rule holds dtau; when two
-// pseudo steps in a row have been solved by Newton in at most kEasySolveIters iterations, the
-// steps lie well inside Newton's region of fast convergence and dtau grows by kEasyGrowth
-// instead. Without it the heap (cases/heap_2d.toml) held dtau at 0.27 s for 15 steps of 3
-// iterations each while its deposit front filled; with it: 34 -> 21 pseudo steps, 108 -> 69
-// Newton and 155 -> 106 GMRES iterations, the same S to 1e-10 (docs/performance.md). One easy
-// step is not enough: the h/lambda = 1e4 boundary-layer column, after one 3-iteration step
-// between steps of 8 and 5, took a path that ended 1.2e-7 above c = 1 (the hard cases' bound is
-// 1e-7; 1.4e-8 on the path without the rule).
+// The distance rule alone holds dtau wherever d rises, as it does while a front crosses the
+// domain (the heap's deposit filling it), however easily the steps are solved. So dtau also grows
+// by at least kEasyGrowth after two pseudo steps in a row whose backward-Euler systems Newton
+// solved in at most kEasySolveIters iterations (the system is easy at this dtau); a failed solve
+// cuts dtau and starts the count again. Measured in docs/performance.md ("The pseudo step grows
+// through a front"), with the one-easy-step variant that the hard cases' boundary layer refused.
 constexpr long kEasySolveIters = 3;
 constexpr double kEasyGrowth = 1.5;
 // "Lower" means lower by at least this fraction of the step's start: kept steps hold dtau, so a
@@ -210,7 +207,7 @@ SteadySolution solve_steady(const Operator& model, const Numerics& num, const st
   double* u = N_VGetArrayPointer(o.u);
   double* fs = N_VGetArrayPointer(o.fscale);
   bool line_search = false;  // the retry of a pseudo step whose full-step solve failed
-  bool previous_easy = false;  // the last accepted step's solve took at most kEasySolveIters (no retry)
+  bool previous_easy = false;  // the last step was accepted, not retried, in at most kEasySolveIters, no failure since
   std::vector<double> trial_f(static_cast<std::size_t>(n));  // L of a short solve's last iterate
   std::vector<double> trial_u;                                // that iterate as it would be accepted
   while (out.pseudo_steps < opt.max_steps) {
@@ -262,6 +259,7 @@ SteadySolution solve_steady(const Operator& model, const Numerics& num, const st
       }
       ++out.failed_solves;
       line_search = false;
+      previous_easy = false;
       ps.dtau *= 0.25;
       if (ps.dtau < 1e-8 * tau0) {
         out.stall_reason = "the pseudo step shrank below 1e-8 of its start (KINSOL: " +
@@ -291,12 +289,11 @@ SteadySolution solve_steady(const Operator& model, const Numerics& num, const st
     }
     const double d_rms = rms_distance(f, rate);
     // a step that needed the line search, or kept a short solve, holds dtau: growing it invites
-    // the next failure; one that Newton solved in a few iterations grows it even where d rose
-    const double ratio = d_prev / std::max(d_rms, 1e-300);
-    const bool easy = step_newton_iters <= kEasySolveIters;
-    const bool front = ratio <= 1.0 && easy && previous_easy;
-    previous_easy = easy && !retried;
-    if (!retried) ps.dtau *= front ? kEasyGrowth : std::clamp(ratio, 1.0, 10.0);
+    // the next failure; the second of two easy steps in a row grows it by kEasyGrowth or more
+    const bool easy = !retried && step_newton_iters <= kEasySolveIters;
+    const double least = easy && previous_easy ? kEasyGrowth : 1.0;
+    previous_easy = easy;
+    if (!retried) ps.dtau *= std::clamp(d_prev / std::max(d_rms, 1e-300), least, 10.0);
     d_prev = d_rms;
   }
   out.stall_reason = "no steady state after " + std::to_string(opt.max_steps) + " pseudo steps (distance " +

@@ -9,8 +9,9 @@
 // full reconstructed scheme. The pseudo step grows as the distance to steady state falls,
 // measured as the root mean square d of |L_k| / |J_kk| (the march's stopping measure is its
 // maximum):
-//   dtau_{n+1} = dtau_n clamp(d_{n-1} / d_n, 1, 10), or 1.5 dtau_n where d did not fall and both
-//                this step and the one before it were solved in at most 3 Newton iterations
+//   dtau_{n+1} = dtau_n clamp(d_{n-1} / d_n, g, 10),  g = 1.5 when this step and the one accepted
+//                before it were each solved in at most 3 Newton iterations, neither retried and no
+//                failed solve between them; g = 1 otherwise
 // (held after a step that needed the line-search retry or kept a solve short of its tolerance),
 // and shrinks fourfold only after a failed Newton solve and its retry. (With the two-sided rule, min(10, ratio), a front moving through the
 // R = 4 volume-weighted column made d rise and fall by half and held dtau there for 300 pseudo

@@ -20,7 +20,8 @@ RunPlan run_plan(const ShearCellSpec& spec) {
   const BedCounts n = bed_counts(spec.bed);
   RunPlan plan;
   plan.dt = spec.physics.collision_time / spec.numerics.steps_per_collision;
-  plan.steps = (spec.settle_time + spec.shear_time) / plan.dt;
+  // each phase rounds its own step count, as prepare() and shear() do
+  plan.steps = static_cast<double>(std::llround(spec.settle_time / plan.dt) + std::llround(spec.shear_time / plan.dt));
   plan.particles = static_cast<double>(n.n_large + n.n_small);
   return plan;
 }

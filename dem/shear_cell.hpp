@@ -114,7 +114,7 @@ ShearCellResult analyze_shear_record(const ShearCellSpec& spec, const ShearRecor
 // plus shear, and the particles bed_counts asks for (the drawn bed differs by a few particles).
 struct RunPlan {
   double dt = 0.0;         // t_c / steps_per_collision  [s]
-  double steps = 0.0;      // (settle_time + shear_time) / dt
+  double steps = 0.0;      // settle_time / dt + shear_time / dt, each rounded as the phases round it
   double particles = 0.0;  // N_l + N_s
   double particle_steps() const { return particles * steps; }
 };

@@ -20,7 +20,7 @@ struct ThroughputRun {
   Timers split;                       // the System's sections over the timed steps [s]
   std::int64_t rebuilds = 0;
   double contacts_per_particle = 0.0;  // touching pairs x 2 / particles
-  double listed_per_particle = 0.0;    // neighbour-list entries x 2 / particles (CPU; 0 on the GPU)
+  double listed_per_particle = 0.0;    // neighbour-list entries x 2 / particles (CPU; not counted on the GPU)
   std::size_t data_bytes = 0;         // particles, list and buffers (CPU) or device memory (GPU)
 };
 

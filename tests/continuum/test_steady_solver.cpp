@@ -70,6 +70,10 @@ TEST_CASE("steady solver: the march's answer on every shipped steady case", "[co
     CHECK(s.newton.stats.lin_iters >= 1);
     CHECK_THAT(s.newton.stats.table, Catch::Contains("Newton iterations"));
     CHECK(s.newton.mass_drift <= 1e-13);  // closed domains to round-off (open ones report 0 here)
+    // The heap's deposit front raises d for ~15 pseudo steps that Newton solves in 3 iterations
+    // each: the easy-step growth takes it through in 18 pseudo steps (measured), the distance rule
+    // alone held dtau there and took 34. The margin is for other libms' last bits.
+    if (std::string(file) == "heap_2d.toml") CHECK(s.newton.pseudo_steps <= 24);
   }
 }
 

@@ -167,16 +167,16 @@ TEST_CASE("two threads give one thread's forces and step to rounding on the same
   omp_set_num_threads(saved);
 }
 
-TEST_CASE("a run's plan counts the steps the protocol takes and the particles it draws", "[dem][integrator]") {
+TEST_CASE("a run's plan counts the steps the protocol takes and the particles it draws", "[dem][shear_cell]") {
   // run_plan prices a point before its bed exists (the sweep's ETA, segflow dem --dry-run): its
   // steps are the ones prepare() and shear() take, its particles the drawn bed's within the
-  // rounding of the generator's counts.
+  // rounding of the generator's counts. Phase lengths that are not whole steps check the rounding.
   ShearCellSpec spec;
   spec.bed.length = 6.0 * spec.bed.d_l;
   spec.bed.width = 4.0 * spec.bed.d_l;
   spec.bed.depth = 4.0 * spec.bed.d_l;
-  spec.settle_time = 0.003;
-  spec.shear_time = 0.004;
+  spec.settle_time = 0.00304;
+  spec.shear_time = 0.00397;
   spec.average_start = 0.002;
   spec.sample_interval = 0.001;
   spec.snapshot_interval = 0.0;
@@ -186,8 +186,7 @@ TEST_CASE("a run's plan counts the steps the protocol takes and the particles it
   const auto count = [&] { ++steps; };
   cell.prepare({}, count);
   cell.shear({}, count);
-  CHECK(plan.dt == cell.system().dt());
-  CHECK(plan.steps == Approx(static_cast<double>(steps)).margin(1.0));
+  CHECK(plan.steps == static_cast<double>(steps));
   const auto drawn = static_cast<double>(cell.system().particles().size());
   CHECK(plan.particles == Approx(drawn).epsilon(0.02));
 }
