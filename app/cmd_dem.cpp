@@ -82,7 +82,8 @@ int run_dem_lammps(const std::string& scene_path, const io::Scene& scene, const 
   const double dt = cell.system().dt();
   std::string version;  // "LAMMPS (29 Sep 2021 - Update 2)": the first line of its log
   std::getline(std::ifstream(ldir / "log.lammps"), version);
-  calibrate::DemRunEngine engine{"lammps", std::llround((spec.settle_time + spec.shear_time) / dt), ranks, version};
+  const dem::ProtocolSteps st = dem::protocol_steps(spec, dt);
+  calibrate::DemRunEngine engine{"lammps", st.settle + st.shear, ranks, version};
   calibrate::write_dem_run(h5, xdmf, scene.resolved_toml(), command_line(), cell, r, wall, engine);
   std::printf("\nsegflow dem --engine lammps: results over [%.3g, %.3g] s after shear onset (%zu samples)\n",
               spec.average_start, spec.shear_time, r.stats_l.n);

@@ -22,26 +22,6 @@ std::string num(double v) {
   return b;
 }
 
-// The protocol's step counts, as ShearCell::prepare() and shear() count them.
-struct Steps {
-  long long settle = 0, shear = 0, every = 1, start = 0, snap_every = 0;
-  long long first_profile = 0, last_profile = 0;  // the window's first and last sampling steps
-  long long profile_samples() const { return first_profile > last_profile ? 0 : (last_profile - first_profile) / every + 1; }
-};
-
-Steps protocol_steps(const ShearCellSpec& spec, double dt) {
-  Steps s;
-  s.settle = std::llround(spec.settle_time / dt);
-  s.shear = std::llround(spec.shear_time / dt);
-  s.every = std::max<long long>(1, std::llround(spec.sample_interval / dt));
-  s.start = std::llround(spec.average_start / dt);
-  s.snap_every = spec.snapshot_interval > 0.0 ? std::max<long long>(1, std::llround(spec.snapshot_interval / dt)) : 0;
-  // ShearCell samples at k = every, 2 every, ... (never at shear onset, k = 0)
-  s.first_profile = std::max(s.every, (s.start + s.every - 1) / s.every * s.every);
-  s.last_profile = s.shear / s.every * s.every;
-  return s;
-}
-
 }  // namespace
 
 std::optional<LammpsRefusal> lammps_refusal(const ShearCellSpec& spec) {
@@ -68,7 +48,7 @@ LammpsFiles lammps_shear_cell(const ShearCell& cell) {
   const std::size_t n = p.size();
   const std::string lid_id = std::to_string(n + 1);
   const double dt = sys.dt();
-  const Steps st = protocol_steps(spec, dt);
+  const ProtocolSteps st = protocol_steps(spec, dt);
   const double N_l = static_cast<double>(sys.n_large()), N_s = static_cast<double>(sys.n_small());
   const double g = spec.effects.gravity ? ph.gravity : 0.0;
   const double pi = 3.14159265358979323846;
@@ -288,7 +268,7 @@ double single_value(const std::filesystem::path& f, std::size_t index) {
 ShearRecord read_lammps_record(const std::filesystem::path& dir, const ShearCell& cell) {
   const ShearCellSpec& spec = cell.spec();
   const System& sys = cell.system();
-  const Steps st = protocol_steps(spec, sys.dt());
+  const ProtocolSteps st = protocol_steps(spec, sys.dt());
   ShearRecord rec;
 
   // The series: one row per sampling step k = every, 2 every, ... (the row at step 0 is the

@@ -121,7 +121,7 @@ ShearCellSpec shear_cell_spec(const io::Scene& sc) {
       s.bed.width < 2.0 * (1.0 + s.bed.spread) * d_l + 2.0 * s.numerics.skin)
     throw sc.error("dem.box.width", "the periodic box must be wider than two large diameters plus two skins");
   // the stabilizer is integrated explicitly: its relaxation time must be resolved by the step
-  const double dt = s.physics.collision_time / s.numerics.steps_per_collision;
+  const double dt = time_step(s);
   if (s.effects.shear_stabilizer && s.physics.K_s_per_mass > 0.0 && 1.0 / s.physics.K_s_per_mass < dt)
     throw sc.error("dem.shear_stabilizer.relaxation_time", "must be at least the time step dt = t_c / n_c = " +
                                                                g4(dt) + " s");

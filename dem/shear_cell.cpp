@@ -16,12 +16,27 @@ std::vector<std::string> Quality::failures() const {
   return f;
 }
 
+double time_step(const ShearCellSpec& spec) { return spec.physics.collision_time / spec.numerics.steps_per_collision; }
+
+ProtocolSteps protocol_steps(const ShearCellSpec& spec, double dt) {
+  const auto whole = [dt](double t) { return static_cast<std::int64_t>(std::llround(t / dt)); };
+  ProtocolSteps s;
+  s.settle = whole(spec.settle_time);
+  s.shear = whole(spec.shear_time);
+  s.every = std::max<std::int64_t>(1, whole(spec.sample_interval));
+  s.start = whole(spec.average_start);
+  s.snap_every = spec.snapshot_interval > 0.0 ? std::max<std::int64_t>(1, whole(spec.snapshot_interval)) : 0;
+  s.first_profile = std::max(s.every, (s.start + s.every - 1) / s.every * s.every);
+  s.last_profile = s.shear / s.every * s.every;
+  return s;
+}
+
 RunPlan run_plan(const ShearCellSpec& spec) {
   const BedCounts n = bed_counts(spec.bed);
   RunPlan plan;
-  plan.dt = spec.physics.collision_time / spec.numerics.steps_per_collision;
-  // each phase rounds its own step count, as prepare() and shear() do
-  plan.steps = static_cast<double>(std::llround(spec.settle_time / plan.dt) + std::llround(spec.shear_time / plan.dt));
+  plan.dt = time_step(spec);
+  const ProtocolSteps st = protocol_steps(spec, plan.dt);
+  plan.steps = static_cast<double>(st.settle + st.shear);
   plan.particles = static_cast<double>(n.n_large + n.n_small);
   return plan;
 }
@@ -66,7 +81,7 @@ void ShearCell::prepare(const Progress& progress, const StepHook& after_step) {
   if (phase_ != Phase::prepare) return;
   sys_.set_shearing(false);
   sys_.set_restoring_spring(true);
-  const auto steps = static_cast<std::int64_t>(std::llround(spec_.settle_time / sys_.dt()));
+  const std::int64_t steps = protocol_steps(spec_, sys_.dt()).settle;
   while (phase_step_ < steps) {
     sys_.step();
     ++phase_step_;
@@ -126,11 +141,8 @@ void ShearCell::shear(const Progress& progress, const StepHook& after_step) {
   sys_.set_shearing(true);
   sys_.set_restoring_spring(!spec_.release_spring_at_shear);
   const double dt = sys_.dt();
-  const auto steps = static_cast<std::int64_t>(std::llround(spec_.shear_time / dt));
-  const auto every = std::max<std::int64_t>(1, std::llround(spec_.sample_interval / dt));
-  const auto snap_every =
-      spec_.snapshot_interval > 0.0 ? std::max<std::int64_t>(1, std::llround(spec_.snapshot_interval / dt)) : 0;
-  const auto start_step = static_cast<std::int64_t>(std::llround(spec_.average_start / dt));
+  const ProtocolSteps st = protocol_steps(spec_, dt);
+  const std::int64_t steps = st.shear, every = st.every, snap_every = st.snap_every, start_step = st.start;
   if (start_step == 0 && phase_step_ == 0) {  // the window opens at shear onset
     sys_.synchronize_state();
     rec_.delta_at_start = sys_.spring().delta;

@@ -110,11 +110,31 @@ struct ShearCellResult {
 // (physics.md 1.4): ShearCell::analyze() for this engine, the same for a LAMMPS run's record.
 ShearCellResult analyze_shear_record(const ShearCellSpec& spec, const ShearRecord& rec, const BedFacts& bed);
 
+// The protocol's step counts at time step dt, each phase and interval rounded to the nearest
+// whole step on its own: ShearCell::prepare() and shear() take these steps, the LAMMPS input
+// (lammps_scene.cpp) writes them, run_plan() counts them.
+struct ProtocolSteps {
+  std::int64_t settle = 0, shear = 0;  // steps of the preparation and of the shear phase
+  std::int64_t every = 1;              // shear steps between samples (>= 1)
+  std::int64_t start = 0;              // shear steps before the averaging window opens
+  std::int64_t snap_every = 0;         // shear steps between snapshots (0: none)
+  // The window's first and last sampling steps: samples at k = every, 2 every, ... (never at
+  // shear onset, k = 0), the profiles from k >= start.
+  std::int64_t first_profile = 0, last_profile = 0;
+  std::int64_t profile_samples() const {
+    return first_profile > last_profile ? 0 : (last_profile - first_profile) / every + 1;
+  }
+};
+ProtocolSteps protocol_steps(const ShearCellSpec& spec, double dt);
+
+// dt = t_c / n_c, the scene's time step [s].
+double time_step(const ShearCellSpec& spec);
+
 // What a run of the scene costs before it is generated: the time step, the steps of preparation
 // plus shear, and the particles bed_counts asks for (the drawn bed differs by a few particles).
 struct RunPlan {
   double dt = 0.0;         // t_c / steps_per_collision  [s]
-  double steps = 0.0;      // settle_time / dt + shear_time / dt, each rounded as the phases round it
+  double steps = 0.0;      // the preparation's and the shear's steps (protocol_steps)
   double particles = 0.0;  // N_l + N_s
   double particle_steps() const { return particles * steps; }
 };

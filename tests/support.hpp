@@ -15,11 +15,18 @@
 
 namespace segflow::testing {
 
+// The folders fresh_dir made in this process (test_main.cpp removes them when every test passed).
+inline std::vector<std::filesystem::path>& scratch_dirs() {
+  static std::vector<std::filesystem::path> dirs;
+  return dirs;
+}
+
 // An empty folder of its own for one test, under the system temporary folder.
 inline std::filesystem::path fresh_dir(const std::string& name) {
   const auto d = std::filesystem::temp_directory_path() / ("segflow_test_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
+  scratch_dirs().push_back(d);
   return d;
 }
 

@@ -187,6 +187,16 @@ TEST_CASE("a run's plan counts the steps the protocol takes and the particles it
   cell.prepare({}, count);
   cell.shear({}, count);
   CHECK(plan.steps == static_cast<double>(steps));
+  // By hand, dt = 0.15 ms / 20 = 7.5 us: 3.04 ms is 405.3 steps, 3.97 ms 529.3; samples every
+  // 1 ms = 133.3 -> 133 steps, the window opening at 2 ms = 266.7 -> 267, so the profiles are
+  // sampled at 399 only (the next sample, 532, lies past the shear's 529 steps).
+  CHECK(steps == 405 + 529);
+  const ProtocolSteps st = protocol_steps(spec, plan.dt);
+  CHECK(st.every == 133);
+  CHECK(st.start == 267);
+  CHECK(st.first_profile == 399);
+  CHECK(st.last_profile == 399);
+  CHECK(st.profile_samples() == 1);
   const auto drawn = static_cast<double>(cell.system().particles().size());
   CHECK(plan.particles == Approx(drawn).epsilon(0.02));
 }
