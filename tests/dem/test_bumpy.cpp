@@ -242,7 +242,8 @@ TEST_CASE("bumpy walls: checkpoint and restore give the uninterrupted run bit fo
   spec.sample_interval = 0.0025;
   spec.block_time = 0.01;
   ShearCell ref(spec);
-  const auto total = static_cast<std::int64_t>(std::llround((0.02 + 0.04) / ref.system().dt()));
+  const ProtocolSteps plan = protocol_steps(spec, ref.system().dt());
+  const std::int64_t total = plan.settle + plan.shear;
   const std::int64_t at = total / 2;
   ref.prepare({}, [&] {
     if (ref.system().counters().steps == at) write_checkpoint(file, ref, CheckpointInfo{identity, 1, 0.0, "cpu"});

@@ -81,7 +81,8 @@ TEST_CASE("checkpoint half-way, restore into a fresh cell: bit-identical to the 
   // Uninterrupted reference, writing a checkpoint mid-shear (after the window has started) on
   // the way: writing must not disturb the run either.
   ShearCell ref(tiny_spec());
-  const auto total = static_cast<std::int64_t>(std::llround((0.02 + 0.04) / ref.system().dt()));
+  const ProtocolSteps plan = protocol_steps(ref.spec(), ref.system().dt());
+  const std::int64_t total = plan.settle + plan.shear;
   const std::int64_t at = total * 3 / 4;
   run_all(ref, [&] {
     if (ref.system().counters().steps == at) write_checkpoint(file, ref, CheckpointInfo{identity, 1, 0.0, "cpu"});

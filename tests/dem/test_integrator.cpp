@@ -180,6 +180,8 @@ TEST_CASE("a run's plan counts the steps the protocol takes and the particles it
   spec.average_start = 0.002;
   spec.sample_interval = 0.001;
   spec.snapshot_interval = 0.0;
+  spec.physics.collision_time = 1.5e-4;  // dt = 7.5 us, the arithmetic below
+  spec.numerics.steps_per_collision = 20;
   const RunPlan plan = run_plan(spec);
   ShearCell cell(spec);
   std::int64_t steps = 0;
@@ -187,10 +189,12 @@ TEST_CASE("a run's plan counts the steps the protocol takes and the particles it
   cell.prepare({}, count);
   cell.shear({}, count);
   CHECK(plan.steps == static_cast<double>(steps));
-  // By hand, dt = 0.15 ms / 20 = 7.5 us: 3.04 ms is 405.3 steps, 3.97 ms 529.3; samples every
-  // 1 ms = 133.3 -> 133 steps, the window opening at 2 ms = 266.7 -> 267, so the profiles are
-  // sampled at 399 only (the next sample, 532, lies past the shear's 529 steps).
+  // By hand, dt = 0.15 ms / 20 = 7.5 us: 3.04 ms is 405.3 steps, 3.97 ms 529.3 (their sum, 7.01
+  // ms, would round to 935); samples every 1 ms = 133.3 -> 133 steps, the window opening at 2 ms =
+  // 266.7 -> 267, so the series is sampled at 133, 266 and 399 and the profiles at 399 only (the
+  // next sample, 532, lies past the shear's 529 steps).
   CHECK(steps == 405 + 529);
+  CHECK(cell.analyze().t.size() == 3);
   const ProtocolSteps st = protocol_steps(spec, plan.dt);
   CHECK(st.every == 133);
   CHECK(st.start == 267);
