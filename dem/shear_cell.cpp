@@ -16,7 +16,7 @@ std::vector<std::string> Quality::failures() const {
   return f;
 }
 
-double time_step(const ShearCellSpec& spec) { return spec.physics.collision_time / spec.numerics.steps_per_collision; }
+double time_step(const ShearCellSpec& spec) { return time_step(spec.physics, spec.numerics); }
 
 ProtocolSteps protocol_steps(const ShearCellSpec& spec, double dt) {
   const auto whole = [dt](double t) { return static_cast<std::int64_t>(std::llround(t / dt)); };

@@ -66,7 +66,7 @@ System::System(Particles p, Box box, Effects effects, Physics phys, Numerics num
   for (double m : p_.mass) m_min = std::min(m_min, m);
   const double stiffness_mass = phys_.one_stiffness && !p_.mass.empty() ? 0.5 * m_min : 0.0;
   law_ = contact_law(phys_.collision_time, phys_.restitution, phys_.friction,
-                     phys_.collision_time / num_.steps_per_collision, phys_.tangential_spring, stiffness_mass,
+                     time_step(phys_, num_), phys_.tangential_spring, stiffness_mass,
                      phys_.tangential_stiffness_ratio, phys_.tangential_damping_ratio);
   nl_.skin = num_.skin;
   threads_ = std::max(1, omp_get_max_threads());

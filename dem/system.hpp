@@ -53,6 +53,9 @@ struct Numerics {
   double skin = 4e-4;            // Verlet skin                                [m]
 };
 
+// dt = t_c / n_c, the time step [s].
+inline double time_step(const Physics& ph, const Numerics& num) { return ph.collision_time / num.steps_per_collision; }
+
 class System {
  public:
   System(Particles p, Box box, Effects effects, Physics phys, Numerics num);
